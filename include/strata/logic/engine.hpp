@@ -1,0 +1,166 @@
+// strata/logic/engine.hpp — the proof engine: SLD resolution over Prolog programs.
+//
+// An Engine owns its symbol table, its clause database, its operator table and its stacks; no
+// state is shared between engines, so one engine per thread is safe. An engine runs one
+// top-level query at a time.
+//
+// Example:
+//   strata::logic::Engine e;
+//   e.consult_string("app([],L,L). app([H|T],L,[H|R]) :- app(T,L,R).", "demo.pl");
+//   auto q = e.query("app(X, Y, [a,b])");
+//   while (q.next()) std::string s = q.goal_text();   // "app([],[a,b],[a,b])", ...
+//
+// Errors: consult_* throw ParseError (file:line:col diagnostics) or IoError; Query::next()
+// throws PrologError for an uncaught Prolog exception and LimitExceeded when a limit of
+// EngineOptions::limits is hit (the query is then closed).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "strata/logic/ast.hpp"
+#include "strata/logic/parser.hpp"
+
+namespace strata::logic {
+
+/// Resource limits of a proof. Each is checked while the proof runs; hitting one throws
+/// LimitExceeded naming it. Zero means "no limit" for steps and seconds.
+struct Limits {
+  uint64_t max_depth = 10'000'000;        ///< nested (non-tail) calls
+  uint64_t max_steps = 10'000'000'000ULL; ///< inference steps (predicate calls), per query
+  double max_seconds = 0;                 ///< wall time per query; 0: none
+  size_t max_memory_bytes = size_t(4) << 30;  ///< term heap size (trail and choicepoints extra)
+};
+
+struct EngineOptions {
+  Limits limits;
+  /// Calling a predicate with no clauses: an existence error (ISO, SWI) or plain failure.
+  bool unknown_fails = false;
+  ParseOptions parse;
+};
+
+/// A limit of Limits was hit. `limit()` is "depth", "steps", "time" or "memory".
+class LimitExceeded : public std::runtime_error {
+ public:
+  LimitExceeded(std::string limit, std::string message)
+      : std::runtime_error(std::move(message)), limit_(std::move(limit)) {}
+  const std::string& limit() const { return limit_; }
+
+ private:
+  std::string limit_;
+};
+
+/// An uncaught Prolog exception. `ball()` is the thrown term; `what()` describes it.
+class PrologError : public std::runtime_error {
+ public:
+  PrologError(Ast ball, std::string message) : std::runtime_error(std::move(message)), ball_(std::move(ball)) {}
+  const Ast& ball() const { return ball_; }
+
+ private:
+  Ast ball_;
+};
+
+/// halt/0 or halt/1 was called: the program asks its host to stop with `code`. The library
+/// never exits; the CLI does.
+class HaltRequest : public std::runtime_error {
+ public:
+  explicit HaltRequest(int code) : std::runtime_error("halt(" + std::to_string(code) + ")"), code_(code) {}
+  int code() const { return code_; }
+
+ private:
+  int code_;
+};
+
+/// A file could not be read. `what()` names the path and the reason.
+class IoError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Counters of the engine's work, cumulative since construction or reset_stats().
+struct EngineStats {
+  uint64_t inferences = 0;   ///< predicate calls
+  uint64_t choicepoints = 0;
+  uint64_t clauses = 0;      ///< clauses in the database now
+};
+
+class Machine;  // the implementation (src/logic/machine.hpp)
+
+class Engine {
+ public:
+  explicit Engine(EngineOptions opts = {});
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  /// Loads a program file: clauses are added (assertz order), directives run as they are read.
+  void consult_file(const std::string& path);
+  /// Loads program text; `name` is the file name used in diagnostics.
+  void consult_string(std::string_view text, const std::string& name = "<string>");
+  /// Adds one clause (a term `H :- B` or a fact) at the end of its predicate.
+  void add_clause(const Ast& clause);
+
+  /// Warnings produced while loading (directives that failed, and the like), as diagnostics.
+  const std::vector<std::string>& warnings() const;
+
+  /// An open top-level query. Move-only; closing (or destroying) it undoes its bindings.
+  class Query {
+   public:
+    Query(Query&&) noexcept;
+    Query& operator=(Query&&) noexcept;
+    ~Query();
+    /// Finds the next answer. False when there are no more.
+    bool next();
+    /// The goal with the current answer's bindings applied; unbound variables are named `_N`.
+    Ast goal() const;
+    /// The goal written as print/1 writes it.
+    std::string goal_text() const;
+    /// The binding of a named variable of the goal text (as an AST), or a Var node if unbound.
+    Ast binding(const std::string& var_name) const;
+    const std::vector<std::string>& var_names() const;
+    void close();
+
+   private:
+    friend class Engine;
+    Query(Engine* e, size_t id, std::vector<std::string> names);
+    Engine* engine_ = nullptr;
+    size_t id_ = 0;
+    std::vector<std::string> names_;
+  };
+
+  /// Opens a query. Throws ParseError for malformed goal text. One open query per engine.
+  Query query(std::string_view goal_text);
+  Query query(const Ast& goal, std::vector<std::string> var_names = {});
+
+  /// Convenience: true when the goal has at least one answer (the query is closed again).
+  bool prove(std::string_view goal_text);
+  bool prove(const Ast& goal);
+  /// Convenience: every answer's goal text.
+  std::vector<std::string> answers(std::string_view goal_text, size_t max_answers = SIZE_MAX);
+
+  /// Incremental databases (the ILP learner's hypotheses): every clause added after
+  /// push_layer() is removed by the matching pop_layer(), in O(clauses removed).
+  size_t push_layer();
+  void pop_layer(size_t mark);
+
+  /// Where write/1, print/1, nl/0 and format/1,2 write. Default: nowhere (output dropped).
+  void set_output(std::ostream* out);
+
+  OpTable& ops();
+  EngineOptions& options();
+  EngineStats stats() const;
+
+  Machine& machine() { return *m_; }
+
+ private:
+  std::unique_ptr<Machine> m_;
+};
+
+}  // namespace strata::logic

@@ -1,0 +1,3 @@
+file(GLOB STRATA_LOGIC_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+find_package(Threads REQUIRED)
+strata_add_layer(logic SOURCES ${STRATA_LOGIC_SOURCES} DEPS Threads::Threads)

@@ -1,0 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One GoogleTest binary per layer: tests/<layer>/*_test.cpp, linked against strata::<layer>.
+foreach(layer logic ilp prob perception domain plan)
+  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cpp)
+  if(tests AND TARGET strata_${layer})
+    add_executable(${layer}_tests ${tests})
+    target_link_libraries(${layer}_tests PRIVATE strata::${layer} strata_warnings GTest::gtest GTest::gtest_main)
+    target_include_directories(${layer}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(${layer}_tests PRIVATE
+      STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STRATA_CLI="$<TARGET_FILE:strata>")
+    add_dependencies(${layer}_tests strata)
+    gtest_discover_tests(${layer}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
+endforeach()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/golden/CMakeLists.txt)
+  add_subdirectory(golden)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hostile/CMakeLists.txt)
+  add_subdirectory(hostile)
+endif()
+if(STRATA_BUILD_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
+endif()

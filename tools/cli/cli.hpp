@@ -1,0 +1,47 @@
+// The strata command line: shared helpers for the subcommands (argument parsing, errors).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace strata::cli {
+
+/// A usage error: the CLI prints it with the command's usage and exits 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Arguments of one subcommand: `--name value`, `--name=value`, `--flag`, and positionals.
+class Args {
+ public:
+  /// `flags` names the options that take no value.
+  Args(const std::vector<std::string>& argv, const std::vector<std::string>& flags);
+  bool has(const std::string& name) const { return opts_.count(name) > 0; }
+  std::optional<std::string> get(const std::string& name) const;
+  std::string get_or(const std::string& name, const std::string& dflt) const;
+  uint64_t get_u64(const std::string& name, uint64_t dflt) const;
+  double get_double(const std::string& name, double dflt) const;
+  const std::vector<std::string>& positional() const { return pos_; }
+  /// Throws UsageError for any option not in `known`.
+  void check_known(const std::vector<std::string>& known) const;
+
+ private:
+  std::map<std::string, std::string> opts_;
+  std::vector<std::string> pos_;
+};
+
+struct Command {
+  const char* name;
+  const char* usage;    ///< one line: arguments and options
+  const char* summary;  ///< one line: what it does
+  int (*run)(const std::vector<std::string>& args);
+};
+
+int cmd_prove(const std::vector<std::string>& args);
+int cmd_check(const std::vector<std::string>& args);
+
+}  // namespace strata::cli

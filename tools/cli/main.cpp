@@ -1,0 +1,157 @@
+// strata — command-line entry point. Each subcommand is a thin wrapper over a library call.
+#include <pthread.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <iostream>
+
+#include "cli.hpp"
+
+namespace strata::cli {
+
+static const Command kCommands[] = {
+    {"prove", "prove [--max-depth N] [--max-steps N] [--timeout S] [--max-memory MB] [--max-answers N] FILE.pl GOAL",
+     "print every answer of GOAL against FILE.pl, as SWI-Prolog's print/1 writes it", cmd_prove},
+    {"check", "check FILE.pl...", "parse the files and report their errors", cmd_check},
+};
+
+static void usage(std::FILE* f) {
+  std::fprintf(f, "usage: strata COMMAND [ARGS]\n\ncommands:\n");
+  for (const Command& c : kCommands) std::fprintf(f, "  %-8s %s\n", c.name, c.summary);
+  std::fprintf(f, "\n'strata COMMAND --help' shows a command's options.\n");
+}
+
+Args::Args(const std::vector<std::string>& argv, const std::vector<std::string>& flags) {
+  bool only_pos = false;
+  for (size_t i = 0; i < argv.size(); ++i) {
+    const std::string& a = argv[i];
+    if (only_pos || a.size() < 3 || a.compare(0, 2, "--") != 0) {
+      if (a == "--") {
+        only_pos = true;
+        continue;
+      }
+      pos_.push_back(a);
+      continue;
+    }
+    std::string name = a.substr(2), value;
+    auto eq = name.find('=');
+    if (eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name = name.substr(0, eq);
+    } else if (std::find(flags.begin(), flags.end(), name) == flags.end()) {
+      if (i + 1 >= argv.size()) throw UsageError("option --" + name + " needs a value");
+      value = argv[++i];
+    }
+    opts_[name] = value;
+  }
+}
+
+std::optional<std::string> Args::get(const std::string& name) const {
+  auto it = opts_.find(name);
+  if (it == opts_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::string Args::get_or(const std::string& name, const std::string& dflt) const {
+  auto v = get(name);
+  return v ? *v : dflt;
+}
+
+uint64_t Args::get_u64(const std::string& name, uint64_t dflt) const {
+  auto v = get(name);
+  if (!v) return dflt;
+  char* end = nullptr;
+  errno = 0;
+  unsigned long long x = std::strtoull(v->c_str(), &end, 10);
+  if (v->empty() || *end || errno || (*v)[0] == '-')
+    throw UsageError("option --" + name + " needs a non-negative integer, got '" + *v + "'");
+  return x;
+}
+
+double Args::get_double(const std::string& name, double dflt) const {
+  auto v = get(name);
+  if (!v) return dflt;
+  char* end = nullptr;
+  double x = std::strtod(v->c_str(), &end);
+  if (v->empty() || *end || x < 0) throw UsageError("option --" + name + " needs a non-negative number, got '" + *v + "'");
+  return x;
+}
+
+void Args::check_known(const std::vector<std::string>& known) const {
+  for (auto& [k, v] : opts_)
+    if (std::find(known.begin(), known.end(), k) == known.end()) throw UsageError("unknown option --" + k);
+}
+
+}  // namespace strata::cli
+
+namespace {
+struct Job {
+  int argc;
+  char** argv;
+  int rc = 0;
+};
+
+void* run_main(void* p) {
+  using namespace strata::cli;
+  Job& job = *static_cast<Job*>(p);
+  if (job.argc < 2) {
+    usage(stderr);
+    job.rc = 2;
+    return nullptr;
+  }
+  std::string name = job.argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    usage(stdout);
+    return nullptr;
+  }
+  if (name == "--version") {
+    std::printf("strata 0.1.0\n");
+    return nullptr;
+  }
+  std::vector<std::string> args(job.argv + 2, job.argv + job.argc);
+  for (const Command& c : kCommands) {
+    if (name != c.name) continue;
+    if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
+      std::printf("usage: strata %s\n  %s\n", c.usage, c.summary);
+      return nullptr;
+    }
+    try {
+      job.rc = c.run(args);
+    } catch (const UsageError& e) {
+      std::fprintf(stderr, "strata %s: error: %s\nusage: strata %s\n", c.name, e.what(), c.usage);
+      job.rc = 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "strata %s: error: %s\n", c.name, e.what());
+      job.rc = 2;
+    }
+    std::fflush(stdout);
+    return nullptr;
+  }
+  std::fprintf(stderr, "strata: error: unknown command '%s'\n", name.c_str());
+  usage(stderr);
+  job.rc = 2;
+  return nullptr;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::ios::sync_with_stdio(false);
+  // Deep recursion in user programs lives on the engine's own stacks; a large C stack covers
+  // the recursive walks over deeply nested terms.
+  Job job{argc, argv};
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  pthread_attr_setstacksize(&attr, size_t(1) << 30);
+  pthread_t t;
+  if (pthread_create(&t, &attr, run_main, &job) != 0) {
+    run_main(&job);
+  } else {
+    pthread_join(t, nullptr);
+  }
+  std::cout.flush();
+  return job.rc;
+}

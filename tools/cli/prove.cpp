@@ -1,0 +1,86 @@
+// strata prove / strata check.
+#include <iostream>
+
+#include "cli.hpp"
+#include "strata/logic/engine.hpp"
+
+namespace strata::cli {
+
+using namespace strata::logic;
+
+static EngineOptions engine_options(const Args& a) {
+  EngineOptions o;
+  o.limits.max_depth = a.get_u64("max-depth", o.limits.max_depth);
+  o.limits.max_steps = a.get_u64("max-steps", o.limits.max_steps);
+  o.limits.max_seconds = a.get_double("timeout", 300);
+  uint64_t mb = a.get_u64("max-memory", o.limits.max_memory_bytes >> 20);
+  if (mb < 1) throw UsageError("--max-memory must be at least 1 (MB)");
+  o.limits.max_memory_bytes = size_t(mb) << 20;
+  return o;
+}
+
+int cmd_prove(const std::vector<std::string>& argv) {
+  Args a(argv, {});
+  a.check_known({"max-depth", "max-steps", "timeout", "max-memory", "max-answers"});
+  if (a.positional().size() != 2) throw UsageError("expected FILE.pl and GOAL");
+  uint64_t max_answers = a.get_u64("max-answers", UINT64_MAX);
+  Engine e(engine_options(a));
+  e.set_output(&std::cout);
+  try {
+    e.consult_file(a.positional()[0]);
+  } catch (const HaltRequest& h) {
+    return h.code();
+  } catch (const ParseError& err) {
+    std::cerr << err.what();
+    return 2;
+  } catch (const IoError& err) {
+    std::cerr << "strata prove: error: " << err.what() << "\n";
+    return 2;
+  }
+  for (const std::string& w : e.warnings()) std::cerr << w;
+  uint64_t n = 0;
+  try {
+    auto q = e.query(a.positional()[1]);
+    while (n < max_answers && q.next()) {
+      std::cout << q.goal_text() << "\n";
+      ++n;
+    }
+  } catch (const ParseError& err) {
+    std::cerr << err.what();
+    return 2;
+  } catch (const LimitExceeded& err) {
+    std::cout.flush();
+    std::cerr << "strata prove: error: " << err.what() << " after " << n << " answer(s)\n";
+    return 2;
+  } catch (const PrologError& err) {
+    std::cout.flush();
+    std::cerr << "strata prove: error: " << err.what() << "\n";
+    return 2;
+  } catch (const HaltRequest& h) {
+    return h.code();
+  }
+  return n > 0 ? 0 : 1;
+}
+
+int cmd_check(const std::vector<std::string>& argv) {
+  Args a(argv, {});
+  a.check_known({});
+  if (a.positional().empty()) throw UsageError("expected at least one FILE.pl");
+  int rc = 0;
+  for (const std::string& f : a.positional()) {
+    Engine e;
+    try {
+      e.consult_file(f);
+      for (const std::string& w : e.warnings()) std::cerr << w;
+    } catch (const ParseError& err) {
+      std::cerr << err.what();
+      rc = 2;
+    } catch (const IoError& err) {
+      std::cerr << "strata check: error: " << err.what() << "\n";
+      rc = 2;
+    }
+  }
+  return rc;
+}
+
+}  // namespace strata::cli
