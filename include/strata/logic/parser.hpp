@@ -27,6 +27,9 @@ struct ParseOptions {
   size_t max_token_bytes = 1 << 20;
   /// How "text" is read: as a code list (ISO, the default), a char list, an atom, or a String node.
   enum class DoubleQuotes { Codes, Chars, Atom, String } double_quotes = DoubleQuotes::Codes;
+  /// Read `(t,)` as the one-element tuple ','(t), as Popper's bias files (clingo syntax) write
+  /// them: `type(empty,(list,)).` When false, the trailing comma is a syntax error.
+  bool trailing_comma_tuples = true;
 };
 
 /// A clause as read: the term and the names of its variables in order of first appearance.

@@ -1,0 +1,4 @@
+/* block
+   comment */ a. % line comment
+b /* inner */ :- c.
+d.%glued

@@ -1,0 +1,2 @@
+bad(a b).
+unterminated('abc).
