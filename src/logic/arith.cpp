@@ -85,7 +85,7 @@ Number Machine::eval(Cell c, int depth) {
     return mk_f(v);
   };
   auto to_int = [&](double v) {
-    if (std::isnan(v) || std::isinf(v) || v >= 9.2e18 || v <= -9.2e18 || !fits_int(int64_t(v)))
+    if (std::isnan(v) || std::isinf(v) || v >= 9.2e18 || v <= -9.2e18)
       evaluation_error("int_overflow");
     return mk_i(int64_t(v));
   };
@@ -116,7 +116,10 @@ Number Machine::eval(Cell c, int depth) {
   if (arity == 1) {
     switch (op) {
       case O_NEG:
-        if (x.is_int) return mk_i(int_of(new_int(-x.i)));
+        if (x.is_int) {
+          if (x.i == INT64_MIN) evaluation_error("int_overflow");
+          return mk_i(-x.i);
+        }
         return mk_f(-x.f);
       case O_POS: return x;
       case O_ABS:
@@ -185,7 +188,7 @@ Number Machine::eval(Cell c, int depth) {
   Number y = eval(arg_of(c, 1), depth + 1);
   bool ints = x.is_int && y.is_int;
   auto ovf = [&](bool overflow, int64_t r) {
-    if (overflow || !fits_int(r)) evaluation_error("int_overflow");
+    if (overflow) evaluation_error("int_overflow");
     return mk_i(r);
   };
   switch (op) {
@@ -247,8 +250,16 @@ Number Machine::eval(Cell c, int depth) {
       if ((x.i % y.i != 0) && ((x.i < 0) != (y.i < 0))) --q;
       return mk_i(q);
     }
-    case O_MIN: return num_compare(y, x) < 0 ? y : x;
-    case O_MAX: return num_compare(y, x) > 0 ? y : x;
+    case O_MIN: {
+      int c = num_compare(y, x);
+      if (c == 0 && x.is_int != y.is_int) return x.is_int ? y : x;  // SWI: the float on a tie
+      return c < 0 ? y : x;
+    }
+    case O_MAX: {
+      int c = num_compare(y, x);
+      if (c == 0 && x.is_int != y.is_int) return x.is_int ? y : x;
+      return c > 0 ? y : x;
+    }
     case O_GCD: {
       need_int(x);
       need_int(y);
@@ -273,7 +284,7 @@ Number Machine::eval(Cell c, int depth) {
         int64_t r = 1, b = x.i, e = y.i;
         bool over = false;
         while (e > 0) {
-          if (e & 1) over |= __builtin_mul_overflow(r, b, &r) || !fits_int(r);
+          if (e & 1) over |= __builtin_mul_overflow(r, b, &r);
           e >>= 1;
           if (e) over |= __builtin_mul_overflow(b, b, &b);
         }

@@ -379,15 +379,27 @@ std::optional<Cell> parse_number(Machine& m, const std::string& s) {
   return std::nullopt;
 }
 
+// Text of a code or char list ([] is the empty list here, not the atom '[]').
+std::string list_text(Machine& m, Cell l) {
+  l = deref(l);
+  if (tag_of(l) == TAG_ATM && atom_of(l) == A_NIL) return "";
+  if (tag_of(l) != TAG_LST && tag_of(l) != TAG_REF) m.type_error("list", l);
+  return m.text_of(l);
+}
+[[noreturn]] void syntax_error(Machine& m, const char* what) {
+  Cell f[1] = {m.atom_cell(what)};
+  Cell e[2] = {m.make_struct(m.functor("syntax_error", 1), f, 1), m.new_var()};
+  m.throw_term(m.make_struct(m.functor(A_ERROR, 2), e, 2));
+}
 bool bi_atom_codes(Machine& m, Cell* a) {
   Cell t = deref(a[0]);
   if (tag_of(t) != TAG_REF) return m.unify(a[1], text_to_codes(m, m.text_of(t), false));
-  return m.unify(t, m.atom_cell(m.text_of(a[1])));
+  return m.unify(t, m.atom_cell(list_text(m, a[1])));
 }
 bool bi_atom_chars(Machine& m, Cell* a) {
   Cell t = deref(a[0]);
   if (tag_of(t) != TAG_REF) return m.unify(a[1], text_to_codes(m, m.text_of(t), true));
-  return m.unify(t, m.atom_cell(m.text_of(a[1])));
+  return m.unify(t, m.atom_cell(list_text(m, a[1])));
 }
 bool bi_char_code(Machine& m, Cell* a) {
   Cell c = deref(a[0]);
@@ -427,8 +439,8 @@ bool bi_number_codes(Machine& m, Cell* a) {
   Cell t = deref(a[0]);
   Cell l = deref(a[1]);
   if (tag_of(l) != TAG_REF && m.is_ground(l)) {
-    auto n = parse_number(m, m.text_of(l));
-    if (!n) m.throw_term(m.atom_cell("syntax_error(illegal_number)"));
+    auto n = parse_number(m, list_text(m, l));
+    if (!n) syntax_error(m, "illegal_number");
     return m.unify(t, *n);
   }
   if (tag_of(t) == TAG_REF) m.instantiation_error();
@@ -438,8 +450,8 @@ bool bi_number_chars(Machine& m, Cell* a) {
   Cell t = deref(a[0]);
   Cell l = deref(a[1]);
   if (tag_of(l) != TAG_REF && m.is_ground(l)) {
-    auto n = parse_number(m, m.text_of(l));
-    if (!n) m.throw_term(m.atom_cell("syntax_error(illegal_number)"));
+    auto n = parse_number(m, list_text(m, l));
+    if (!n) syntax_error(m, "illegal_number");
     return m.unify(t, *n);
   }
   if (tag_of(t) == TAG_REF) m.instantiation_error();
@@ -1222,7 +1234,7 @@ void Machine::init_builtins() {
   fail_pred_ = make_control("fail", 0, C_FAIL);
   make_control("false", 0, C_FAIL);
   call1_pred_ = make_control("call", 1, C_CALL);
-  for (uint32_t n = 2; n <= 8; ++n) make_control("call", n, C_CALL);
+  for (uint32_t n = 2; n <= 9; ++n) make_control("call", n, C_CALL);
   make_control("findall", 3, C_FINDALL);
   make_control("findall", 4, C_FINDALL4);
   fa_collect_pred_ = make_control("$fa_collect", 2, C_FA_COLLECT);

@@ -195,7 +195,7 @@ void Machine::compile_body(CompileCtx& cx, Cell body, std::vector<Goal>& out, bo
     return;
   }
   if (f.arity == 1 && (f.name == A_NOT || f.name == A_NOT2)) {
-    Cell g = arg_of(body, 0);
+    Cell g = wrap_call(arg_of(body, 0));  // a cut inside \+ is local to it
     emit_aux({seq(g, seq(cut_local, atom_cell("fail"))), atom_cell("true")}, false, body);
     return;
   }

@@ -137,6 +137,15 @@ void Machine::undo_trail(size_t to) {
 
 bool Machine::unify(Cell a, Cell b) {
   size_t base = ustack_.size();
+  // After many steps, remember the compound pairs under way: meeting one again means the
+  // terms are cyclic (rational trees), and the pair is taken as equal (bisimulation).
+  size_t steps = 0;
+  std::unique_ptr<std::unordered_set<std::pair<Cell*, Cell*>, PairHash>> seen;
+  auto revisit = [&](Cell* pa, Cell* pb) {
+    if (++steps < (size_t(1) << 16)) return false;
+    if (!seen) seen = std::make_unique<std::unordered_set<std::pair<Cell*, Cell*>, PairHash>>();
+    return !seen->emplace(pa, pb).second;
+  };
   for (;;) {
     a = deref(a);
     b = deref(b);
@@ -159,14 +168,17 @@ bool Machine::unify(Cell a, Cell b) {
         Cell* pa = ptr_of(a);
         Cell* pb = ptr_of(b);
         if (pa[0] != pb[0]) goto fail;
-        uint32_t n = fun_arity(pa[0]);
-        for (uint32_t i = 1; i < n; ++i) ustack_.emplace_back(pa[i], pb[i]);
-        a = pa[n];
-        b = pb[n];
-        continue;
+        if (!revisit(pa, pb)) {
+          uint32_t n = fun_arity(pa[0]);
+          for (uint32_t i = 1; i < n; ++i) ustack_.emplace_back(pa[i], pb[i]);
+          a = pa[n];
+          b = pb[n];
+          continue;
+        }
       } else if (ta == TAG_LST) {
         Cell* pa = ptr_of(a);
         Cell* pb = ptr_of(b);
+        if (revisit(pa, pb)) goto next;
         ustack_.emplace_back(pa[0], pb[0]);
         a = pa[1];
         b = pb[1];
@@ -177,6 +189,7 @@ bool Machine::unify(Cell a, Cell b) {
         goto fail;  // distinct atoms or integers
       }
     }
+  next:
     if (ustack_.size() == base) return true;
     a = ustack_.back().first;
     b = ustack_.back().second;
@@ -185,6 +198,10 @@ bool Machine::unify(Cell a, Cell b) {
 fail:
   ustack_.resize(base);
   return false;
+}
+
+void Machine::check_node_budget(size_t& visited) {
+  if (++visited > size_t(H - heap_base) * 4 + (size_t(1) << 22)) representation_error("cyclic_term");
 }
 
 // Standard order: Var < Number < Atom < Compound.
@@ -200,7 +217,9 @@ static int type_rank(Cell c) {
 
 int Machine::compare(Cell a, Cell b) {
   std::vector<std::pair<Cell, Cell>> stack;
+  size_t visited = 0;
   for (;;) {
+    check_node_budget(visited);
     a = deref(a);
     b = deref(b);
     if (a != b) {
@@ -216,7 +235,7 @@ int Machine::compare(Cell a, Cell b) {
           if (x < y) return -1;
           if (x > y) return 1;
           if (fa != fb) return fa ? -1 : 1;  // 1.0 @< 1
-          if (std::isnan(x) || std::isnan(y)) return 0;
+          if (fa && std::signbit(x) != std::signbit(y)) return std::signbit(x) ? -1 : 1;  // -0.0 @< 0.0
           break;
         }
         case 3: {
@@ -287,7 +306,9 @@ bool Machine::list_to_vector(Cell l, std::vector<Cell>& out) {
 void Machine::term_variables(Cell t, std::vector<Cell>& vars) {
   std::unordered_set<Cell*> seen;
   std::vector<Cell> stack{t};
+  size_t visited = 0;
   while (!stack.empty()) {
+    check_node_budget(visited);
     Cell c = deref(stack.back());
     stack.pop_back();
     switch (tag_of(c)) {
@@ -311,7 +332,9 @@ void Machine::term_variables(Cell t, std::vector<Cell>& vars) {
 
 bool Machine::is_ground(Cell t) {
   std::vector<Cell> stack{t};
+  size_t visited = 0;
   while (!stack.empty()) {
+    check_node_budget(visited);
     Cell c = deref(stack.back());
     stack.pop_back();
     switch (tag_of(c)) {
@@ -341,7 +364,9 @@ Cell Machine::store(Cell t, Arena& arena, uint32_t* nvars, std::unordered_map<Ce
   // Iterative copy: (source cell, destination slot).
   Cell root = 0;
   std::vector<std::pair<Cell, Cell*>> work{{t, &root}};
+  size_t visited = 0;
   while (!work.empty()) {
+    check_node_budget(visited);
     auto [c, dst] = work.back();
     work.pop_back();
     c = deref(c);
@@ -434,7 +459,9 @@ std::string Machine::variant_key(Cell t) {
   std::unordered_map<Cell*, uint32_t> vm;
   std::vector<Cell> stack{t};
   auto put64 = [&](uint64_t v) { key.append(reinterpret_cast<const char*>(&v), 8); };
+  size_t visited = 0;
   while (!stack.empty()) {
+    check_node_budget(visited);
     Cell c = deref(stack.back());
     stack.pop_back();
     switch (tag_of(c)) {

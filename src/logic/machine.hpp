@@ -274,6 +274,13 @@ struct Number {
   double as_double() const { return is_int ? double(i) : f; }
 };
 
+struct PairHash {
+  size_t operator()(const std::pair<Cell*, Cell*>& p) const {
+    return std::hash<uint64_t>()(reinterpret_cast<uint64_t>(p.first) * 0x9E3779B97F4A7C15ULL ^
+                                 reinterpret_cast<uint64_t>(p.second));
+  }
+};
+
 class Machine {
  public:
   explicit Machine(EngineOptions opts);
@@ -345,6 +352,9 @@ class Machine {
   bool variant(Cell a, Cell b);
   void term_variables(Cell t, std::vector<Cell>& vars);
   bool is_ground(Cell t);
+  // Walks over terms count their nodes against a budget that only a cyclic term (or one far
+  // larger than the heap) exceeds; then they raise representation_error(cyclic_term).
+  void check_node_budget(size_t& visited);
   uint32_t principal_functor(Cell c);  // STR, LST, ATM (arity 0); c dereferenced and callable
   Cell arg_of(Cell c, uint32_t i);     // i 0-based, c STR or LST
 
