@@ -164,10 +164,36 @@ constexpr StdOp kStandardOps[] = {
     {1, OpType::fx, "$"},
 };
 
+// Adds, replaces or removes an operator in a sorted entry vector (a template so that it can work
+// on OpTable's private entry type).
+template <class Entries>
+void add_op(Entries& entries, int priority, OpType type, const std::string& name) {
+  auto it = std::lower_bound(entries.begin(), entries.end(), name,
+                             [](const auto& e, const std::string& n) { return e.first < n; });
+  if (it == entries.end() || it->first != name) {
+    if (priority <= 0) return;
+    it = entries.insert(it, {name, {}});
+  }
+  OpTable::Def d{priority > 0 ? priority : 0, type};
+  switch (type) {
+    case OpType::fx: case OpType::fy: it->second.pre = d; break;
+    case OpType::xfx: case OpType::xfy: case OpType::yfx: it->second.in = d; break;
+    case OpType::xf: case OpType::yf: it->second.post = d; break;
+  }
+  const auto& e = it->second;
+  if (e.pre.priority == 0 && e.in.priority == 0 && e.post.priority == 0) entries.erase(it);
+}
+
 }  // namespace
 
 OpTable::OpTable() {
-  for (const StdOp& op : kStandardOps) add(op.priority, op.type, op.name);
+  // The standard table is built once (it is immutable) and copied into each OpTable.
+  static const decltype(entries_) kStandard = [] {
+    decltype(entries_) v;
+    for (const StdOp& op : kStandardOps) add_op(v, op.priority, op.type, op.name);
+    return v;
+  }();
+  entries_ = kStandard;
 }
 
 OpTable::Entry* OpTable::find(const std::string& name) {
@@ -182,22 +208,7 @@ const OpTable::Entry* OpTable::find(const std::string& name) const {
   return it != entries_.end() && it->first == name ? &it->second : nullptr;
 }
 
-void OpTable::add(int priority, OpType type, const std::string& name) {
-  auto it = std::lower_bound(entries_.begin(), entries_.end(), name,
-                             [](const auto& e, const std::string& n) { return e.first < n; });
-  if (it == entries_.end() || it->first != name) {
-    if (priority <= 0) return;
-    it = entries_.insert(it, {name, Entry{}});
-  }
-  Def d{priority > 0 ? priority : 0, type};
-  switch (type) {
-    case OpType::fx: case OpType::fy: it->second.pre = d; break;
-    case OpType::xfx: case OpType::xfy: case OpType::yfx: it->second.in = d; break;
-    case OpType::xf: case OpType::yf: it->second.post = d; break;
-  }
-  const Entry& e = it->second;
-  if (e.pre.priority == 0 && e.in.priority == 0 && e.post.priority == 0) entries_.erase(it);
-}
+void OpTable::add(int priority, OpType type, const std::string& name) { add_op(entries_, priority, type, name); }
 
 OpTable::Def OpTable::prefix(const std::string& name) const {
   const Entry* e = find(name);

@@ -230,7 +230,7 @@ void Lexer::next(Token& t) {
         }
         if (end) {
           t.kind = Tok::End;
-          t.text = ".";
+          t.text.assign(1, '.');
           ++pos_;
         } else {
           lex_symbol(t);

@@ -36,6 +36,43 @@ struct Pos {
 
 Pos pos_of(const Token& t) { return {t.offset, t.line, t.col}; }
 
+// Collects the elements of a list or an argument sequence: the first few directly in `dst`,
+// then in chunks (growing to a size the allocator maps and unmaps directly) that are moved into
+// `dst` once at the end and freed one by one, so that a list of millions of elements is neither
+// moved again and again as a vector grows nor held twice in memory.
+class Seq {
+ public:
+  explicit Seq(std::vector<Ast>& dst) : dst_(dst) {}
+
+  // A new element to parse into; valid until the next call.
+  Ast& next() {
+    if (chunks_.empty() && dst_.size() < kDirect) return dst_.emplace_back();
+    if (chunks_.empty() || chunks_.back().size() == chunks_.back().capacity()) {
+      const size_t cap = chunks_.empty() ? kFirstChunk : std::min(chunks_.back().capacity() * 2, kMaxChunk);
+      chunks_.emplace_back();
+      chunks_.back().reserve(cap);
+    }
+    return chunks_.back().emplace_back();
+  }
+
+  void finish() {
+    if (chunks_.empty()) return;
+    size_t total = dst_.size();
+    for (const auto& c : chunks_) total += c.size();
+    dst_.reserve(total);
+    for (auto& c : chunks_) {
+      for (Ast& e : c) dst_.push_back(std::move(e));
+      std::vector<Ast>().swap(c);
+    }
+    chunks_.clear();
+  }
+
+ private:
+  static constexpr size_t kDirect = 256, kFirstChunk = 1024, kMaxChunk = size_t{1} << 19;
+  std::vector<Ast>& dst_;
+  std::vector<std::vector<Ast>> chunks_;
+};
+
 bool can_start_term(const Token& t) {
   switch (t.kind) {
     case Tok::Name: case Tok::Var: case Tok::Int: case Tok::Float: case Tok::String: case Tok::BackQuote:
@@ -83,6 +120,7 @@ struct ParserState {
   bool resync = false;  // the last next() failed: skip to the next clause
   std::vector<std::pair<std::string, int>> vars;  // named variables and their occurrence counts
   std::unordered_map<std::string, size_t> var_index;
+  mutable std::vector<size_t> line_starts;  // for line_text()
 
   ParserState(std::string_view t, std::string f, OpTable& o, ParseOptions p)
       : text(t), file(std::make_shared<const std::string>(std::move(f))), ops(o), opts(p), lexer(t, file, opts) {}
@@ -377,10 +415,10 @@ struct ParserState {
   Info parse_list(Ast& out) {
     set_node(out, Ast::Kind::List, cur);
     out.name.clear();
+    Seq elems(out.args);
     int d = 0;
     for (;;) {
-      out.args.emplace_back();
-      const Info e = parse(out.args.back(), 1200, kStopComma | kStopBar);
+      const Info e = parse(elems.next(), 1200, kStopComma | kStopBar);
       d = std::max(d, e.depth);
       const Token& s = peek();
       if (s.is_punct(',')) {
@@ -400,6 +438,7 @@ struct ParserState {
       open.pop_back();
       break;
     }
+    elems.finish();
     if (out.tail) normalize_list(out);
     return {0, d + 1};
   }
@@ -479,10 +518,10 @@ struct ParserState {
   Info parse_args(Ast& out) {
     advance();  // '('
     open.push_back('(');
+    Seq args(out.args);
     int d = 0;
     for (;;) {
-      out.args.emplace_back();
-      const Info a = parse(out.args.back(), 1200, kStopComma);
+      const Info a = parse(args.next(), 1200, kStopComma);
       d = std::max(d, a.depth);
       const Token& s = peek();
       if (s.is_punct(',')) {
@@ -494,6 +533,7 @@ struct ParserState {
       open.pop_back();
       break;
     }
+    args.finish();
     if (out.args.size() == 2 && out.name == "[|]") list_cell(out);  // SWI-Prolog 7's list constructor
     return {0, d + 1};
   }
@@ -647,12 +687,13 @@ struct ParserState {
 
   std::string line_text(int line) const {
     if (line < 1) return {};
-    size_t b = 0;
-    for (int l = 1; l < line; ++l) {
-      size_t nl = text.find('\n', b);
-      if (nl == std::string_view::npos) return {};
-      b = nl + 1;
+    if (line_starts.empty()) {  // indexed on first use
+      line_starts.push_back(0);
+      for (size_t i = text.find('\n'); i != std::string_view::npos; i = text.find('\n', i + 1))
+        line_starts.push_back(i + 1);
     }
+    if (static_cast<size_t>(line) > line_starts.size()) return {};
+    const size_t b = line_starts[static_cast<size_t>(line) - 1];
     size_t e = text.find('\n', b);
     if (e == std::string_view::npos) e = text.size();
     if (e > b && text[e - 1] == '\r') --e;

@@ -330,10 +330,23 @@ class Writer {
     }
   }
 
+  // Skips List nodes without elements ([ | T] is T); null for the end of the list.
+  static const Ast* skip_empty(const Ast* t) {
+    while (t && t->kind == Ast::Kind::List && t->args.empty()) t = t->tail.get();
+    return t && t->is_nil() ? nullptr : t;
+  }
+
   // [a,b|T], for List nodes and '[|]'/2 cells alike; iterative over the elements and tails.
   void list(const Ast& first) {
+    const Ast* node = skip_empty(&first);
+    if (!node || (node->kind != Ast::Kind::List && !node->is_compound("[|]", 2))) {  // not a list after all
+      if (node)
+        term(*node, 999, kTop);
+      else
+        atom("[]");
+      return;
+    }
     putc('[');
-    const Ast* node = &first;
     size_t i = 0;
     const int saved = depth_;
     for (bool first_elem = true;; first_elem = false) {
@@ -343,14 +356,14 @@ class Writer {
       if (node->kind == Ast::Kind::List) {
         head = &node->args[i];
         more = i + 1 < node->args.size();
-        if (!more) after = node->tail.get();
+        if (!more) after = skip_empty(node->tail.get());
       } else {
         head = &node->args[0];
-        after = &node->args[1];
+        after = skip_empty(&node->args[1]);
       }
       if (!first_elem) putc(',');
       term(*head, 999, kTop);
-      if (!more && (!after || after->is_nil())) break;
+      if (!more && !after) break;
       if (o_.max_depth > 0 && ++depth_ >= o_.max_depth) {
         put("|...");
         break;

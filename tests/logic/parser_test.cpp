@@ -448,7 +448,10 @@ TEST(Parser, TermsNestedTooDeeply) {
 
 TEST(Parser, HugeFlatListsAndPrograms) {
   std::string text = "l([";
-  for (int i = 0; i < 1000000; ++i) text += (i ? "," : "") + std::to_string(i % 1000);
+  for (int i = 0; i < 1000000; ++i) {
+    if (i > 0) text += ',';
+    text += std::to_string(i % 1000);
+  }
   text += "]).";
   OpTable ops;
   auto t0 = std::chrono::steady_clock::now();
@@ -598,8 +601,8 @@ TEST(Parser, AstCopyIsDeep) {
   OpTable ops;
   Ast t = parse_term("f(g(X), [a,b|T], \"s\", 1.5)", "c", ops).term;
   Ast c = t;
-  t.args[0].args[0].name = "Y";
-  t.args[1].args[0].name = "z";
+  t.args[0].args[0].name.assign(1, 'Y');
+  t.args[1].args[0].name.assign(1, 'z');
   EXPECT_EQ(canon(c, ops), "f(g(X),[a,b|T],[115],1.5)");
   Ast d;
   d = c;

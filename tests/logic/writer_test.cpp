@@ -2134,6 +2134,16 @@ TEST(Writer, ListsInAnyShape) {
   empty.kind = Ast::Kind::List;
   EXPECT_EQ(format_term(empty, ops), "[]");
   EXPECT_EQ(format_term(Ast::list({}, std::make_unique<Ast>(Ast::var("T"))), ops), "T");
+  // A List node with no elements but a tail (not what the factory makes) is its tail.
+  Ast odd;
+  odd.kind = Ast::Kind::List;
+  odd.tail = std::make_unique<Ast>(Ast::var("T"));
+  EXPECT_EQ(format_term(odd, ops), "T");
+  Ast odd2;
+  odd2.kind = Ast::Kind::List;
+  odd2.args.push_back(Ast::atom("a"));
+  odd2.tail = std::make_unique<Ast>(std::move(odd));
+  EXPECT_EQ(format_term(odd2, ops), "[a|T]");
 }
 
 TEST(Writer, HugeListAndDeepTerm) {
