@@ -7,6 +7,7 @@ file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cp
 foreach(src ${bench_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
+  target_compile_definitions(${name} PRIVATE STRATA_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(${name} PRIVATE strata::logic benchmark::benchmark strata_warnings)
   foreach(layer ilp prob perception domain plan)
     if(TARGET strata_${layer})

@@ -23,7 +23,10 @@ Cell Machine::compile_term(CompileCtx& cx, Cell t) {
   switch (tag_of(t)) {
     case TAG_REF: {
       auto it = cx.vars.find(ptr_of(t));
-      if (it == cx.vars.end()) it = cx.vars.emplace(ptr_of(t), cx.nvars++).first;
+      if (it == cx.vars.end()) {
+        it = cx.vars.emplace(ptr_of(t), cx.nvars++).first;
+        return mk_tvar(it->second) | kFirstOcc;
+      }
       return mk_tvar(it->second);
     }
     case TAG_ATM:

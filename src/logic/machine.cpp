@@ -135,7 +135,7 @@ void Machine::undo_trail(size_t to) {
   }
 }
 
-bool Machine::unify(Cell a, Cell b) {
+bool Machine::unify_compound(Cell a, Cell b) {
   size_t base = ustack_.size();
   // After many steps, remember the compound pairs under way: meeting one again means the
   // terms are cyclic (rational trees), and the pair is taken as equal (bisimulation).

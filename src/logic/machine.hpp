@@ -50,10 +50,13 @@ inline Cell mk_int(int64_t v) { return (uint64_t(v) << 3) | TAG_INT; }
 inline Cell mk_fun(uint32_t f, uint32_t arity) { return (uint64_t(arity) << 40) | (uint64_t(f) << 3) | TAG_FUN; }
 inline uint32_t fun_arity(Cell c) { return uint32_t(c >> 40); }
 inline Cell mk_tvar(uint32_t i) { return (uint64_t(i) << 3) | TAG_TVAR; }
+// In clause code, the first occurrence of a variable (in head-then-body order) carries this
+// bit, so head unification binds it without looking and environments need no initialisation.
+constexpr uint64_t kFirstOcc = uint64_t(1) << 63;
 inline int64_t int_of(Cell c) { return int64_t(c) >> 3; }
 inline uint32_t atom_of(Cell c) { return uint32_t(c >> 3); }
 inline uint32_t fun_of(Cell c) { return uint32_t((c >> 3) & 0xFFFFFFFFu); }
-inline uint32_t tvar_of(Cell c) { return uint32_t(c >> 3); }
+inline uint32_t tvar_of(Cell c) { return uint32_t((c >> 3) & 0xFFFFFFFFu); }
 inline double flt_of(Cell c) {
   double d;
   std::memcpy(&d, ptr_of(c), sizeof d);
@@ -336,13 +339,31 @@ class Machine {
   // --- binding and trail
   std::vector<TrailEntry> trail;
   Cell* HB = nullptr;  // heap top at the most recent choicepoint
-  void bind(Cell* var, Cell value) {
+  [[gnu::always_inline]] void bind(Cell* var, Cell value) {
     if (var < HB) trail.push_back({var, *var});
     *var = value;
   }
   void trail_value(Cell* addr) { trail.push_back({addr, *addr}); }
   void undo_trail(size_t to);
-  bool unify(Cell a, Cell b);
+  bool unify(Cell a, Cell b) {
+    a = deref(a);
+    b = deref(b);
+    if (a == b) return true;
+    if (tag_of(a) == TAG_REF) {
+      if (tag_of(b) == TAG_REF && ptr_of(b) > ptr_of(a))
+        bind(ptr_of(b), a);  // the younger variable points to the older
+      else
+        bind(ptr_of(a), b);
+      return true;
+    }
+    if (tag_of(b) == TAG_REF) {
+      bind(ptr_of(b), a);
+      return true;
+    }
+    if (tag_of(a) != tag_of(b) || tag_of(a) == TAG_ATM || tag_of(a) == TAG_INT) return false;
+    return unify_compound(a, b);
+  }
+  bool unify_compound(Cell a, Cell b);
 
   // --- term utilities
   int compare(Cell a, Cell b);  // standard order: <0, 0, >0
@@ -507,6 +528,42 @@ class Machine {
   bool control(Pred* p, uint32_t arity, Env* e, Env* ce, const Goal* cp, uint64_t cut_b, uint64_t depth);
   bool head_unify(Cell tmpl, Cell t, Cell* frame);
   Cell build(Cell tmpl, Cell* frame);
+  // Inline first steps of build/head_unify for the common argument kinds.
+  Cell build_arg(Cell t, Cell* frame) {
+    switch (tag_of(t)) {
+      case TAG_TVAR: {
+        Cell& s = frame[tvar_of(t)];
+        if (t & kFirstOcc) s = new_var();
+        return s;
+      }
+      case TAG_STR:
+      case TAG_LST: return build(t, frame);
+      default: return t;
+    }
+  }
+  bool unify_arg(Cell t, Cell g, Cell* frame) {
+    switch (tag_of(t)) {
+      case TAG_TVAR: {
+        Cell& s = frame[tvar_of(t)];
+        if (t & kFirstOcc) {
+          s = deref(g);
+          return true;
+        }
+        return unify(s, g);
+      }
+      case TAG_ATM:
+      case TAG_INT: {
+        Cell d = deref(g);
+        if (d == t) return true;
+        if (tag_of(d) == TAG_REF) {
+          bind(ptr_of(d), t);
+          return true;
+        }
+        return false;
+      }
+      default: return head_unify(t, g, frame);
+    }
+  }
   Choice& push_choice(ChoiceKind k, uint32_t arity, Env* ce, const Goal* cp, uint64_t cut_b, uint64_t depth);
   void cut_to(size_t b);
   // Unwinds to the innermost active catch/3 whose catcher unifies with `ball` and starts its

@@ -55,7 +55,7 @@ Cell Machine::build(Cell t, Cell* frame) {
   switch (tag_of(t)) {
     case TAG_TVAR: {
       Cell& s = frame[tvar_of(t)];
-      if (s == 0) s = new_var();
+      if (t & kFirstOcc) s = new_var();
       return s;
     }
     case TAG_STR: {
@@ -63,7 +63,7 @@ Cell Machine::build(Cell t, Cell* frame) {
       uint32_t n = fun_arity(s[0]);
       Cell* p = alloc(n + 1);
       p[0] = s[0];
-      for (uint32_t i = 1; i <= n; ++i) p[i] = build(s[i], frame);
+      for (uint32_t i = 1; i <= n; ++i) p[i] = build_arg(s[i], frame);
       return mk_str(p);
     }
     case TAG_LST: {
@@ -73,11 +73,11 @@ Cell Machine::build(Cell t, Cell* frame) {
         Cell* s = ptr_of(t);
         Cell* p = alloc(2);
         *dst = mk_lst(p);
-        p[0] = build(s[0], frame);
+        p[0] = build_arg(s[0], frame);
         dst = p + 1;
         t = s[1];
       }
-      *dst = build(t, frame);
+      *dst = build_arg(t, frame);
       return root;
     }
     default: return t;  // atoms, integers, floats and boxed ground terms are shared
@@ -89,7 +89,7 @@ bool Machine::head_unify(Cell t, Cell g, Cell* frame) {
     switch (tag_of(t)) {
       case TAG_TVAR: {
         Cell& s = frame[tvar_of(t)];
-        if (s == 0) {
+        if (t & kFirstOcc) {
           s = deref(g);
           return true;
         }
@@ -126,7 +126,7 @@ bool Machine::head_unify(Cell t, Cell g, Cell* frame) {
         if (ts[0] != ds[0]) return false;
         uint32_t n = fun_arity(ts[0]);
         for (uint32_t i = 1; i < n; ++i)
-          if (!head_unify(ts[i], ds[i], frame)) return false;
+          if (!unify_arg(ts[i], ds[i], frame)) return false;
         t = ts[n];
         g = ds[n];
         continue;
@@ -140,7 +140,7 @@ bool Machine::head_unify(Cell t, Cell g, Cell* frame) {
         if (tag_of(d) != TAG_LST) return false;
         Cell* ts = ptr_of(t);
         Cell* ds = ptr_of(d);
-        if (!head_unify(ts[0], ds[0], frame)) return false;
+        if (!unify_arg(ts[0], ds[0], frame)) return false;
         t = ts[1];
         g = ds[1];
         continue;
@@ -169,7 +169,7 @@ static inline bool alive(const Clause* c, uint64_t gen) { return c->born <= gen 
 
 // Tries the clauses list[from..end) of p against A[0..arity). `ch` is the choicepoint being
 // retried (or null for a first call). Sets up E/P on success.
-bool Machine::try_clauses(Choice* ch, Pred* p, const std::vector<Clause*>* list, uint32_t from, uint32_t end,
+[[gnu::always_inline]] inline bool Machine::try_clauses(Choice* ch, Pred* p, const std::vector<Clause*>* list, uint32_t from, uint32_t end,
                           uint64_t gen, Env* ce, const Goal* cp, uint64_t cut_b, uint64_t depth,
                           uint64_t caller_cut) {
   uint32_t arity = p->arity;
@@ -222,11 +222,11 @@ bool Machine::try_clauses(Choice* ch, Pred* p, const std::vector<Clause*>* list,
     uint32_t nv = c->nvars;
     Env* e = reinterpret_cast<Env*>(alloc(kEnvHeader + nv));
     Cell* s = env_slots(e);
-    std::memset(s, 0, nv * sizeof(Cell));
-    for (uint32_t k = 0; k < arity; ++k)
-      if (!head_unify(c->head[k], A[k], s)) return false;
-    for (uint32_t k = 0; k < nv; ++k)
-      if (s[k] == 0) s[k] = mk_ref(s + k);
+    const Cell* head = c->head;
+    for (uint32_t k = 0; k < arity; ++k) {
+      Cell t = head[k];
+      if (!unify_arg(t, A[k], s)) return false;
+    }
     e->ce = ce;
     e->cp = cp;
     e->cut_b = p->transparent ? caller_cut : cut_b;
@@ -238,15 +238,18 @@ bool Machine::try_clauses(Choice* ch, Pred* p, const std::vector<Clause*>* list,
   }
   if (c->nvars > scratch_.size()) scratch_.resize(c->nvars * 2);
   Cell* s = scratch_.data();
-  std::memset(s, 0, c->nvars * sizeof(Cell));
-  for (uint32_t k = 0; k < arity; ++k)
-    if (!head_unify(c->head[k], A[k], s)) return false;
+  const Cell* head = c->head;
+  for (uint32_t k = 0; k < arity; ++k) {
+    Cell t = head[k];
+    if (!unify_arg(t, A[k], s)) return false;
+  }
   E = ce;
   P = cp;
   return true;
 }
 
-bool Machine::call_user(Pred* p, uint32_t arity, Env* ce, const Goal* cp, uint64_t depth, uint64_t caller_cut) {
+[[gnu::always_inline]] inline bool Machine::call_user(Pred* p, uint32_t arity, Env* ce, const Goal* cp,
+                                                     uint64_t depth, uint64_t caller_cut) {
   if (++inferences >= next_time_check_) check_limits();
   if (p->tabled) return call_tabled(p, arity, ce, cp, depth);
   const std::vector<Clause*>* list = p->clauses.get();
@@ -255,7 +258,7 @@ bool Machine::call_user(Pred* p, uint32_t arity, Env* ce, const Goal* cp, uint64
       existence_error("procedure", pred_indicator(p->name, p->arity));
     return false;
   }
-  list = select_clauses(p, arity);
+  if (list->size() >= 8) list = select_clauses(p, arity);
   return try_clauses(nullptr, p, list, 0, uint32_t(list->size()), generation, ce, cp, B, depth, caller_cut);
 }
 
@@ -663,7 +666,20 @@ bool Machine::run(bool resume) {
         }
         uint32_t n = g->arity;
         Cell* slots = env_slots(e);
-        for (uint32_t i = 0; i < n; ++i) A[i] = build(g->args[i], slots);
+        for (uint32_t i = 0; i < n; ++i) {
+          Cell t = g->args[i];
+          switch (tag_of(t)) {
+            case TAG_TVAR: {
+              Cell& s = slots[tvar_of(t)];
+              if (t & kFirstOcc) s = mk_ref(&s);  // a fresh variable: the slot itself
+              A[i] = s;
+              break;
+            }
+            case TAG_STR:
+            case TAG_LST: A[i] = build(t, slots); break;
+            default: A[i] = t; break;
+          }
+        }
         const Goal* next = g + 1;
         Env* ce;
         const Goal* cp;
