@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# generate_expected.sh [FILE.pl...] -- (re)make tests/golden/logic/*.expected
+# from SWI-Prolog (swipl 9.x), through swi_strata.pl, which implements the
+# strata CLI contract on SWI. Each program must load without any message.
+# Only for regeneration: the tests themselves never run swipl.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+. "$here/golden_lib.sh"
+command -v swipl >/dev/null || { echo "error: swipl not found" >&2; exit 2; }
+
+if [ $# -eq 0 ]; then set -- "$here"/logic/*.pl; fi
+status=0
+for f in "$@"; do
+  # Loading must be silent: no singleton, discontiguous or other warning.
+  msgs=$(swipl -q -g "consult('$f')" -t halt 2>&1 </dev/null) || true
+  if [ -n "$msgs" ]; then
+    echo "error: $f does not load cleanly in SWI-Prolog:" >&2
+    echo "$msgs" >&2
+    status=1
+    continue
+  fi
+  errlog=$(mktemp)
+  golden_run_file "$f" "${f%.pl}.expected" "$errlog" timeout 120 swipl -q "$here/swi_strata.pl" prove || status=1
+  rm -f "$errlog"
+  echo "wrote ${f%.pl}.expected ($(grep -c '^?- ' "${f%.pl}.expected") queries)"
+done
+exit $status

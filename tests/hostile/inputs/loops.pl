@@ -1,0 +1,3 @@
+p :- p, q.
+q.
+loop :- loop.

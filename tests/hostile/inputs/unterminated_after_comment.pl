@@ -1,0 +1,1 @@
+p :- q % a comment, but no final full stop

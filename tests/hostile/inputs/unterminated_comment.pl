@@ -1,0 +1,3 @@
+p.
+/* this comment is never closed
+q.
