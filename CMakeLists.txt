@@ -40,6 +40,10 @@ function(strata_add_layer name)
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endfunction()
 
+if(STRATA_BUILD_TESTS)
+  enable_testing()
+endif()
+
 add_subdirectory(src/logic)
 foreach(layer src/ilp prob perception src/domain src/plan)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${layer}/CMakeLists.txt)
@@ -49,7 +53,6 @@ endforeach()
 add_subdirectory(tools)
 
 if(STRATA_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(STRATA_BUILD_BENCH)

@@ -8,3 +8,10 @@ foreach(layer ilp prob perception domain plan)
   endif()
 endforeach()
 install(TARGETS strata RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Example programs a user can copy; each is built and run as a test.
+add_executable(engine_example examples/engine_example.cpp)
+target_link_libraries(engine_example PRIVATE strata::logic strata_warnings)
+if(STRATA_BUILD_TESTS)
+  add_test(NAME example.engine COMMAND engine_example)
+endif()

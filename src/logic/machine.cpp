@@ -558,7 +558,7 @@ struct ToAst {
       auto it = names->find(ptr_of(c));
       if (it != names->end()) return it->second;
     }
-    return "_G" + std::to_string(ptr_of(c) - m.heap_base);
+    return "_G" + std::to_string(ptr_of(c) - m.heap_base);  // SWI writes _123; tests fold both
   }
 
   [[noreturn]] void cyclic() { m.representation_error("cyclic_term"); }
