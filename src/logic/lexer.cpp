@@ -101,12 +101,14 @@ void append_utf8(std::string& out, uint32_t cp) {
 }
 
 Lexer::Lexer(std::string_view text, std::shared_ptr<const std::string> file, const ParseOptions& opts)
-    : text_(text), file_(std::move(file)), opts_(opts) {}
+    : text_(text), file_(std::move(file)), opts_(opts) {
+  if (text_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = line_start_ = bom_ = 3;  // a UTF-8 byte order mark
+}
 
 std::string Lexer::line_at(size_t offset) const {
   if (offset > text_.size()) offset = text_.size();
   size_t b = offset;
-  while (b > 0 && text_[b - 1] != '\n') --b;
+  while (b > bom_ && text_[b - 1] != '\n') --b;
   size_t e = text_.find('\n', offset);
   if (e == std::string_view::npos) e = text_.size();
   if (e > b && text_[e - 1] == '\r') --e;

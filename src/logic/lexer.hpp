@@ -96,6 +96,7 @@ class Lexer {
   ParseOptions opts_;
   size_t pos_ = 0;
   size_t line_start_ = 0;
+  size_t bom_ = 0;  // length of a byte order mark at the start of the text
   int line_ = 1;
 
   int col_of(size_t off) const { return static_cast<int>(off - line_start_) + 1; }

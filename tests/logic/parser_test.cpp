@@ -527,6 +527,13 @@ TEST(Parser, EndOfClause) {
   EXPECT_EQ(parse_program("", "e.pl", ops).size(), 0u);
   EXPECT_EQ(parse_program("  % only a comment\n", "e.pl", ops).size(), 0u);
   EXPECT_EQ(error_of("a").message(), "unexpected end of file in clause (missing '.')");
+  // A UTF-8 byte order mark is skipped (and not counted in columns).
+  auto bom = parse_program("\xEF\xBB\xBF" "a.\nb.", "e.pl", ops);
+  ASSERT_EQ(bom.size(), 2u);
+  EXPECT_EQ(bom[0].loc.col, 1);
+  ParseError e = error_of("\xEF\xBB\xBF  x y.");
+  EXPECT_EQ(e.location().col, 5);
+  EXPECT_EQ(e.source_line(), "  x y.");
 }
 
 TEST(Parser, Unicode) {
