@@ -1,7 +1,7 @@
 // Engine benchmarks: naive reverse (LIPS) and what the ILP learner does most, testing one
 // clause against 1,000 examples over a fact base of 10,000 facts. Prints figures; with
 // --emit DIR also writes the Prolog programs it ran, so tools/bench can time SWI-Prolog on them.
-#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -12,11 +12,18 @@
 #include "strata/logic/engine.hpp"
 
 using namespace strata::logic;
-using Clock = std::chrono::steady_clock;
+// CPU time of this thread: the figure SWI-Prolog's statistics(cputime, T) gives, and one that
+// other load on the machine does not inflate.
+struct Clock {
+  using time_point = double;
+  static double now() {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + double(ts.tv_nsec) * 1e-9;
+  }
+};
 
-static double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+static double seconds_since(double t0) { return Clock::now() - t0; }
 
 static std::string read_file(const std::string& p) {
   std::ifstream in(p);
@@ -37,6 +44,7 @@ static std::string ilp_program() {
   static const char* const materials[] = {"stone", "brick", "glass", "wood"};
   static const char* const colours[] = {"red", "green", "blue", "yellow", "white"};
   std::vector<uint64_t> left(blocks);
+  o << ":- discontiguous on/2, material/2, colour/2, size/2, left_of/2.\n";
   for (int i = 0; i < blocks; ++i) {
     left[size_t(i)] = rnd(blocks);
     o << "on(b" << i << ",b" << rnd(blocks) << ").\n";
@@ -78,7 +86,7 @@ int main(int argc, char** argv) {
     e.prove("empty_loop(" + std::to_string(reps) + ")");
     double te = seconds_since(t1);
     double lips = 496.0 * double(reps) / std::max(1e-9, t - te);
-    std::printf("nrev30: %ld runs in %.3f s (loop overhead %.3f s): %.2f M LIPS\n", reps, t, te, lips / 1e6);
+    std::printf("nrev30: %ld runs in %.3f s CPU (loop overhead %.3f s): %.2f M LIPS\n", reps, t, te, lips / 1e6);
   }
   // clause testing
   {
