@@ -22,6 +22,11 @@ for f in "$@"; do
   errlog=$(mktemp)
   golden_run_file "$f" "${f%.pl}.expected" "$errlog" timeout 120 swipl -q "$here/swi_strata.pl" prove || status=1
   rm -f "$errlog"
-  echo "wrote ${f%.pl}.expected ($(grep -c '^?- ' "${f%.pl}.expected") queries)"
+  blocks=$(grep -c '^?- ' "${f%.pl}.expected") queries=$(golden_queries "$f" | wc -l)
+  if [ "$blocks" -ne "$queries" ]; then
+    echo "error: ${f%.pl}.expected has $blocks blocks for $queries queries" >&2
+    status=1
+  fi
+  echo "wrote ${f%.pl}.expected ($blocks queries)"
 done
 exit $status
