@@ -20,13 +20,16 @@ for f in "$@"; do
     continue
   fi
   errlog=$(mktemp)
-  golden_run_file "$f" "${f%.pl}.expected" "$errlog" timeout 120 swipl -q "$here/swi_strata.pl" prove || status=1
+  # Written beside the target and renamed, so a half-written file is never seen.
+  tmp=${f%.pl}.expected.tmp.$$
+  golden_run_file "$f" "$tmp" "$errlog" timeout 120 swipl -q "$here/swi_strata.pl" prove || status=1
   rm -f "$errlog"
-  blocks=$(grep -c '^?- ' "${f%.pl}.expected") queries=$(golden_queries "$f" | wc -l)
+  blocks=$(grep -c '^?- ' "$tmp") queries=$(golden_queries "$f" | wc -l)
   if [ "$blocks" -ne "$queries" ]; then
-    echo "error: ${f%.pl}.expected has $blocks blocks for $queries queries" >&2
-    status=1
+    echo "error: $f: $blocks blocks for $queries queries" >&2
+    rm -f "$tmp"; status=1; continue
   fi
+  mv "$tmp" "${f%.pl}.expected"
   echo "wrote ${f%.pl}.expected ($blocks queries)"
 done
 exit $status
