@@ -24,3 +24,9 @@ endif()
 if(STRATA_BUILD_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
+
+# find_package(strata) works after cmake --install.
+add_test(NAME install.find_package
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/install-test)
+set_tests_properties(install.find_package PROPERTIES TIMEOUT 600)

@@ -185,7 +185,7 @@ void Engine::Query::close() {
 }
 
 Engine::Query Engine::query(std::string_view goal_text) {
-  ReadClause rc = parse_term(goal_text, "<query>", m_->ops, m_->opts.parse);
+  ReadClause rc = parse_term(goal_text, "<goal>", m_->ops, m_->opts.parse);
   return query(rc.term, rc.var_names);
 }
 

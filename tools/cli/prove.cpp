@@ -23,6 +23,7 @@ int cmd_prove(const std::vector<std::string>& argv) {
   Args a(argv, {});
   a.check_known({"max-depth", "max-steps", "timeout", "max-memory", "max-answers"});
   if (a.positional().size() != 2) throw UsageError("expected FILE.pl and GOAL");
+  if (a.positional()[1].find_first_not_of(" \t\r\n") == std::string::npos) throw UsageError("the goal is empty");
   uint64_t max_answers = a.get_u64("max-answers", UINT64_MAX);
   Engine e(engine_options(a));
   e.set_output(&std::cout);
