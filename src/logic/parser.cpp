@@ -1,10 +1,13 @@
 // parser.cpp — operator-precedence, recursive-descent Prolog reader.
 //
-// Recursion is bounded: every nested term goes through Impl::parse(), which counts its depth
-// against ParseOptions::max_depth, and every term carries its nesting depth so that left-nested
-// operator chains (1+1+1+...) are bounded too. Lists are read iteratively into one flat node.
+// Recursion is bounded: every nested term goes through ParserState::parse(), which counts its
+// depth against ParseOptions::max_depth, and every term carries its nesting depth so that
+// left-nested operator chains (1+1+1+...) are bounded too. Lists are read iteratively into one
+// flat node. The recursive functions keep their frames small (about 250 bytes per level; errors
+// are built out of line), so that the default limit of 10000 needs under 3 MB of stack.
 #include "strata/logic/parser.hpp"
 
+#include <algorithm>
 #include <unordered_map>
 #include <utility>
 
@@ -601,7 +604,10 @@ struct ParserState {
 
   void reset_clause() {
     vars.clear();
-    var_index.clear();
+    if (var_index.bucket_count() > 1024)
+      var_index = {};  // clear() would sweep the buckets a huge clause left, for every clause after it
+    else
+      var_index.clear();
     open.clear();
     depth = 0;
   }
@@ -616,10 +622,7 @@ struct ParserState {
   // Skips what is left of a clause that failed to parse.
   void recover() {
     // The clause end may already be among the tokens read ahead.
-    if (have_cur && (cur.kind == Tok::End || cur.kind == Tok::Eof)) {
-      la_count = 0;
-      return;
-    }
+    if (have_cur && (cur.kind == Tok::End || cur.kind == Tok::Eof)) return;  // it failed after its end
     for (size_t k = 0; k < la_count; ++k) {
       if (la[(la_head + k) % 3].kind == Tok::End || la[(la_head + k) % 3].kind == Tok::Eof) {
         la_head = (la_head + k + 1) % 3;

@@ -499,6 +499,12 @@ TEST(Parser, RecoversAfterAnError) {
   EXPECT_EQ(p.line_text(2), "b(.");
   EXPECT_EQ(p.line_text(5), "e.");
   EXPECT_EQ(p.line_text(6), "");
+  // An error in a directive, found after its end: reading goes on with the next clause.
+  Parser q(":- op(9999, xfx, foo).\nok.\n'unterminated\n", "r.pl", ops);
+  EXPECT_THROW(q.next(), ParseError);
+  EXPECT_EQ(canon(q.next()->term, ops), "ok");
+  EXPECT_THROW(q.next(), ParseError);
+  EXPECT_FALSE(q.next().has_value());
 }
 
 TEST(Parser, ParseTerm) {

@@ -8,6 +8,12 @@
 // The parser reads one clause (a term followed by `.`) at a time. Directives `:- op(P,T,N)`
 // are applied to the OpTable as soon as they are read, so later clauses parse with the new
 // operator; every directive is also returned to the caller, who decides what else it means.
+//
+// Reading follows SWI-Prolog 9, with these choices: `'[]'` and `[]` are the same atom "[]";
+// an infix `|` of priority >= 1100 is read as `;` ((a|b) is ;(a,b)); `-` directly followed by a
+// number is a negative number (`- 1` is -(1)); arguments and list elements may be operator terms
+// of any priority but ','. Every Ast node's `loc` is where its text starts. `?- G` directives are
+// returned as `:-(G)`. After a ParseError, next() resumes after the end of the failing clause.
 #pragma once
 
 #include <optional>
