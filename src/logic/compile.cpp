@@ -206,6 +206,32 @@ void Machine::compile_body(CompileCtx& cx, Cell body, std::vector<Goal>& out, bo
     emit(call1_pred_, body, 1);
     return;
   }
+  // findall/3,4 and forall/2 with a goal written in the clause: compile the goal into an
+  // auxiliary predicate now, so that running it is a plain call rather than a meta-call.
+  const std::string& fname = syms.name(f.name);
+  int goal_arg = -1;
+  if ((fname == "findall" && (f.arity == 3 || f.arity == 4)) || (fname == "aggregate_all" && f.arity == 3)) goal_arg = 1;
+  if (fname == "forall" && f.arity == 2) goal_arg = 0;
+  if (goal_arg >= 0) {
+    Cell g = deref(arg_of(body, uint32_t(goal_arg)));
+    bool plain_call = tag_of(g) == TAG_STR || tag_of(g) == TAG_ATM;
+    if (plain_call && tag_of(g) == TAG_STR) {
+      const Functor gf = functors_[fun_of(*ptr_of(g))];
+      plain_call = gf.name == A_COMMA || gf.name == A_SEMI || gf.name == A_ARROW || gf.name == A_NOT ||
+                   gf.name == A_NOT2 || gf.name == A_SOFTARROW;
+    } else {
+      plain_call = false;
+    }
+    if (plain_call) {
+      std::vector<Cell> vars;
+      Pred* aux = compile_aux(cx, {wrap_call(g)}, false, vars, g);
+      std::vector<Cell> args(f.arity);
+      for (uint32_t i = 0; i < f.arity; ++i) args[i] = arg_of(body, i);
+      args[size_t(goal_arg)] = make_struct(aux->functor, vars.data(), uint32_t(vars.size()));
+      emit(pred(fid), make_struct(fid, args.data(), f.arity), f.arity);
+      return;
+    }
+  }
   emit(pred(fid), body, f.arity);
   (void)transparent_context;
 }

@@ -27,6 +27,7 @@ Cell* Arena::alloc(size_t n) {
     chunks_.emplace_back(new Cell[size]);
     used_ = 0;
     cap_ = size;
+    if (chunks_.size() == 1) first_cap_ = size;
   }
   Cell* p = chunks_.back().get() + used_;
   used_ += n;

@@ -110,10 +110,18 @@ class Arena {
  public:
   Cell* alloc(size_t n);
   void clear() { chunks_.clear(); used_ = cap_ = 0; }
+  /// Forgets the contents but keeps the first chunk for reuse.
+  void reset() {
+    if (chunks_.size() > 1) chunks_.resize(1);
+    if (!chunks_.empty()) {
+      used_ = 0;
+      cap_ = first_cap_;
+    }
+  }
 
  private:
   std::vector<std::unique_ptr<Cell[]>> chunks_;
-  size_t used_ = 0, cap_ = 0;
+  size_t used_ = 0, cap_ = 0, first_cap_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -445,8 +453,17 @@ class Machine {
   void clear_tables();
   uint64_t rng_state_ = 0x853c49e6748fea9bULL;
   void push_between(Cell* args, int64_t next, int64_t hi);
-  Collector& collector(size_t i) { return *collectors_[i]; }
+  // findall/3 collectors, a stack; objects are kept for reuse (collector_top_ is the live size).
   std::vector<std::unique_ptr<Collector>> collectors_;
+  size_t collector_top_ = 0;
+  size_t push_collector() {
+    if (collector_top_ == collectors_.size()) collectors_.push_back(std::make_unique<Collector>());
+    Collector& c = *collectors_[collector_top_];
+    c.arena.reset();
+    c.items.clear();
+    return collector_top_++;
+  }
+  void pop_collectors(size_t to) { collector_top_ = std::min(collector_top_, to); }
   std::unordered_map<uint32_t, std::pair<std::unique_ptr<Arena>, Cell>> globals;  // nb_setval
   uint64_t flag_unknown_fails() const { return opts.unknown_fails; }
 
@@ -500,6 +517,7 @@ class Machine {
   Cell* query_base_h_ = nullptr;
 
   std::vector<std::pair<Cell, Cell>> ustack_;  // unification work stack
+  std::vector<Cell> findall_items_, findall_frame_;
 
   void init_builtins();
   void load_library();

@@ -420,8 +420,7 @@ bool Machine::control(Pred* p, uint32_t arity, Env* e, Env* ce, const Goal* cp, 
     case C_FINDALL:
     case C_FINDALL4: {
       ++inferences;
-      size_t ci = collectors_.size();
-      collectors_.push_back(std::make_unique<Collector>());
+      size_t ci = push_collector();
       Choice& c = push_choice(ChoiceKind::Findall, p->arity, ce, cp, cut_b, depth);
       c.aux = ci;
       Env* ke = make_env(fa_body_, 2, nullptr, nullptr, 0, depth);
@@ -546,7 +545,7 @@ bool Machine::handle_throw(Cell ball, bool& ok) {
       undo_trail(tr0);
       continue;
     }
-    if (c.kind == ChoiceKind::Findall) collectors_.resize(c.aux);
+    if (c.kind == ChoiceKind::Findall) pop_collectors(c.aux);
     --B;
   }
   std::vector<Cell> frame(nv, 0);
@@ -583,14 +582,17 @@ bool Machine::backtrack() {
         const Goal* cp = c.cp;
         --B;
         Machine_set_hb(*this);
-        std::vector<Cell> items;
-        items.reserve(col.items.size());
-        std::vector<Cell> frame;
+        std::vector<Cell>& items = findall_items_;
+        items.clear();
         for (auto& [t, nv] : col.items) {
-          frame.assign(nv, 0);
-          items.push_back(instantiate(t, frame.data()));
+          if (nv == 0 && tag_of(t) != TAG_STR && tag_of(t) != TAG_LST && tag_of(t) != TAG_FLT) {
+            items.push_back(t);  // atomic
+            continue;
+          }
+          findall_frame_.assign(nv, 0);
+          items.push_back(instantiate(t, findall_frame_.data()));
         }
-        collectors_.resize(c.aux);
+        pop_collectors(c.aux);
         Cell list = make_list(items, tail);
         if (unify(result, list)) {
           E = ce;
@@ -944,7 +946,7 @@ void Machine::close_query() {
   undo_trail(query_base_tr_);
   H = query_base_h_;
   Machine_set_hb(*this);
-  collectors_.clear();
+  pop_collectors(0);
   --query_depth_;
   if (query_depth_ == 0) {
     graveyard.clear();
