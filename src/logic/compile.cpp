@@ -38,13 +38,7 @@ Cell Machine::compile_term(CompileCtx& cx, Cell t) {
     }
     default: break;
   }
-  if (is_ground(t)) {
-    uint32_t nv = 0;
-    Cell g = store(t, cx.clause->arena, &nv);
-    Cell* box = cx.clause->arena.alloc(1);
-    *box = g;
-    return mk_ref(box);
-  }
+  if (is_ground(t)) return intern_ground(t);
   if (tag_of(t) == TAG_STR) {
     Cell* s = ptr_of(t);
     uint32_t n = fun_arity(s[0]);
@@ -66,6 +60,21 @@ Cell Machine::compile_term(CompileCtx& cx, Cell t) {
   }
   *dst = compile_term(cx, t);
   return root;
+}
+
+// Ground compound terms of clauses are hash-consed: one copy per engine for each distinct term,
+// shared by every clause (and every run-time use) that mentions it.
+Cell Machine::intern_ground(Cell t) {
+  std::string key = variant_key(t);
+  auto it = ground_pool_.find(key);
+  if (it != ground_pool_.end()) return it->second;
+  uint32_t nv = 0;
+  Cell g = store(t, ground_arena_, &nv);
+  Cell* box = ground_arena_.alloc(1);
+  *box = g;
+  Cell ref = mk_ref(box);
+  ground_pool_.emplace(std::move(key), ref);
+  return ref;
 }
 
 const Cell* Machine::compile_args(CompileCtx& cx, Cell goal, uint32_t n) {

@@ -254,6 +254,7 @@ EngineStats Engine::stats() const {
   s.inferences = m_->inferences;
   s.choicepoints = m_->choicepoints_made;
   s.clauses = m_->count_clauses();
+  s.ground_terms = m_->ground_term_count();
   return s;
 }
 

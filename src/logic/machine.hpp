@@ -444,6 +444,7 @@ class Machine {
   bool query_open = false;
   std::vector<std::pair<std::string, Cell>> query_vars;
   size_t count_clauses() const;
+  size_t ground_term_count() const { return ground_pool_.size(); }
 
   // --- statistics
   uint64_t inferences = 0;
@@ -517,6 +518,10 @@ class Machine {
   Cell* query_base_h_ = nullptr;
 
   std::vector<std::pair<Cell, Cell>> ustack_;  // unification work stack
+  // Hash-consed ground terms of clause code (see intern_ground).
+  std::unordered_map<std::string, Cell> ground_pool_;
+  Arena ground_arena_;
+  Cell intern_ground(Cell t);
   std::vector<Cell> findall_items_, findall_frame_;
 
   void init_builtins();

@@ -259,3 +259,11 @@ TEST(Engine, MetaCallWithControlConstructs) {
   EXPECT_EQ(prove(p, "forall(p(X), X > 0)").size(), 1u);
   EXPECT_EQ(prove(p, "maplist(p, [1, 3])").size(), 1u);
 }
+
+TEST(Engine, GroundTermsAreHashConsed) {
+  Engine e;
+  uint64_t before = e.stats().ground_terms;
+  e.consult_string("p([1,2,3], f(a)).\nq(f(a)).\nr(X) :- X = [1,2,3].\n", "t.pl");
+  EXPECT_EQ(e.stats().ground_terms - before, 2u);  // [1,2,3] and f(a), once each
+  EXPECT_EQ(e.answers("p(L, T), q(T), r(L)").size(), 1u);
+}

@@ -88,7 +88,8 @@ class IoError : public std::runtime_error {
 struct EngineStats {
   uint64_t inferences = 0;   ///< predicate calls
   uint64_t choicepoints = 0;
-  uint64_t clauses = 0;      ///< clauses in the database now
+  uint64_t clauses = 0;      ///< user clauses in the database now
+  uint64_t ground_terms = 0; ///< distinct ground compound terms of clause code (hash-consed, shared)
 };
 
 class Machine;  // the implementation (src/logic/machine.hpp)
