@@ -5,6 +5,7 @@
 #include "strata/logic/ast.hpp"
 #include "strata/logic/engine.hpp"
 #include "strata/logic/parser.hpp"
+#include "strata/logic/weighted.hpp"
 #include "strata/logic/writer.hpp"
 
 #if __has_include("strata/prob/bdd.hpp")
@@ -12,4 +13,7 @@
 #endif
 #if __has_include("strata/ilp/learner.hpp")
 #include "strata/ilp/learner.hpp"
+#endif
+#if __has_include("strata/perception/perception.hpp")
+#include "strata/perception/perception.hpp"
 #endif
