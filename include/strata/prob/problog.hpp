@@ -1,0 +1,103 @@
+// strata/prob/problog.hpp — ProbLog programs: reading, relevant grounding, exact inference.
+//
+// A ProbLog program is Prolog with probabilistic facts `0.7::a.`, probabilistic clauses
+// `0.6::h(X) :- b(X).` (one independent choice per grounding of the clause), annotated
+// disjunctions `0.6::m(b,stone); 0.3::m(b,brick) :- c.` (with `<-` accepted for `:-`), flexible
+// probabilities (`P::a(X) :- w(X,W), P is 1/W.`), `query/1` (ground or not), `evidence/1,2`.
+//
+// Pipeline, each stage printable:
+//   1. the program is read with strata's parser and rewritten into plain Prolog for the engine;
+//   2. grounding runs a tabled meta-interpreter from the queries and evidence only, recording the
+//      ground rules it uses (the relevant ground program: GroundProgram, `to_string()`);
+//   3. each ground atom becomes a BDD over the probabilistic choices: strongly connected
+//      components are processed bottom-up, a positive cycle is iterated to its least fixpoint
+//      (so reachability on cyclic graphs is exact), negation is allowed when stratified;
+//   4. query probabilities are weighted model counts, conditioned on the evidence.
+//
+// Example:
+//   strata::prob::ProbLog pl = strata::prob::ProbLog::from_string(
+//       "0.3::burglary. 0.2::earthquake.\n"
+//       "alarm :- burglary. alarm :- earthquake.\nquery(alarm).\n", "alarm.pl");
+//   for (const auto& r : pl.evaluate()) std::cout << r.atom << ": " << r.p << "\n";  // alarm: 0.44
+//
+// Errors (ProbLogError, with the file and line where one is known): a probability outside
+// [0,1], an annotated disjunction whose probabilities sum above 1, a non-ground probabilistic
+// choice, evidence with probability 0, a cycle through negation, an unknown predicate.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "strata/logic/engine.hpp"
+#include "strata/logic/weighted.hpp"
+#include "strata/prob/bdd.hpp"
+
+namespace strata::prob {
+
+class ProbLogError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ProbLogOptions {
+  logic::Limits limits;        ///< limits of the grounding proof
+  size_t bdd_node_limit = 50'000'000;  ///< live BDD nodes before compilation gives up
+};
+
+/// The relevant ground program: atoms, their ground rules, and the probabilistic choices.
+struct GroundProgram {
+  struct Literal {
+    enum Kind : uint8_t { Atom, NegAtom, Choice } kind;
+    uint32_t index;   ///< atom id, or choice id
+  };
+  struct Choice {
+    std::string group;  ///< the clause instance it belongs to, e.g. "c3(b17)"
+    uint32_t head;      ///< which head of its annotated disjunction
+    double p;           ///< probability of this head
+  };
+  std::vector<std::string> atoms;                     ///< ground atoms, as text
+  std::vector<std::vector<std::vector<Literal>>> rules;  ///< per atom: bodies (conjunctions)
+  std::vector<Choice> choices;
+  std::vector<uint32_t> queries;                      ///< atom ids
+  std::vector<std::pair<uint32_t, bool>> evidence;    ///< atom id, value
+
+  /// Prints the ground program as ProbLog-like text: choices, then rules, queries, evidence.
+  std::string to_string() const;
+};
+
+struct QueryResult {
+  std::string atom;
+  double p = 0;
+};
+
+class ProbLog {
+ public:
+  static ProbLog from_file(const std::string& path, ProbLogOptions opts = {});
+  static ProbLog from_string(const std::string& text, const std::string& name = "<string>",
+                             ProbLogOptions opts = {});
+  ProbLog(ProbLog&&) noexcept;
+  ProbLog& operator=(ProbLog&&) noexcept;
+  ~ProbLog();
+
+  /// Adds evidence (e.g. from the command line) before grounding.
+  void add_evidence(const std::string& atom, bool value);
+  /// Adds weighted atoms and categorical groups (perception's hand-over) as probabilistic
+  /// facts and annotated disjunctions of the program, before grounding.
+  void add_weighted(const std::vector<logic::WeightedAtom>& atoms,
+                    const std::vector<logic::CategoricalGroup>& groups = {});
+
+  /// Grounds (once) and returns the relevant ground program.
+  const GroundProgram& ground();
+  /// P(query | evidence) for every query, in the order of the program's query/1 facts (a
+  /// non-ground query contributes each of its ground answers).
+  std::vector<QueryResult> evaluate();
+
+ private:
+  ProbLog();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace strata::prob

@@ -1,0 +1,496 @@
+// ProbLog programs: rewriting into plain Prolog, relevant grounding with a tabled
+// meta-interpreter run by the engine, BDD compilation with least fixpoints over positive cycles,
+// and weighted model counting.
+#include "strata/prob/problog.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <unordered_map>
+
+#include "strata/logic/parser.hpp"
+#include "strata/logic/writer.hpp"
+#include "strata/prob/wmc.hpp"
+
+namespace strata::prob {
+
+using logic::Ast;
+
+namespace {
+
+// The meta-interpreter. '$g'(G) proves a user atom G, recording for each ground instance the
+// literals of the rule instance used: pos(A), neg(A) and ch(K, I, Vars, Ps) for the choice of
+// head I of the probabilistic clause K under the grounding Vars. Builtins are run directly.
+const char* const kGrounder = R"PL(
+:- table '$g'/1.
+'$g'(G) :- '$rule'(G, B), '$gb'(B, L), '$rec'(G, L).
+'$rec'(G, L) :- ( ground(G) -> true ; throw(error(instantiation_error, nonground_atom(G))) ), assertz('$gr'(G, L)).
+'$user'(A) :- callable(A), functor(A, N, Ar), '$udef'(N, Ar).
+'$gb'(V, _) :- var(V), !, throw(error(instantiation_error, call(V))).
+'$gb'(true, []) :- !.
+'$gb'((A, B), L) :- !, '$gb'(A, LA), '$gb'(B, LB), append(LA, LB, L).
+'$gb'((C -> T ; E), L) :- !, ( '$det'(C) -> ( call(C) -> '$gb'(T, L) ; '$gb'(E, L) )
+                            ; throw(error(domain_error(deterministic_condition, C), if_then_else)) ).
+'$gb'((A ; B), L) :- !, ( '$gb'(A, L) ; '$gb'(B, L) ).
+'$gb'(\+ A, L) :- !, '$gneg'(A, L).
+'$gb'(not(A), L) :- !, '$gneg'(A, L).
+'$gb'(call(G), L) :- !, '$gb'(G, L).
+'$gb'('$choice'(K, I, V, Ps), [ch(K, I, V, Qs)]) :- !,
+    ( ground(V) -> true ; throw(error(instantiation_error, nonground_probabilistic_clause(K))) ),
+    '$evals'(Ps, Qs).
+'$gb'(A, L) :- '$user'(A), !, '$g'(A), L = [pos(A)].
+'$gb'(A, []) :- '$is_defined'(A), !, call(A).
+'$gb'(A, _) :- functor(A, N, Ar), throw(error(existence_error(procedure, N/Ar), A)).
+'$gneg'(A, L) :- ( ground(A) -> true ; throw(error(instantiation_error, nonground_negation(A))) ),
+    ( '$user'(A) -> forall('$g'(A), true), L = [neg(A)]
+    ; '$is_defined'(A) -> \+ call(A), L = []
+    ; functor(A, N, Ar), throw(error(existence_error(procedure, N/Ar), A)) ).
+'$det'(V) :- var(V), !, fail.
+'$det'((A, B)) :- !, '$det'(A), '$det'(B).
+'$det'(A) :- \+ '$user'(A).
+'$evals'([], []).
+'$evals'([E|Es], [P|Ps]) :- catch(P0 is E, _, throw(error(type_error(probability, E), choice))), P is float(P0), '$evals'(Es, Ps).
+'$ground_goal'(Q) :- '$user'(Q), !, forall('$g'(Q), true).
+'$ground_goal'(Q) :- '$is_defined'(Q), !.
+'$ground_goal'(Q) :- functor(Q, N, Ar), throw(error(existence_error(procedure, N/Ar), Q)).
+'$ground_all' :- forall('$query'(Q), '$ground_goal'(Q)), forall('$evidence'(A, _), '$ground_goal'(A)).
+'$query_answers'(Q, As) :- '$query'(Q), ( '$user'(Q) -> findall(Q, '$g'(Q), As0), sort(As0, As1), '$keep_order'(As0, As1, As) ; As = [] ).
+'$keep_order'(As0, _, As) :- list_to_set(As0, As).
+)PL";
+
+std::string text(const Ast& a, const logic::OpTable& ops) { return logic::format_term(a, ops); }
+
+void collect_vars(const Ast& a, std::vector<std::string>& out) {
+  if (a.kind == Ast::Kind::Var) {
+    if (a.name != "_" && std::find(out.begin(), out.end(), a.name) == out.end()) out.push_back(a.name);
+    return;
+  }
+  for (const Ast& x : a.args) collect_vars(x, out);
+  if (a.tail) collect_vars(*a.tail, out);
+}
+
+// Annotated heads of `h`: (probability expression, atom) pairs, or empty for a plain head.
+bool annotated_heads(const Ast& h, std::vector<std::pair<Ast, Ast>>& out) {
+  if (h.is_compound("::", 2)) {
+    out.emplace_back(h.args[0], h.args[1]);
+    return true;
+  }
+  if (h.is_compound(";", 2)) {
+    std::vector<std::pair<Ast, Ast>> l, r;
+    if (annotated_heads(h.args[0], l) && annotated_heads(h.args[1], r)) {
+      out.insert(out.end(), l.begin(), l.end());
+      out.insert(out.end(), r.begin(), r.end());
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string loc_prefix(const logic::Location& l) { return l.line ? l.str() + ": " : std::string(); }
+
+}  // namespace
+
+struct ProbLog::Impl {
+  ProbLogOptions opts;
+  std::string name;
+  std::ostringstream program;  // the rewritten Prolog program
+  std::vector<std::string> defined;
+  size_t next_clause = 0;
+  logic::OpTable ops;
+  bool grounded = false;
+  GroundProgram gp;
+
+  void define(const Ast& head) {
+    std::string key;
+    if (head.kind == Ast::Kind::Atom) key = "'$udef'(" + logic::format_atom(head.name) + ",0).";
+    else if (head.kind == Ast::Kind::Compound)
+      key = "'$udef'(" + logic::format_atom(head.name) + "," + std::to_string(head.args.size()) + ").";
+    else if (head.kind == Ast::Kind::List) key = "'$udef'('[|]',2).";
+    else return;
+    if (std::find(defined.begin(), defined.end(), key) == defined.end()) defined.push_back(key);
+  }
+
+  void add_clause(const logic::ReadClause& rc) {
+    const Ast& t = rc.term;
+    if (t.is_compound(":-", 1) || t.is_compound("?-", 1)) {
+      program << ":- " << text(t.args[0], ops) << ".\n";
+      return;
+    }
+    Ast head = t, body = Ast::atom("true");
+    if (t.is_compound(":-", 2) || t.is_compound("<-", 2)) {
+      head = t.args[0];
+      body = t.args[1];
+    }
+    std::string b = text(body, ops);
+    if (head.is_compound("query", 1)) {
+      program << "'$query'(" << text(head.args[0], ops) << ") :- " << b << ".\n";
+      return;
+    }
+    if (head.is_compound("evidence", 1) || head.is_compound("evidence", 2)) {
+      std::string v = head.args.size() == 2 ? text(head.args[1], ops) : "true";
+      program << "'$evidence'(" << text(head.args[0], ops) << "," << v << ") :- " << b << ".\n";
+      return;
+    }
+    std::vector<std::pair<Ast, Ast>> heads;
+    if (!annotated_heads(head, heads)) {
+      define(head);
+      std::string h = text(head, ops);
+      program << "'$rule'(" << h << ",(" << b << ")).\n";
+      program << h << " :- " << b << ".\n";  // for builtins that call it (findall, forall, ...)
+      return;
+    }
+    size_t k = next_clause++;
+    std::vector<std::string> vars;
+    collect_vars(t, vars);
+    std::string v = "v(" + std::to_string(k);
+    for (auto& x : vars) v += "," + x;
+    v += ")";
+    std::string ps = "[";
+    for (size_t i = 0; i < heads.size(); ++i) ps += (i ? "," : "") + text(heads[i].first, ops);
+    ps += "]";
+    for (size_t i = 0; i < heads.size(); ++i) {
+      const Ast& a = heads[i].second;
+      if (a.kind != Ast::Kind::Atom && a.kind != Ast::Kind::Compound)
+        throw ProbLogError(loc_prefix(rc.loc) + "error: the head of a probabilistic clause is not an atom: " +
+                           text(a, ops));
+      define(a);
+      program << "'$rule'(" << text(a, ops) << ",((" << b << "),'$choice'(" << k << "," << i << "," << v << ","
+              << ps << "))).\n";
+    }
+  }
+
+  void load_text(const std::string& src, const std::string& file) {
+    logic::ParseOptions po;
+    try {
+      for (const auto& rc : logic::parse_program(src, file, ops, po)) add_clause(rc);
+    } catch (const logic::ParseError& e) {
+      throw ProbLogError(e.what());
+    }
+  }
+
+  void run_grounding();
+  std::vector<QueryResult> evaluate();
+};
+
+ProbLog::ProbLog() : impl_(std::make_unique<Impl>()) {}
+ProbLog::ProbLog(ProbLog&&) noexcept = default;
+ProbLog& ProbLog::operator=(ProbLog&&) noexcept = default;
+ProbLog::~ProbLog() = default;
+
+ProbLog ProbLog::from_string(const std::string& text, const std::string& name, ProbLogOptions opts) {
+  ProbLog pl;
+  pl.impl_->opts = opts;
+  pl.impl_->name = name;
+  // ProbLog's own operators
+  pl.impl_->ops.add(700, logic::OpType::xfx, "::");
+  pl.impl_->ops.add(1200, logic::OpType::xfx, "<-");
+  pl.impl_->load_text(text, name);
+  return pl;
+}
+
+ProbLog ProbLog::from_file(const std::string& path, ProbLogOptions opts) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ProbLogError(path + ": cannot open: " + std::strerror(errno));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return from_string(ss.str(), path, opts);
+}
+
+void ProbLog::add_evidence(const std::string& atom, bool value) {
+  impl_->grounded = false;
+  impl_->program << "'$evidence'((" << atom << ")," << (value ? "true" : "false") << ").\n";
+}
+
+void ProbLog::add_weighted(const std::vector<logic::WeightedAtom>& atoms,
+                           const std::vector<logic::CategoricalGroup>& groups) {
+  std::ostringstream src;
+  src.precision(17);
+  for (const auto& a : atoms) src << a.p << "::" << a.atom << ".\n";
+  for (const auto& g : groups) {
+    for (size_t i = 0; i < g.atoms.size(); ++i) src << (i ? "; " : "") << g.atoms[i].p << "::" << g.atoms[i].atom;
+    if (!g.condition.empty()) src << " :- " << g.condition;
+    src << ".\n";
+  }
+  impl_->grounded = false;
+  impl_->load_text(src.str(), "<weighted atoms>");
+}
+
+const GroundProgram& ProbLog::ground() {
+  if (!impl_->grounded) impl_->run_grounding();
+  return impl_->gp;
+}
+
+std::vector<QueryResult> ProbLog::evaluate() {
+  ground();
+  return impl_->evaluate();
+}
+
+// Grounding ------------------------------------------------------------------------------------
+
+void ProbLog::Impl::run_grounding() {
+  logic::EngineOptions eo;
+  eo.limits = opts.limits;
+  logic::Engine e(eo);
+  std::string src = program.str();
+  std::string decls = ":- dynamic('$gr'/2).\n:- dynamic('$query'/1).\n:- dynamic('$evidence'/2).\n"
+                      ":- dynamic('$rule'/2).\n:- dynamic('$udef'/2).\n";
+  for (auto& d : defined) decls += d + "\n";
+  try {
+    e.consult_string(decls, "<declarations>");
+    e.consult_string(kGrounder, "<grounder>");
+    e.consult_string(src, name);
+  } catch (const logic::ParseError& err) {
+    throw ProbLogError(err.what());
+  }
+  try {
+    if (!e.prove("'$ground_all'")) throw ProbLogError(name + ": error: grounding failed");
+  } catch (const logic::PrologError& err) {
+    throw ProbLogError(name + ": error: " + err.what());
+  }
+  GroundProgram g;
+  std::unordered_map<std::string, uint32_t> atom_id;
+  auto atom = [&](const Ast& a) {
+    std::string t = logic::format_term(a, ops);
+    auto it = atom_id.find(t);
+    if (it != atom_id.end()) return it->second;
+    uint32_t id = uint32_t(g.atoms.size());
+    g.atoms.push_back(t);
+    g.rules.emplace_back();
+    atom_id.emplace(t, id);
+    return id;
+  };
+  std::map<std::string, std::vector<uint32_t>> group_choices;  // group -> choice ids per head
+  std::unordered_map<std::string, bool> seen_rule;
+  auto q = e.query("'$gr'(G, L)");
+  while (q.next()) {
+    Ast ga = q.binding("G"), la = q.binding("L");
+    std::string key = logic::format_term(ga, ops) + "|" + logic::format_term(la, ops);
+    if (!seen_rule.emplace(key, true).second) continue;
+    uint32_t head = atom(ga);
+    std::vector<GroundProgram::Literal> body;
+    for (const Ast& lit : la.args) {
+      if (lit.is_compound("pos", 1)) {
+        body.push_back({GroundProgram::Literal::Atom, atom(lit.args[0])});
+      } else if (lit.is_compound("neg", 1)) {
+        body.push_back({GroundProgram::Literal::NegAtom, atom(lit.args[0])});
+      } else if (lit.is_compound("ch", 4)) {
+        std::string grp = logic::format_term(lit.args[2], ops);
+        uint32_t i = uint32_t(lit.args[1].ival);
+        auto& ids = group_choices[grp];
+        if (ids.empty()) {
+          const Ast& ps = lit.args[3];
+          double sum = 0;
+          for (size_t h = 0; h < ps.args.size(); ++h) {
+            double p = ps.args[h].kind == Ast::Kind::Float ? ps.args[h].fval : double(ps.args[h].ival);
+            if (!(p >= 0 && p <= 1))
+              throw ProbLogError(name + ": error: probability " + logic::format_term(ps.args[h], ops) +
+                                 " outside [0,1] in " + grp);
+            sum += p;
+            ids.push_back(uint32_t(g.choices.size()));
+            g.choices.push_back({grp, uint32_t(h), p});
+          }
+          if (sum > 1 + 1e-9)
+            throw ProbLogError(name + ": error: the probabilities of an annotated disjunction sum to " +
+                               std::to_string(sum) + " > 1 in " + grp);
+        }
+        body.push_back({GroundProgram::Literal::Choice, ids.at(i)});
+      }
+    }
+    g.rules[head].push_back(std::move(body));
+  }
+  q.close();
+  auto qa = e.query("'$query_answers'(Q, As)");
+  while (qa.next()) {
+    Ast qq = qa.binding("Q"), as = qa.binding("As");
+    bool ground_query = true;
+    std::vector<std::string> vs;
+    collect_vars(qq, vs);
+    ground_query = vs.empty();
+    if (ground_query) {
+      uint32_t id = atom(qq);
+      if (std::find(g.queries.begin(), g.queries.end(), id) == g.queries.end()) g.queries.push_back(id);
+    } else {
+      for (const Ast& a : as.args) {
+        uint32_t id = atom(a);
+        if (std::find(g.queries.begin(), g.queries.end(), id) == g.queries.end()) g.queries.push_back(id);
+      }
+    }
+  }
+  qa.close();
+  auto ev = e.query("'$evidence'(A, V)");
+  while (ev.next()) {
+    Ast a = ev.binding("A"), v = ev.binding("V");
+    std::vector<std::string> vs;
+    collect_vars(a, vs);
+    if (!vs.empty()) throw ProbLogError(name + ": error: non-ground evidence " + logic::format_term(a, ops));
+    bool val = v.is_atom("true");
+    if (!val && !v.is_atom("false"))
+      throw ProbLogError(name + ": error: evidence value must be true or false: " + logic::format_term(v, ops));
+    g.evidence.emplace_back(atom(a), val);
+  }
+  gp = std::move(g);
+  grounded = true;
+}
+
+std::string GroundProgram::to_string() const {
+  std::ostringstream o;
+  o.precision(10);
+  for (size_t c = 0; c < choices.size(); ++c)
+    o << "% choice c" << c << ": " << choices[c].p << "::head " << choices[c].head << " of " << choices[c].group << "\n";
+  for (size_t a = 0; a < atoms.size(); ++a) {
+    for (const auto& body : rules[a]) {
+      o << atoms[a];
+      for (size_t i = 0; i < body.size(); ++i) {
+        o << (i ? ", " : " :- ");
+        const Literal& l = body[i];
+        if (l.kind == Literal::Atom) o << atoms[l.index];
+        else if (l.kind == Literal::NegAtom) o << "\\+ " << atoms[l.index];
+        else o << "c" << l.index;
+      }
+      o << ".\n";
+    }
+  }
+  for (uint32_t q : queries) o << "query(" << atoms[q] << ").\n";
+  for (auto [a, v] : evidence) o << "evidence(" << atoms[a] << "," << (v ? "true" : "false") << ").\n";
+  return o.str();
+}
+
+// Compilation and evaluation ---------------------------------------------------------------
+
+std::vector<QueryResult> ProbLog::Impl::evaluate() {
+  const GroundProgram& g = gp;
+  size_t n = g.atoms.size();
+  // Variables: for an annotated disjunction with heads 1..k, independent y_i with
+  // q_i = p_i / (1 - p_1 - ... - p_{i-1}); head i holds when ~y_1 & ... & ~y_{i-1} & y_i.
+  BddOptions bo;
+  bo.node_limit = opts.bdd_node_limit;
+  BddManager mgr(0, bo);
+  std::vector<double> weights;
+  std::vector<Var> choice_var(g.choices.size());
+  std::vector<Bdd> choice_bdd(g.choices.size());
+  for (size_t c = 0; c < g.choices.size(); ++c) {
+    const auto& ch = g.choices[c];
+    double before = 0;
+    Bdd prefix = mgr.bdd_true();
+    for (size_t d = c - ch.head; d < c; ++d) {
+      before += g.choices[d].p;
+      prefix &= ~mgr.var(choice_var[d]);
+    }
+    double rest = 1 - before;
+    double q = rest <= 1e-15 ? 0.0 : std::min(1.0, ch.p / rest);
+    Var v = mgr.new_var();
+    weights.push_back(q);
+    choice_var[c] = v;
+    choice_bdd[c] = prefix & mgr.var(v);
+  }
+  // Strongly connected components of the atom graph (Tarjan, iterative), children first.
+  std::vector<int> index(n, -1), low(n, 0), comp(n, -1);
+  std::vector<uint32_t> stack, order_out;
+  std::vector<bool> on(n, false);
+  std::vector<std::vector<uint32_t>> comps;
+  int counter = 0;
+  auto succ = [&](uint32_t a) {
+    std::vector<uint32_t> s;
+    for (const auto& body : g.rules[a])
+      for (const auto& l : body)
+        if (l.kind != GroundProgram::Literal::Choice) s.push_back(l.index);
+    return s;
+  };
+  for (uint32_t root = 0; root < n; ++root) {
+    if (index[root] != -1) continue;
+    std::vector<std::pair<uint32_t, size_t>> work{{root, 0}};
+    std::vector<std::vector<uint32_t>> succs{succ(root)};
+    index[root] = low[root] = counter++;
+    stack.push_back(root);
+    on[root] = true;
+    while (!work.empty()) {
+      auto& [v, i] = work.back();
+      auto& sv = succs.back();
+      if (i < sv.size()) {
+        uint32_t w = sv[i++];
+        if (index[w] == -1) {
+          index[w] = low[w] = counter++;
+          stack.push_back(w);
+          on[w] = true;
+          work.emplace_back(w, 0);
+          succs.push_back(succ(w));
+        } else if (on[w]) {
+          low[v] = std::min(low[v], index[w]);
+        }
+        continue;
+      }
+      if (low[v] == index[v]) {
+        std::vector<uint32_t> c;
+        uint32_t w;
+        do {
+          w = stack.back();
+          stack.pop_back();
+          on[w] = false;
+          comp[w] = int(comps.size());
+          c.push_back(w);
+        } while (w != v);
+        comps.push_back(std::move(c));
+      }
+      uint32_t done = v;
+      work.pop_back();
+      succs.pop_back();
+      if (!work.empty()) low[work.back().first] = std::min(low[work.back().first], low[done]);
+    }
+  }
+  std::vector<Bdd> value(n, mgr.bdd_false());
+  for (size_t ci = 0; ci < comps.size(); ++ci) {
+    const auto& c = comps[ci];
+    bool cyclic = c.size() > 1;
+    for (uint32_t a : c)
+      for (const auto& body : g.rules[a])
+        for (const auto& l : body) {
+          if (l.kind == GroundProgram::Literal::Choice || comp[l.index] != int(ci)) continue;
+          cyclic = true;
+          if (l.kind == GroundProgram::Literal::NegAtom)
+            throw ProbLogError(name + ": error: cycle through negation involving " + g.atoms[a] +
+                               " (the program is not stratified)");
+        }
+    for (;;) {
+      bool changed = false;
+      for (uint32_t a : c) {
+        Bdd f = mgr.bdd_false();
+        for (const auto& body : g.rules[a]) {
+          Bdd conj = mgr.bdd_true();
+          for (const auto& l : body) {
+            if (l.kind == GroundProgram::Literal::Choice) conj &= choice_bdd[l.index];
+            else if (l.kind == GroundProgram::Literal::Atom) conj &= value[l.index];
+            else conj &= ~value[l.index];
+            if (conj.is_false()) break;
+          }
+          f |= conj;
+          if (f.is_true()) break;
+        }
+        if (f.id() != value[a].id()) {
+          value[a] = f;
+          changed = true;
+        }
+      }
+      if (!cyclic || !changed) break;
+    }
+  }
+  Bdd evidence = mgr.bdd_true();
+  for (auto [a, v] : g.evidence) evidence &= v ? value[a] : ~value[a];
+  auto w = probability_weights(weights);
+  std::vector<QueryResult> out;
+  WmcCircuit ec(evidence);
+  double pe = ec.evaluate(w)[0];
+  if (!g.evidence.empty() && pe <= 0)
+    throw ProbLogError(name + ": error: the evidence is inconsistent (its probability is 0)");
+  for (uint32_t qa : g.queries) {
+    WmcCircuit qc(value[qa] & evidence);
+    double pq = qc.evaluate(w)[0];
+    out.push_back({g.atoms[qa], g.evidence.empty() ? pq : pq / pe});
+  }
+  return out;
+}
+
+}  // namespace strata::prob

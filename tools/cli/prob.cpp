@@ -1,0 +1,60 @@
+// strata prob: ProbLog inference.
+#ifdef STRATA_HAVE_prob
+#include <cstdio>
+#include <iostream>
+
+#include "cli.hpp"
+#include "strata/prob/problog.hpp"
+
+namespace strata::cli {
+
+int cmd_prob(const std::vector<std::string>& argv) {
+  Args a(argv, {});
+  a.check_known({"emit", "evidence", "timeout", "max-steps", "max-depth"});
+  if (a.positional().size() != 1) throw UsageError("expected one FILE.pl");
+  prob::ProbLogOptions o;
+  o.limits.max_seconds = a.get_double("timeout", 300);
+  o.limits.max_steps = a.get_u64("max-steps", o.limits.max_steps);
+  o.limits.max_depth = a.get_u64("max-depth", o.limits.max_depth);
+  try {
+    prob::ProbLog pl = prob::ProbLog::from_file(a.positional()[0], o);
+    if (auto ev = a.get("evidence")) {
+      // --evidence 'atom' or 'atom=false'; several separated by ';'
+      std::string s = *ev;
+      size_t start = 0;
+      while (start <= s.size()) {
+        size_t end = s.find(';', start);
+        std::string item = s.substr(start, end == std::string::npos ? std::string::npos : end - start);
+        if (!item.empty()) {
+          bool value = true;
+          auto eq = item.rfind('=');
+          if (eq != std::string::npos && (item.substr(eq + 1) == "true" || item.substr(eq + 1) == "false")) {
+            value = item.substr(eq + 1) == "true";
+            item = item.substr(0, eq);
+          }
+          pl.add_evidence(item, value);
+        }
+        if (end == std::string::npos) break;
+        start = end + 1;
+      }
+    }
+    if (auto emit = a.get("emit")) {
+      if (*emit != "ground") throw UsageError("--emit takes: ground");
+      std::cout << pl.ground().to_string();
+      return 0;
+    }
+    for (const auto& r : pl.evaluate()) std::printf("%s: %.10g\n", r.atom.c_str(), r.p);
+  } catch (const prob::ProbLogError& e) {
+    std::string m = e.what();
+    std::cerr << m << (m.empty() || m.back() != '\n' ? "\n" : "");
+    return 2;
+  } catch (const logic::LimitExceeded& e) {
+    std::cerr << "strata prob: error: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace strata::cli
+
+#endif  // STRATA_HAVE_prob
