@@ -43,5 +43,6 @@ struct Command {
 
 int cmd_prove(const std::vector<std::string>& args);
 int cmd_check(const std::vector<std::string>& args);
+int cmd_prob(const std::vector<std::string>& args);
 
 }  // namespace strata::cli

@@ -17,6 +17,10 @@ static const Command kCommands[] = {
     {"prove", "prove [--max-depth N] [--max-steps N] [--timeout S] [--max-memory MB] [--max-answers N] FILE.pl GOAL",
      "print every answer of GOAL against FILE.pl, as SWI-Prolog's print/1 writes it", cmd_prove},
     {"check", "check FILE.pl...", "parse the files and report their errors", cmd_check},
+#ifdef STRATA_HAVE_prob
+    {"prob", "prob [--emit ground] [--evidence 'ATOM[=true|false];...'] [--timeout S] FILE.pl",
+     "ProbLog inference: the probability of every query, given the evidence", cmd_prob},
+#endif
 };
 
 static void usage(std::FILE* f) {
