@@ -172,10 +172,20 @@ struct CountSemiring {
   bool is_one(double a) const { return a == 1; }
 };
 
+// Order settings of the compile benchmarks: 0 natural, 1 dfs, 2 force, 3 force + sifting
+// during the build (BddOptions::auto_reorder).
 OrderHeuristic heuristic(int64_t k) {
   return k == 0 ? OrderHeuristic::Natural : k == 1 ? OrderHeuristic::Dfs : OrderHeuristic::Force;
 }
-const char* heuristic_name(int64_t k) { return k == 0 ? "natural" : k == 1 ? "dfs" : "force"; }
+const char* heuristic_name(int64_t k) {
+  return k == 0 ? "natural" : k == 1 ? "dfs" : k == 2 ? "force" : "force+sift";
+}
+BddOptions options_for(const Formula& f, Formula::Node q, int64_t k) {
+  BddOptions o;
+  o.order = variable_order(f, {q}, heuristic(k));
+  o.auto_reorder = k == 3;
+  return o;
+}
 
 // --- benchmarks ------------------------------------------------------------------------------
 
@@ -190,7 +200,7 @@ void BM_GridReachCompile(benchmark::State& state) {
   for (auto _ : state) {
     Formula f;
     const auto q = reach_formula(f, g, 0, g.nodes - 1);
-    BddManager m(f.num_vars(), BddOptions{.order = variable_order(f, {q}, heuristic(state.range(1)))});
+    BddManager m(f.num_vars(), options_for(f, q, state.range(1)));
     const Bdd b = m.build(f, q);
     const WmcCircuit c(b);
     prob = c.evaluate(probability_weights(p))[0];
@@ -202,8 +212,8 @@ void BM_GridReachCompile(benchmark::State& state) {
   state.counters["gates"] = static_cast<double>(gates);
   state.counters["p"] = prob;
 }
-BENCHMARK(BM_GridReachCompile)->ArgsProduct({{3, 4}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_GridReachCompile)->Args({5, 2})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_GridReachCompile)->ArgsProduct({{3, 4}, {0, 1, 2, 3}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GridReachCompile)->ArgsProduct({{5}, {2, 3}})->Unit(benchmark::kMillisecond)->Iterations(2);
 
 // The same query computed by BDD operations to the fixpoint (no formula).
 void BM_GridReachFixpoint(benchmark::State& state) {
@@ -233,7 +243,7 @@ void BM_GridPathsDnf(benchmark::State& state) {
   for (auto _ : state) {
     Formula f;
     const auto q = paths_dnf(f, g, 0, g.nodes - 1);
-    BddManager m(f.num_vars(), BddOptions{.order = variable_order(f, {q}, heuristic(state.range(1)))});
+    BddManager m(f.num_vars(), options_for(f, q, state.range(1)));
     const Bdd b = m.build(f, q);
     prob = wmc(b, probability_weights(p));
     nodes = b.node_count();
@@ -244,7 +254,8 @@ void BM_GridPathsDnf(benchmark::State& state) {
   state.counters["gates"] = static_cast<double>(gates);
   state.counters["p"] = prob;
 }
-BENCHMARK(BM_GridPathsDnf)->ArgsProduct({{3, 4}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GridPathsDnf)->ArgsProduct({{3, 4}, {0, 1, 2, 3}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GridPathsDnf)->ArgsProduct({{5}, {0, 3}})->Unit(benchmark::kMillisecond)->Iterations(2);
 
 // Reachability between nodes 0 and n-1 of a random graph G(n, 0.3).
 void BM_RandomGraphReach(benchmark::State& state) {
@@ -256,7 +267,7 @@ void BM_RandomGraphReach(benchmark::State& state) {
   for (auto _ : state) {
     Formula f;
     const auto q = reach_formula(f, g, 0, n - 1);
-    BddManager m(f.num_vars(), BddOptions{.order = variable_order(f, {q}, heuristic(state.range(1)))});
+    BddManager m(f.num_vars(), options_for(f, q, state.range(1)));
     const Bdd b = m.build(f, q);
     prob = wmc(b, probability_weights(p));
     nodes = b.node_count();
@@ -266,7 +277,32 @@ void BM_RandomGraphReach(benchmark::State& state) {
   state.counters["bdd"] = static_cast<double>(nodes);
   state.counters["p"] = prob;
 }
-BENCHMARK(BM_RandomGraphReach)->ArgsProduct({{10, 14}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RandomGraphReach)->ArgsProduct({{10, 14}, {0, 1, 2, 3}})->Unit(benchmark::kMillisecond);
+
+// One explicit reorder() after the build (timed alone): shrinks the circuit that is then
+// evaluated many times. Arg 0: 0 = grid reach formula, 1 = grid path DNF (dfs order); arg 1:
+// grid side.
+void BM_ReorderAfterBuild(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(1));
+  const Graph g = grid(n);
+  size_t before = 0, after = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Formula f;
+    const auto q = state.range(0) == 0 ? reach_formula(f, g, 0, g.nodes - 1) : paths_dnf(f, g, 0, g.nodes - 1);
+    BddManager m(f.num_vars(), BddOptions{.order = variable_order(
+                                              f, {q}, state.range(0) == 0 ? OrderHeuristic::Force : OrderHeuristic::Dfs)});
+    const Bdd b = m.build(f, q);
+    before = b.node_count();
+    state.ResumeTiming();
+    m.reorder();
+    after = b.node_count();
+  }
+  state.SetLabel(state.range(0) == 0 ? "reach/force" : "paths/dfs");
+  state.counters["before"] = static_cast<double>(before);
+  state.counters["after"] = static_cast<double>(after);
+}
+BENCHMARK(BM_ReorderAfterBuild)->Args({0, 4})->Args({0, 5})->Args({1, 4})->Unit(benchmark::kMillisecond);
 
 // n-queens: compile the constraints, count the solutions by WMC in the counting semiring.
 void BM_Queens(benchmark::State& state) {

@@ -1,45 +1,15 @@
 // BddManager: node store, unique tables, computed table, the iterative apply engine and
 // garbage collection (see strata/prob/bdd.hpp).
-#include "strata/prob/bdd.hpp"
-
 #include <algorithm>
 #include <bit>
 #include <cassert>
 
+#include "bdd_internal.hpp"
+#include "strata/prob/bdd.hpp"
+
 namespace strata::prob {
 
-namespace {
-
-constexpr uint32_t kTrue = 0;    // edge to the terminal
-constexpr uint32_t kFalse = 1;   // its complement
-constexpr uint32_t kNil = 0xFFFFFFFFu;
-constexpr uint32_t kTermLevel = 0xFFFFFFFFu;
-constexpr uint32_t kFreeLevel = 0xFFFFFFFEu;
-// Binary operations store a tag in the third cache-key slot; tags are never valid edges.
-constexpr uint32_t kTagBase = 0xFFFFFFF0u;
-constexpr uint32_t kMaxNodes = 0x7FFFFFF0u;  // node indices stay below, edges below kTagBase
-
-enum Op : uint8_t { kAnd, kXor, kIte, kExists, kRestrict };
-constexpr uint32_t tag(Op op) { return kTagBase + op; }
-
-constexpr unsigned kInitialCacheLog2 = 14;
-constexpr size_t kInitialBuckets = 16;  // per level
-// Depth up to which AND / XOR recurse on the C++ stack (about 80 bytes per level); deeper
-// subproblems go to the iterative engine.
-constexpr unsigned kMaxRecursion = 256;
-constexpr uint64_t kDeadlineMask = 0xFFF;
-
-inline uint64_t hash_pair(uint32_t a, uint32_t b) {
-  return ((static_cast<uint64_t>(a) << 32) | b) * 0x9E3779B97F4A7C15ull;
-}
-
-inline uint64_t hash_triple(uint32_t f, uint32_t g, uint32_t h) {
-  uint64_t x = f + static_cast<uint64_t>(g) * 0xC2B2AE3D27D4EB4Full + static_cast<uint64_t>(h) * 0x165667B19E3779F9ull;
-  x ^= x >> 29;
-  return x * 0x9E3779B97F4A7C15ull;
-}
-
-}  // namespace
+using namespace detail;
 
 LimitExceeded::LimitExceeded(std::string limit, uint64_t value)
     : CompileError("strata::prob: " + limit + " exceeded (" + std::to_string(value) + ")"),
@@ -78,6 +48,10 @@ BddManager::BddManager(uint32_t num_vars, BddOptions options) {
   gc_min_ = std::max<size_t>(options.gc_threshold, 1);
   gc_threshold_ = std::min(gc_min_, node_limit_);
   max_cache_log2_ = std::clamp<unsigned>(options.max_cache_log2, kInitialCacheLog2, 30);
+  auto_reorder_ = options.auto_reorder;
+  reorder_min_ = std::max<size_t>(options.reorder_threshold, 1);
+  reorder_threshold_ = reorder_min_;
+  max_growth_ = std::max(1.0, options.max_growth);
   resize_cache(kInitialCacheLog2);
 }
 
@@ -118,13 +92,15 @@ BddManager::Stats BddManager::stats() const {
   s.cache_lookups = lookups_;
   s.cache_hits = hits_;
   s.steps = steps_;
+  s.reorderings = reorderings_;
+  s.swaps = swaps_;
   return s;
 }
 
 // --- nodes and unique tables ----------------------------------------------------------------
 
 uint32_t BddManager::alloc() {
-  if (live_ >= gc_threshold_) {
+  if (live_ >= gc_threshold_ && !reordering_) {
     collect();
     const size_t slack = std::max<size_t>(1, node_limit_ / 16);
     if (live_ + slack > node_limit_) throw LimitExceeded("node_limit", node_limit_);

@@ -50,6 +50,11 @@ std::vector<Bdd> BddManager::build(const Formula& f, std::span<const Formula::No
     }
     for (Formula::Node c : kids)
       if (--uses[c] == 0) val[c] = Bdd();
+    // A safe point (no operation in flight, every intermediate result is a handle).
+    if (auto_reorder_ && live_ >= reorder_threshold_) {
+      reorder();
+      reorder_threshold_ = std::max(reorder_min_, 2 * live_);
+    }
   }
   std::vector<Bdd> out;
   out.reserve(roots.size());

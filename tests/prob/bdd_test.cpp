@@ -1012,3 +1012,129 @@ TEST(Bdd, Errors) {
   EXPECT_EQ(a.build(f, r).var(), 4u);
   EXPECT_EQ(a.num_vars(), 5u);
 }
+
+// --- reordering ---------------------------------------------------------------------------------
+
+TEST(Bdd, SiftingFindsTheInterleavedOrder) {
+  // (a0 & b0) | ... | (a11 & b11) with all a's above all b's: 2^13-ish nodes; sifting finds a
+  // linear order.
+  const unsigned k = 12;
+  BddManager m(2 * k);
+  Bdd f = m.bdd_false();
+  for (unsigned i = 0; i < k; ++i) f |= m.var(i) & m.var(k + i);
+  const size_t before = f.node_count();
+  EXPECT_GT(before, 8000u);
+  std::vector<bool> probe(2 * k);
+  std::mt19937_64 rng(3);
+  std::vector<std::pair<std::vector<bool>, bool>> samples;
+  for (int s = 0; s < 300; ++s) {
+    for (unsigned v = 0; v < 2 * k; ++v) probe[v] = rng() & 1;
+    samples.emplace_back(probe, f.eval(probe));
+  }
+  const size_t live = m.reorder();
+  EXPECT_EQ(m.verify(), "");
+  // One pass of sifting is not guaranteed optimal (2k + 1); it gets close.
+  EXPECT_LE(f.node_count(), 2 * k + 5);
+  EXPECT_EQ(live, f.node_count() - 1);
+  EXPECT_TRUE(is_permutation_of(m.order(), 2 * k));
+  for (const auto& [x, v] : samples) EXPECT_EQ(f.eval(x), v);
+  const auto st = m.stats();
+  EXPECT_EQ(st.reorderings, 1u);
+  EXPECT_GT(st.swaps, 0u);
+  // The manager keeps working in the new order.
+  const Bdd g = f & ~m.var(0);
+  EXPECT_EQ(g, ~m.var(0) & f);
+  EXPECT_EQ(m.verify(), "");
+}
+
+TEST(Bdd, ReorderingPreservesEveryFunction) {
+  std::mt19937_64 rng(17);
+  for (int round = 0; round < 40; ++round) {
+    const unsigned n = 4 + static_cast<unsigned>(rng() % 9);
+    Formula f;
+    std::vector<Formula::Node> roots;
+    for (int r = 0; r < 4; ++r) roots.push_back(random_formula(f, n, rng, 6 + static_cast<int>(rng() % 30)));
+    BddOptions opts;
+    opts.order = random_permutation(f.num_vars(), rng);
+    if (round % 3 == 0) opts.node_limit = 64;  // swaps that might exceed it are skipped
+    BddManager m(f.num_vars(), opts);
+    std::vector<Bdd> bs;
+    try {
+      bs = m.build(f, roots);
+    } catch (const LimitExceeded&) {
+      continue;
+    }
+    const auto weights = probability_weights(random_probs(n, rng));
+    std::vector<double> before;
+    for (const Bdd& b : bs) before.push_back(wmc(b, weights));
+    std::vector<TT> tts;
+    for (auto r : roots) tts.push_back(formula_tt(f, r, n));
+    m.reorder();
+    ASSERT_EQ(m.verify(), "") << "round " << round;
+    EXPECT_LE(m.stats().live_nodes, opts.node_limit);
+    for (size_t i = 0; i < bs.size(); ++i) {
+      for (size_t a = 0; a < (size_t{1} << n); ++a) ASSERT_EQ(bs[i].eval(assignment_of(a, n)), bit(tts[i], a));
+      EXPECT_NEAR(wmc(bs[i], weights), before[i], 1e-12);
+    }
+    // Operations after reordering agree with the formula.
+    if (opts.node_limit > 64) {
+      const Bdd both = bs[0] & bs[1];
+      for (size_t a = 0; a < (size_t{1} << n); ++a)
+        ASSERT_EQ(both.eval(assignment_of(a, n)), bit(tts[0], a) && bit(tts[1], a));
+      EXPECT_EQ(bdd_from_tt(m, tts[2], n, n), bs[2]);  // still canonical
+    }
+    EXPECT_EQ(m.verify(), "");
+  }
+}
+
+TEST(Bdd, AutomaticReorderingDuringBuild) {
+  // The DNF of all simple corner-to-corner paths of a 4x4 grid in the DFS order is ~5500
+  // nodes; with reordering during the build it ends up close to the best known order.
+  const int n = 4;
+  std::vector<std::pair<int, int>> edges;
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) {
+      if (c + 1 < n) edges.emplace_back(r * n + c, r * n + c + 1);
+      if (r + 1 < n) edges.emplace_back(r * n + c, (r + 1) * n + c);
+    }
+  std::vector<std::vector<std::pair<int, Var>>> adj(n * n);
+  for (size_t i = 0; i < edges.size(); ++i) {
+    adj[edges[i].first].emplace_back(edges[i].second, static_cast<Var>(i));
+    adj[edges[i].second].emplace_back(edges[i].first, static_cast<Var>(i));
+  }
+  Formula f;
+  std::vector<Formula::Node> paths, path;
+  std::vector<uint8_t> on(n * n, 0);
+  std::function<void(int)> walk = [&](int v) {  // 184 paths of length <= 15: shallow
+    if (v == n * n - 1) {
+      paths.push_back(f.conj(path));
+      return;
+    }
+    on[v] = 1;
+    for (auto [u, e] : adj[v]) {
+      if (on[u]) continue;
+      path.push_back(f.var(e));
+      walk(u);
+      path.pop_back();
+    }
+    on[v] = 0;
+  };
+  walk(0);
+  EXPECT_EQ(paths.size(), 184u);
+  const auto q = f.disj(paths);
+  const auto order = variable_order(f, {q}, OrderHeuristic::Dfs);
+  BddManager plain(f.num_vars(), BddOptions{.order = order});
+  const Bdd b0 = plain.build(f, q);
+  BddOptions opts{.order = order};
+  opts.auto_reorder = true;
+  opts.reorder_threshold = 256;
+  BddManager m(f.num_vars(), opts);
+  const Bdd b1 = m.build(f, q);
+  EXPECT_GT(m.stats().reorderings, 0u);
+  EXPECT_GT(b0.node_count(), 5000u);
+  EXPECT_LT(b1.node_count(), 400u);
+  std::mt19937_64 rng(8);
+  const auto w = probability_weights(random_probs(f.num_vars(), rng));
+  EXPECT_NEAR(wmc(b0, w), wmc(b1, w), 1e-12);
+  EXPECT_EQ(m.verify(), "");
+}

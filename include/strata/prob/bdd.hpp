@@ -29,9 +29,12 @@
 // direct-mapped cache keyed by (operation, normalised operands), CUDD style (commutative
 // operands ordered, complements pulled out of XOR, ITE standard triples).
 //
-// No recursion. All operations (apply, ITE, quantification, restriction, traversal, garbage
-// collection, evaluation) use explicit heap stacks, so BDDs with hundreds of thousands of
-// levels are fine on small thread stacks.
+// Bounded recursion. AND and XOR, the operations formula compilation spends its time in,
+// recurse on the C++ stack to a depth of at most 256 levels (about 32 KiB) and hand deeper
+// subproblems to an iterative engine with an explicit heap stack; every other operation
+// (ITE, quantification, restriction, traversal, garbage collection, reordering, evaluation)
+// is iterative from the start. BDDs with hundreds of thousands of levels are therefore fine
+// on small thread stacks (the tests run 10,000-level BDDs on a 256 KiB thread).
 //
 // Memory. Dead nodes (unreachable from live handles) are collected when the number of live
 // nodes reaches a threshold (BddOptions::gc_threshold, then twice the survivors); collection
@@ -40,7 +43,9 @@
 // (after collecting garbage, and with less than 1/16 of the limit free) throws LimitExceeded
 // naming "node_limit". An optional deadline (set_deadline) bounds time the same way
 // ("deadline"). After either exception the manager and all existing handles remain valid;
-// the partial results become garbage.
+// the partial results become garbage. The computed table grows with the node count up to
+// 2^max_cache_log2 entries; hit rates on the benchmarks do not improve beyond 2^18 entries,
+// while memory latency grows, hence the default cap of 2^20 (16 MiB).
 //
 // Threads. A manager and its handles belong to one thread at a time; distinct managers share
 // nothing (no globals, no static state) and may be used concurrently. A WmcCircuit is an
@@ -54,7 +59,14 @@
 // best everywhere (bench/bdd_bench.cpp): on unrolled reachability Force <= Dfs < Natural
 // (4x4 grid: 200 / 261 / 285 nodes; random 14-node graph: 395 / 390 / 2210), but on a flat
 // DNF of grid paths Dfs and Force follow the first path and lose to a row-major Natural
-// order (5544 vs 285 nodes).
+// order (5544 vs 285 nodes). Force is the suggested default for grounder output.
+//
+// Reordering. reorder() sifts the variables in place (handles stay valid). After a build it
+// is cheap and shrinks the circuit for later evaluations (4x4 grid: 200 -> 143 nodes in
+// about 1 ms; 5x5: 1499 -> 947 in about 25 ms). BddOptions::auto_reorder also sifts during
+// build() whenever the node count doubles; that rescues bad orders (grid-path DNF in Dfs
+// order: 5544 -> 839) but multiplies compile time by 5-15x on the benchmarks, so it is off
+// by default.
 #pragma once
 
 #include <chrono>
@@ -108,7 +120,14 @@ struct BddOptions {
   /// Live-node count that triggers the first garbage collection.
   size_t gc_threshold = size_t{1} << 16;
   /// The computed table grows with the number of nodes up to 2^max_cache_log2 entries (16 B each).
-  unsigned max_cache_log2 = 22;
+  unsigned max_cache_log2 = 20;
+  /// Dynamic reordering: build() runs reorder() between gates whenever the live-node count
+  /// has reached reorder_threshold (which then becomes twice the count after reordering).
+  bool auto_reorder = false;
+  size_t reorder_threshold = size_t{1} << 12;
+  /// Sifting moves a variable no further in one direction once the node count exceeds
+  /// max_growth times the best count seen for that variable.
+  double max_growth = 1.2;
 };
 
 class BddManager;
@@ -186,6 +205,8 @@ class BddManager {
     uint64_t cache_lookups = 0;
     uint64_t cache_hits = 0;
     uint64_t steps = 0;           ///< recursion steps of all operations
+    size_t reorderings = 0;       ///< calls of reorder(), automatic ones included
+    uint64_t swaps = 0;           ///< adjacent-level swaps made by reordering
   };
 
   explicit BddManager(uint32_t num_vars = 0, BddOptions options = {});
@@ -233,6 +254,14 @@ class BddManager {
   /// few thousand steps).
   void set_deadline(std::chrono::steady_clock::time_point t);
   void clear_deadline();
+
+  /// Reorders the variables by sifting (Rudell 1993): each variable, largest level first, is
+  /// moved through the order by swaps of adjacent levels and left where the number of live
+  /// nodes was smallest. Nodes are rewritten in place, so every handle keeps its function
+  /// (only order() and the shapes change); dead nodes are collected first and the computed
+  /// table is emptied. A swap that could exceed the node limit is not made (never throws
+  /// LimitExceeded). Returns the number of live nodes afterwards.
+  size_t reorder();
 
   /// Frees all dead nodes now (also scrubs the computed table of entries that mention them).
   void collect_garbage();
@@ -301,6 +330,13 @@ class BddManager {
   Bdd apply_and(const Bdd& f, const Bdd& g);
   Bdd apply_xor(const Bdd& f, const Bdd& g);
   void reachable(std::span<const uint32_t> roots, std::vector<uint32_t>& out) const;
+  // reordering (reorder.cpp)
+  void sift(Var v);
+  bool swap_levels(uint32_t i);
+  uint32_t swap_make(uint32_t level, uint32_t hi, uint32_t lo);
+  void swap_deref(uint32_t node);
+  void unlink(uint32_t node);
+  void insert(uint32_t node);
 
   std::vector<Node> nodes_;
   std::vector<uint32_t> refs_;        // external (handle) references per node
@@ -324,6 +360,15 @@ class BddManager {
   uint64_t lookups_ = 0;
   uint64_t hits_ = 0;
   uint64_t steps_ = 0;
+  bool auto_reorder_ = false;
+  size_t reorder_min_ = 0;
+  size_t reorder_threshold_ = 0;
+  double max_growth_ = 1.2;
+  bool reordering_ = false;
+  std::vector<uint32_t> iref_;        // during reorder(): parent edges per node
+  std::vector<uint32_t> swap_scratch_[3];
+  size_t reorderings_ = 0;
+  uint64_t swaps_ = 0;
   bool has_deadline_ = false;
   std::chrono::steady_clock::time_point deadline_{};
   uint64_t deadline_ms_ = 0;
