@@ -28,7 +28,8 @@ namespace {
 const char* const kGrounder = R"PL(
 :- table '$g'/1.
 '$g'(G) :- '$rule'(G, B), '$gb'(B, L), '$rec'(G, L).
-'$rec'(G, L) :- ( ground(G) -> true ; throw(error(instantiation_error, nonground_atom(G))) ), assertz('$gr'(G, L)).
+'$rec'(G, L) :- '$canon'(G, G1), assertz('$gr'(G1, L)).
+'$canon'(A, A1) :- ( ground(A) -> A1 = A ; copy_term(A, A1), numbervars(A1, 0, _) ).
 '$user'(A) :- callable(A), functor(A, N, Ar), '$udef'(N, Ar).
 '$gb'(V, _) :- var(V), !, throw(error(instantiation_error, call(V))).
 '$gb'(true, []) :- !.
@@ -42,7 +43,7 @@ const char* const kGrounder = R"PL(
 '$gb'('$choice'(K, I, V, Ps), [ch(K, I, V, Qs)]) :- !,
     ( ground(V) -> true ; throw(error(instantiation_error, nonground_probabilistic_clause(K))) ),
     '$evals'(Ps, Qs).
-'$gb'(A, L) :- '$user'(A), !, '$g'(A), L = [pos(A)].
+'$gb'(A, L) :- '$user'(A), !, '$g'(A), '$canon'(A, A1), L = [pos(A1)].
 '$gb'(A, []) :- '$is_defined'(A), !, call(A).
 '$gb'(A, _) :- functor(A, N, Ar), throw(error(existence_error(procedure, N/Ar), A)).
 '$gneg'(A, L) :- ( ground(A) -> true ; throw(error(instantiation_error, nonground_negation(A))) ),
@@ -54,12 +55,17 @@ const char* const kGrounder = R"PL(
 '$det'(A) :- \+ '$user'(A).
 '$evals'([], []).
 '$evals'([E|Es], [P|Ps]) :- catch(P0 is E, _, throw(error(type_error(probability, E), choice))), P is float(P0), '$evals'(Es, Ps).
+'$ground_goal'(\+ Q) :- !, '$ground_goal'(Q).
 '$ground_goal'(Q) :- '$user'(Q), !, forall('$g'(Q), true).
 '$ground_goal'(Q) :- '$is_defined'(Q), !.
 '$ground_goal'(Q) :- functor(Q, N, Ar), throw(error(existence_error(procedure, N/Ar), Q)).
 '$ground_all' :- forall('$query'(Q), '$ground_goal'(Q)), forall('$evidence'(A, _), '$ground_goal'(A)).
-'$query_answers'(Q, As) :- '$query'(Q), ( '$user'(Q) -> findall(Q, '$g'(Q), As0), sort(As0, As1), '$keep_order'(As0, As1, As) ; As = [] ).
-'$keep_order'(As0, _, As) :- list_to_set(As0, As).
+'$query_answers'(Q, As) :- '$query'(Q), '$qa'(Q, As).
+'$qa'(\+ A, [\+ A]) :- !, ( ground(A) -> true ; throw(error(instantiation_error, nonground_negative_query(A))) ).
+'$qa'(Q, As) :- '$user'(Q), !, findall(A, ('$g'(Q), '$canon'(Q, A)), As0), list_to_set(As0, As).
+'$qa'(Q, As) :- '$is_defined'(Q), !, findall(A, (call(Q), '$canon'(Q, A)), As0), list_to_set(As0, As),
+    forall(member(A, As), assertz('$gr'(A, []))).
+'$qa'(_, []).
 )PL";
 
 std::string text(const Ast& a, const logic::OpTable& ops) { return logic::format_term(a, ops); }
@@ -71,6 +77,14 @@ void collect_vars(const Ast& a, std::vector<std::string>& out) {
   }
   for (const Ast& x : a.args) collect_vars(x, out);
   if (a.tail) collect_vars(*a.tail, out);
+}
+
+// Answers come back with their variables numbered ('$VAR'(N)).
+bool has_numbered_var(const Ast& a) {
+  if (a.is_compound("$VAR", 1) || a.kind == Ast::Kind::Var) return true;
+  for (const Ast& x : a.args)
+    if (has_numbered_var(x)) return true;
+  return a.tail && has_numbered_var(*a.tail);
 }
 
 // Annotated heads of `h`: (probability expression, atom) pairs, or empty for a plain head.
@@ -186,8 +200,8 @@ ProbLog ProbLog::from_string(const std::string& text, const std::string& name, P
   pl.impl_->opts = opts;
   pl.impl_->name = name;
   // ProbLog's own operators
-  pl.impl_->ops.add(700, logic::OpType::xfx, "::");
   pl.impl_->ops.add(1200, logic::OpType::xfx, "<-");
+  pl.impl_->ops.add(900, logic::OpType::fy, "not");
   pl.impl_->load_text(text, name);
   return pl;
 }
@@ -236,7 +250,8 @@ void ProbLog::Impl::run_grounding() {
   eo.limits = opts.limits;
   logic::Engine e(eo);
   std::string src = program.str();
-  std::string decls = ":- dynamic('$gr'/2).\n:- dynamic('$query'/1).\n:- dynamic('$evidence'/2).\n"
+  std::string decls = ":- op(900, fy, not).\n:- op(1200, xfx, <-).\n"
+                      ":- dynamic('$gr'/2).\n:- dynamic('$query'/1).\n:- dynamic('$evidence'/2).\n"
                       ":- dynamic('$rule'/2).\n:- dynamic('$udef'/2).\n";
   for (auto& d : defined) decls += d + "\n";
   try {
@@ -263,6 +278,28 @@ void ProbLog::Impl::run_grounding() {
     atom_id.emplace(t, id);
     return id;
   };
+  auto qa = e.query("'$query_answers'(Q, As)");
+  while (qa.next()) {
+    Ast qq = qa.binding("Q"), as = qa.binding("As");
+    bool ground_query = true;
+    std::vector<std::string> vs;
+    collect_vars(qq, vs);
+    ground_query = vs.empty();
+    if (ground_query && qq.is_compound("\\+", 1)) {
+      uint32_t id = atom(qq.args[0]);
+      g.negated_queries.push_back(id);
+    } else if (ground_query) {
+      uint32_t id = atom(qq);
+      if (std::find(g.queries.begin(), g.queries.end(), id) == g.queries.end()) g.queries.push_back(id);
+    } else {
+      for (const Ast& a : as.args) {
+        uint32_t id = atom(a);
+        if (has_numbered_var(a)) g.nonground_answers.push_back(id);
+        if (std::find(g.queries.begin(), g.queries.end(), id) == g.queries.end()) g.queries.push_back(id);
+      }
+    }
+  }
+  qa.close();
   std::map<std::string, std::vector<uint32_t>> group_choices;  // group -> choice ids per head
   std::unordered_map<std::string, bool> seen_rule;
   auto q = e.query("'$gr'(G, L)");
@@ -303,24 +340,6 @@ void ProbLog::Impl::run_grounding() {
     g.rules[head].push_back(std::move(body));
   }
   q.close();
-  auto qa = e.query("'$query_answers'(Q, As)");
-  while (qa.next()) {
-    Ast qq = qa.binding("Q"), as = qa.binding("As");
-    bool ground_query = true;
-    std::vector<std::string> vs;
-    collect_vars(qq, vs);
-    ground_query = vs.empty();
-    if (ground_query) {
-      uint32_t id = atom(qq);
-      if (std::find(g.queries.begin(), g.queries.end(), id) == g.queries.end()) g.queries.push_back(id);
-    } else {
-      for (const Ast& a : as.args) {
-        uint32_t id = atom(a);
-        if (std::find(g.queries.begin(), g.queries.end(), id) == g.queries.end()) g.queries.push_back(id);
-      }
-    }
-  }
-  qa.close();
   auto ev = e.query("'$evidence'(A, V)");
   while (ev.next()) {
     Ast a = ev.binding("A"), v = ev.binding("V");
@@ -330,6 +349,10 @@ void ProbLog::Impl::run_grounding() {
     bool val = v.is_atom("true");
     if (!val && !v.is_atom("false"))
       throw ProbLogError(name + ": error: evidence value must be true or false: " + logic::format_term(v, ops));
+    if (a.is_compound("\\+", 1)) {  // evidence(\+ A): A is false
+      g.evidence.emplace_back(atom(a.args[0]), !val);
+      continue;
+    }
     g.evidence.emplace_back(atom(a), val);
   }
   gp = std::move(g);
@@ -355,6 +378,7 @@ std::string GroundProgram::to_string() const {
     }
   }
   for (uint32_t q : queries) o << "query(" << atoms[q] << ").\n";
+  for (uint32_t q : negated_queries) o << "query(\\+" << atoms[q] << ").\n";
   for (auto [a, v] : evidence) o << "evidence(" << atoms[a] << "," << (v ? "true" : "false") << ").\n";
   return o.str();
 }
@@ -485,10 +509,19 @@ std::vector<QueryResult> ProbLog::Impl::evaluate() {
   double pe = ec.evaluate(w)[0];
   if (!g.evidence.empty() && pe <= 0)
     throw ProbLogError(name + ": error: the evidence is inconsistent (its probability is 0)");
+  for (uint32_t qa : g.nonground_answers)
+    if (!value[qa].is_constant())
+      throw ProbLogError(name + ": error: the query answer " + g.atoms[qa] +
+                         " is not ground and its probability depends on probabilistic choices");
   for (uint32_t qa : g.queries) {
     WmcCircuit qc(value[qa] & evidence);
     double pq = qc.evaluate(w)[0];
     out.push_back({g.atoms[qa], g.evidence.empty() ? pq : pq / pe});
+  }
+  for (uint32_t qa : g.negated_queries) {
+    WmcCircuit qc(~value[qa] & evidence);
+    double pq = qc.evaluate(w)[0];
+    out.push_back({"\\+" + g.atoms[qa], g.evidence.empty() ? pq : pq / pe});
   }
   return out;
 }

@@ -61,6 +61,8 @@ struct GroundProgram {
   std::vector<std::vector<std::vector<Literal>>> rules;  ///< per atom: bodies (conjunctions)
   std::vector<Choice> choices;
   std::vector<uint32_t> queries;                      ///< atom ids
+  std::vector<uint32_t> negated_queries;              ///< atom ids of queries written query(\+ A)
+  std::vector<uint32_t> nonground_answers;            ///< answers of queries that kept variables
   std::vector<std::pair<uint32_t, bool>> evidence;    ///< atom id, value
 
   /// Prints the ground program as ProbLog-like text: choices, then rules, queries, evidence.
