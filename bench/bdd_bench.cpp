@@ -213,7 +213,7 @@ void BM_GridReachCompile(benchmark::State& state) {
   state.counters["p"] = prob;
 }
 BENCHMARK(BM_GridReachCompile)->ArgsProduct({{3, 4}, {0, 1, 2, 3}})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_GridReachCompile)->ArgsProduct({{5}, {2, 3}})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_GridReachCompile)->Args({5, 2})->Unit(benchmark::kMillisecond)->Iterations(2);
 
 // The same query computed by BDD operations to the fixpoint (no formula).
 void BM_GridReachFixpoint(benchmark::State& state) {

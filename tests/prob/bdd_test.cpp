@@ -490,8 +490,8 @@ TEST(Bdd, RandomDifferentialAgainstBruteForce) {
   const int kFormulas = 240;
   int checked_canonical = 0, gc_managers = 0;
   for (int round = 0; round < kFormulas; ++round) {
-    const unsigned nvars = 1 + static_cast<unsigned>(rng() % 14);  // formula variables
-    const unsigned U = std::min(16u, nvars + 2);                    // universe: two unused
+    const unsigned nvars = 1 + static_cast<unsigned>(rng() % 16);  // formula variables
+    const unsigned U = std::min(16u, nvars + 2);                    // universe: up to two unused
     Formula f;
     const int gates = 2 + static_cast<int>(rng() % (3 * nvars + 4));
     const auto q = random_formula(f, nvars, rng, gates);
