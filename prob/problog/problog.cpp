@@ -27,8 +27,8 @@ namespace {
 // head I of the probabilistic clause K under the grounding Vars. Builtins are run directly.
 const char* const kGrounder = R"PL(
 :- table '$g'/1.
-'$g'(G) :- '$rule'(G, B), '$gb'(B, L), '$rec'(G, L).
-'$rec'(G, L) :- '$canon'(G, G1), assertz('$gr'(G1, L)).
+'$g'(G) :- '$canon'(G, C), '$rule'(G, B), '$gb'(B, L), '$rec'(C, G, L).
+'$rec'(C, G, L) :- '$canon'(G, G1), assertz('$gr'(C, G1, L)).
 '$canon'(A, A1) :- ( ground(A) -> A1 = A ; copy_term(A, A1), numbervars(A1, 0, _) ).
 '$user'(A) :- callable(A), functor(A, N, Ar), '$udef'(N, Ar).
 '$gb'(V, _) :- var(V), !, throw(error(instantiation_error, call(V))).
@@ -40,16 +40,20 @@ const char* const kGrounder = R"PL(
 '$gb'(\+ A, L) :- !, '$gneg'(A, L).
 '$gb'(not(A), L) :- !, '$gneg'(A, L).
 '$gb'(call(G), L) :- !, '$gb'(G, L).
+'$gb'(is_list(X), []) :- !, '$pl_is_list'(X).  % ProbLog's is_list/1 accepts partial lists
 '$gb'('$choice'(K, I, V, Ps), [ch(K, I, V, Qs)]) :- !,
     ( ground(V) -> true ; throw(error(instantiation_error, nonground_probabilistic_clause(K))) ),
     '$evals'(Ps, Qs).
-'$gb'(A, L) :- '$user'(A), !, '$g'(A), '$canon'(A, A1), L = [pos(A1)].
+'$gb'(A, L) :- '$user'(A), !, '$canon'(A, C), '$g'(A), '$canon'(A, A1), L = [pos(C, A1)].
 '$gb'(A, []) :- '$is_defined'(A), !, call(A).
 '$gb'(A, _) :- functor(A, N, Ar), throw(error(existence_error(procedure, N/Ar), A)).
 '$gneg'(A, L) :- ( ground(A) -> true ; throw(error(instantiation_error, nonground_negation(A))) ),
-    ( '$user'(A) -> forall('$g'(A), true), L = [neg(A)]
+    ( '$user'(A) -> forall('$g'(A), true), L = [neg(A, A)]
     ; '$is_defined'(A) -> \+ call(A), L = []
     ; functor(A, N, Ar), throw(error(existence_error(procedure, N/Ar), A)) ).
+'$pl_is_list'(X) :- var(X), !.
+'$pl_is_list'([]) :- !.
+'$pl_is_list'([_|T]) :- '$pl_is_list'(T).
 '$det'(V) :- var(V), !, fail.
 '$det'((A, B)) :- !, '$det'(A), '$det'(B).
 '$det'(A) :- \+ '$user'(A).
@@ -61,10 +65,10 @@ const char* const kGrounder = R"PL(
 '$ground_goal'(Q) :- functor(Q, N, Ar), throw(error(existence_error(procedure, N/Ar), Q)).
 '$ground_all' :- forall('$query'(Q), '$ground_goal'(Q)), forall('$evidence'(A, _), '$ground_goal'(A)).
 '$query_answers'(Q, As) :- '$query'(Q), '$qa'(Q, As).
-'$qa'(\+ A, [\+ A]) :- !, ( ground(A) -> true ; throw(error(instantiation_error, nonground_negative_query(A))) ).
-'$qa'(Q, As) :- '$user'(Q), !, findall(A, ('$g'(Q), '$canon'(Q, A)), As0), list_to_set(As0, As).
-'$qa'(Q, As) :- '$is_defined'(Q), !, findall(A, (call(Q), '$canon'(Q, A)), As0), list_to_set(As0, As),
-    forall(member(A, As), assertz('$gr'(A, []))).
+'$qa'(\+ A, [A-(\+ A)]) :- !, ( ground(A) -> true ; throw(error(instantiation_error, nonground_negative_query(A))) ).
+'$qa'(Q, As) :- '$user'(Q), !, '$canon'(Q, C), findall(C-A, ('$g'(Q), '$canon'(Q, A)), As0), list_to_set(As0, As).
+'$qa'(Q, As) :- '$is_defined'(Q), !, '$canon'(Q, C), findall(C-A, (call(Q), '$canon'(Q, A)), As0),
+    list_to_set(As0, As), forall(member(C1-A1, As), assertz('$gr'(C1, A1, []))).
 '$qa'(_, []).
 )PL";
 
@@ -251,7 +255,7 @@ void ProbLog::Impl::run_grounding() {
   logic::Engine e(eo);
   std::string src = program.str();
   std::string decls = ":- op(900, fy, not).\n:- op(1200, xfx, <-).\n"
-                      ":- dynamic('$gr'/2).\n:- dynamic('$query'/1).\n:- dynamic('$evidence'/2).\n"
+                      ":- dynamic('$gr'/3).\n:- dynamic('$query'/1).\n:- dynamic('$evidence'/2).\n"
                       ":- dynamic('$rule'/2).\n:- dynamic('$udef'/2).\n";
   for (auto& d : defined) decls += d + "\n";
   try {
@@ -268,52 +272,57 @@ void ProbLog::Impl::run_grounding() {
   }
   GroundProgram g;
   std::unordered_map<std::string, uint32_t> atom_id;
-  auto atom = [&](const Ast& a) {
-    std::string t = logic::format_term(a, ops);
-    auto it = atom_id.find(t);
+  // A node is an answer of a call (the call pattern matters when non-logical builtins such as
+  // ==/2 or var/1 make answers depend on it, as in ProbLog's grounder).
+  auto node = [&](const Ast& call, const Ast& ans) {
+    std::string t = logic::format_term(ans, ops);
+    std::string key = logic::format_term(call, ops) + "\x1f" + t;
+    auto it = atom_id.find(key);
     if (it != atom_id.end()) return it->second;
     uint32_t id = uint32_t(g.atoms.size());
     g.atoms.push_back(t);
     g.rules.emplace_back();
-    atom_id.emplace(t, id);
+    atom_id.emplace(key, id);
     return id;
   };
+  auto atom = [&](const Ast& a) { return node(a, a); };
   auto qa = e.query("'$query_answers'(Q, As)");
   while (qa.next()) {
     Ast qq = qa.binding("Q"), as = qa.binding("As");
-    bool ground_query = true;
     std::vector<std::string> vs;
     collect_vars(qq, vs);
-    ground_query = vs.empty();
-    if (ground_query && qq.is_compound("\\+", 1)) {
-      uint32_t id = atom(qq.args[0]);
-      g.negated_queries.push_back(id);
-    } else if (ground_query) {
-      uint32_t id = atom(qq);
+    auto add_query = [&](uint32_t id) {
       if (std::find(g.queries.begin(), g.queries.end(), id) == g.queries.end()) g.queries.push_back(id);
+    };
+    if (vs.empty() && qq.is_compound("\\+", 1)) {
+      g.negated_queries.push_back(atom(qq.args[0]));
+    } else if (vs.empty() && as.args.empty()) {
+      add_query(atom(qq));  // a ground query without derivations: probability 0
     } else {
-      for (const Ast& a : as.args) {
-        uint32_t id = atom(a);
+      for (const Ast& pr : as.args) {
+        const Ast& c = pr.args[0];
+        const Ast& a = pr.args[1];
+        uint32_t id = node(c, a);
         if (has_numbered_var(a)) g.nonground_answers.push_back(id);
-        if (std::find(g.queries.begin(), g.queries.end(), id) == g.queries.end()) g.queries.push_back(id);
+        add_query(id);
       }
     }
   }
   qa.close();
   std::map<std::string, std::vector<uint32_t>> group_choices;  // group -> choice ids per head
   std::unordered_map<std::string, bool> seen_rule;
-  auto q = e.query("'$gr'(G, L)");
+  auto q = e.query("'$gr'(C, G, L)");
   while (q.next()) {
-    Ast ga = q.binding("G"), la = q.binding("L");
-    std::string key = logic::format_term(ga, ops) + "|" + logic::format_term(la, ops);
+    Ast ca = q.binding("C"), ga = q.binding("G"), la = q.binding("L");
+    std::string key = logic::format_term(ca, ops) + "|" + logic::format_term(ga, ops) + "|" + logic::format_term(la, ops);
     if (!seen_rule.emplace(key, true).second) continue;
-    uint32_t head = atom(ga);
+    uint32_t head = node(ca, ga);
     std::vector<GroundProgram::Literal> body;
     for (const Ast& lit : la.args) {
-      if (lit.is_compound("pos", 1)) {
-        body.push_back({GroundProgram::Literal::Atom, atom(lit.args[0])});
-      } else if (lit.is_compound("neg", 1)) {
-        body.push_back({GroundProgram::Literal::NegAtom, atom(lit.args[0])});
+      if (lit.is_compound("pos", 2)) {
+        body.push_back({GroundProgram::Literal::Atom, node(lit.args[0], lit.args[1])});
+      } else if (lit.is_compound("neg", 2)) {
+        body.push_back({GroundProgram::Literal::NegAtom, node(lit.args[0], lit.args[1])});
       } else if (lit.is_compound("ch", 4)) {
         std::string grp = logic::format_term(lit.args[2], ops);
         uint32_t i = uint32_t(lit.args[1].ival);
