@@ -1,0 +1,174 @@
+// ProbLog layer: known answers, differential tests against enumeration of possible worlds, errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "strata/prob/problog.hpp"
+
+using strata::prob::ProbLog;
+using strata::prob::ProbLogError;
+
+namespace {
+
+std::map<std::string, double> run(const std::string& program) {
+  std::map<std::string, double> out;
+  for (const auto& r : ProbLog::from_string(program, "test.pl").evaluate()) out[r.atom] = r.p;
+  return out;
+}
+
+}  // namespace
+
+TEST(ProbLog, Alarm) {
+  auto r = run("0.1::burglary. 0.2::earthquake. 0.7::hears_alarm(john).\n"
+               "alarm :- burglary. alarm :- earthquake.\ncalls(X) :- alarm, hears_alarm(X).\n"
+               "evidence(calls(john)). query(burglary). query(earthquake).\n");
+  EXPECT_NEAR(r["burglary"], 0.1 / 0.28, 1e-12);
+  EXPECT_NEAR(r["earthquake"], 0.2 / 0.28, 1e-12);
+}
+
+TEST(ProbLog, AnnotatedDisjunctionsAreExclusive) {
+  auto r = run("0.6::m(stone); 0.3::m(brick).\nboth :- m(stone), m(brick).\nnone :- \\+ m(stone), \\+ m(brick).\n"
+               "query(m(stone)). query(m(brick)). query(both). query(none).\n");
+  EXPECT_NEAR(r["m(stone)"], 0.6, 1e-12);
+  EXPECT_NEAR(r["m(brick)"], 0.3, 1e-12);
+  EXPECT_NEAR(r["both"], 0.0, 1e-12);
+  EXPECT_NEAR(r["none"], 0.1, 1e-12);
+}
+
+TEST(ProbLog, ReachabilityOnACyclicGraph) {
+  // a <-> b, b -> c: P(path(a,c)) = P(ab) * P(bc), the cycle adds nothing.
+  auto r = run("0.5::e(a,b). 0.5::e(b,a). 0.4::e(b,c).\npath(X,Y) :- e(X,Y).\n"
+               "path(X,Y) :- e(X,Z), path(Z,Y).\nquery(path(a,c)). query(path(a,a)).\n");
+  EXPECT_NEAR(r["path(a,c)"], 0.2, 1e-12);
+  EXPECT_NEAR(r["path(a,a)"], 0.25, 1e-12);
+}
+
+TEST(ProbLog, FlexibleProbabilitiesAndNonGroundQueries) {
+  auto r = run("w(a, 2). w(b, 4).\nP::p(X) :- w(X, W), P is 1/W.\nquery(p(X)).\n");
+  EXPECT_NEAR(r["p(a)"], 0.5, 1e-12);
+  EXPECT_NEAR(r["p(b)"], 0.25, 1e-12);
+}
+
+TEST(ProbLog, ProbabilisticClauseIsOneChoicePerGrounding) {
+  auto r = run("q(1). q(2).\n0.5::h :- q(X).\nquery(h).\n");
+  EXPECT_NEAR(r["h"], 0.75, 1e-12);
+}
+
+TEST(ProbLog, WeightedAtomsFromPerception) {
+  ProbLog pl = ProbLog::from_string("ok(B) :- block(B), material(B, stone).\nquery(ok(b17)).\n", "t.pl");
+  strata::logic::CategoricalGroup g{"material(b17)",
+                                    {{"material(b17,stone)", 0.8}, {"material(b17,glass)", 0.15}},
+                                    "block(b17)"};
+  pl.add_weighted({{"block(b17)", 0.9}}, {g});
+  auto r = pl.evaluate();
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_NEAR(r[0].p, 0.72, 1e-12);
+}
+
+TEST(ProbLog, Errors) {
+  EXPECT_THROW(run("1.5::a.\nquery(a).\n"), ProbLogError);
+  EXPECT_THROW(run("0.6::a; 0.6::b.\nquery(a).\n"), ProbLogError);
+  EXPECT_THROW(run("0.5::a.\nevidence(a, true). evidence(a, false).\nquery(a).\n"), ProbLogError);
+  EXPECT_THROW(run("0.5::a.\np :- a, \\+ q.\nq :- \\+ p.\nquery(p).\n"), ProbLogError);
+  EXPECT_THROW(run("query(undefined_thing).\n"), ProbLogError);
+  EXPECT_THROW(run("0.5::p(X).\nquery(p(X)).\n"), ProbLogError);
+}
+
+// Random programs: n probabilistic facts f0..f(n-1), derived atoms a0..a(m-1) each with a few
+// rules over facts and earlier atoms (negation allowed), and reachability over random
+// probabilistic edges (cyclic). Every query is checked against enumeration of the 2^n worlds.
+TEST(ProbLog, DifferentialAgainstPossibleWorlds) {
+  std::mt19937 rng(20261212);
+  for (int prog = 0; prog < 60; ++prog) {
+    int n = 3 + int(rng() % 14);  // 3..16 facts
+    std::vector<double> p(n);
+    std::ostringstream src;
+    src.precision(17);
+    for (int i = 0; i < n; ++i) {
+      p[i] = double(rng() % 1000) / 1000.0;
+      src << p[i] << "::f" << i << ".\n";
+    }
+    int m = 4;
+    // rules[a] = list of bodies; literal encoding: +k fact k, -k-1 negated fact, 1000+j atom j, -(1000+j)-1 neg atom
+    std::vector<std::vector<std::vector<int>>> rules(m);
+    for (int a = 0; a < m; ++a) {
+      int nr = 1 + int(rng() % 3);
+      for (int r = 0; r < nr; ++r) {
+        std::vector<int> body;
+        int nl = 1 + int(rng() % 3);
+        for (int l = 0; l < nl; ++l) {
+          bool atom = a > 0 && rng() % 3 == 0;
+          int idx = atom ? 1000 + int(rng() % a) : int(rng() % n);
+          body.push_back(rng() % 4 == 0 ? -idx - 1 : idx);
+        }
+        rules[a].push_back(body);
+        src << "a" << a << " :- ";
+        for (size_t l = 0; l < body.size(); ++l) {
+          int x = body[l] < 0 ? -body[l] - 1 : body[l];
+          src << (l ? ", " : "") << (body[l] < 0 ? "\\+ " : "") << (x >= 1000 ? "a" : "f")
+              << (x >= 1000 ? x - 1000 : x);
+        }
+        src << ".\n";
+      }
+      src << "query(a" << a << ").\n";
+    }
+    // edges over 4 nodes, each edge guarded by a fact
+    std::vector<std::tuple<int, int, int>> edges;
+    for (int k = 0; k < 5; ++k) {
+      int u = int(rng() % 4), v = int(rng() % 4), f = int(rng() % n);
+      edges.emplace_back(u, v, f);
+      src << "e(" << u << "," << v << ") :- f" << f << ".\n";
+    }
+    src << "r(X,Y) :- e(X,Y).\nr(X,Y) :- e(X,Z), r(Z,Y).\nquery(r(0,3)).\nquery(r(1,1)).\n";
+    auto got = run(src.str());
+    std::vector<double> expect(m + 2, 0.0);
+    for (uint32_t w = 0; w < (1u << n); ++w) {
+      double pw = 1;
+      for (int i = 0; i < n; ++i) pw *= (w >> i & 1) ? p[i] : 1 - p[i];
+      std::vector<bool> val(m);
+      for (int a = 0; a < m; ++a) {
+        bool any = false;
+        for (auto& body : rules[a]) {
+          bool all = true;
+          for (int lit : body) {
+            int x = lit < 0 ? -lit - 1 : lit;
+            bool v = x >= 1000 ? val[x - 1000] : bool(w >> x & 1);
+            if (lit < 0) v = !v;
+            all = all && v;
+          }
+          any = any || all;
+        }
+        val[a] = any;
+        if (any) expect[a] += pw;
+      }
+      auto reach = [&](int s, int t) {
+        std::vector<bool> seen(4, false);
+        std::vector<int> todo{s};
+        bool first = true;
+        while (!todo.empty()) {
+          int u = todo.back();
+          todo.pop_back();
+          for (auto [a, b, f] : edges) {
+            if (a != u || !(w >> f & 1)) continue;
+            if (b == t) return true;
+            if (!seen[b]) {
+              seen[b] = true;
+              todo.push_back(b);
+            }
+          }
+          first = false;
+        }
+        (void)first;
+        return false;
+      };
+      if (reach(0, 3)) expect[m] += pw;
+      if (reach(1, 1)) expect[m + 1] += pw;
+    }
+    for (int a = 0; a < m; ++a)
+      EXPECT_NEAR(got["a" + std::to_string(a)], expect[a], 1e-9) << "program " << prog << ":\n" << src.str();
+    EXPECT_NEAR(got["r(0,3)"], expect[m], 1e-9) << src.str();
+    EXPECT_NEAR(got["r(1,1)"], expect[m + 1], 1e-9) << src.str();
+  }
+}
