@@ -191,6 +191,14 @@ struct ProbLog::Impl {
   }
 
   void run_grounding();
+  struct Compiled {
+    std::unique_ptr<BddManager> mgr;  // declared first: destroyed after the handles below
+    std::vector<Bdd> value;           // per atom
+    Bdd evidence, constraint;
+    std::vector<double> pos, neg;     // literal weights per BDD variable
+    std::vector<Var> choice_var;      // per choice
+  };
+  Compiled compile(bool one_hot);
   std::vector<QueryResult> evaluate();
 };
 
@@ -344,6 +352,7 @@ void ProbLog::Impl::run_grounding() {
                                std::to_string(sum) + " > 1 in " + grp);
         }
         body.push_back({GroundProgram::Literal::Choice, ids.at(i)});
+        if (g.choices[ids.at(i)].atom.empty()) g.choices[ids.at(i)].atom = g.atoms[head];
       }
     }
     g.rules[head].push_back(std::move(body));
@@ -394,44 +403,73 @@ std::string GroundProgram::to_string() const {
 
 // Compilation and evaluation ---------------------------------------------------------------
 
-std::vector<QueryResult> ProbLog::Impl::evaluate() {
+// Compiles every ground atom into a BDD over the probabilistic choices.
+// Sequential encoding (for probabilities): an annotated disjunction with heads 1..k gets
+// independent y_i with q_i = p_i / (1 - p_1 - ... - p_{i-1}), and head i holds when
+// ~y_1 & ... & ~y_{i-1} & y_i. One-hot encoding (for MPE, where the don't-care variables of
+// the sequential one would distort maxima): x_1..x_k and x_none with weights p_i / 1 and the
+// constraint exactly-one.
+ProbLog::Impl::Compiled ProbLog::Impl::compile(bool one_hot) {
   const GroundProgram& g = gp;
   size_t n = g.atoms.size();
-  // Variables: for an annotated disjunction with heads 1..k, independent y_i with
-  // q_i = p_i / (1 - p_1 - ... - p_{i-1}); head i holds when ~y_1 & ... & ~y_{i-1} & y_i.
+  Compiled c;
   BddOptions bo;
   bo.node_limit = opts.bdd_node_limit;
-  BddManager mgr(0, bo);
-  std::vector<double> weights;
-  std::vector<Var> choice_var(g.choices.size());
+  c.mgr = std::make_unique<BddManager>(0, bo);
+  BddManager& mgr = *c.mgr;
+  c.constraint = mgr.bdd_true();
   std::vector<Bdd> choice_bdd(g.choices.size());
-  for (size_t c = 0; c < g.choices.size(); ++c) {
-    const auto& ch = g.choices[c];
-    double before = 0;
-    Bdd prefix = mgr.bdd_true();
-    for (size_t d = c - ch.head; d < c; ++d) {
-      before += g.choices[d].p;
-      prefix &= ~mgr.var(choice_var[d]);
+  c.choice_var.assign(g.choices.size(), 0);
+  for (size_t i = 0; i < g.choices.size();) {
+    size_t k = 1;
+    while (i + k < g.choices.size() && g.choices[i + k].group == g.choices[i].group) ++k;
+    if (!one_hot || k == 1) {
+      double before = 0;
+      Bdd prefix = mgr.bdd_true();
+      for (size_t h = 0; h < k; ++h) {
+        const auto& ch = g.choices[i + h];
+        double rest = 1 - before;
+        double q = rest <= 1e-15 ? 0.0 : std::min(1.0, ch.p / rest);
+        Var v = mgr.new_var();
+        c.pos.push_back(q);
+        c.neg.push_back(1 - q);
+        c.choice_var[i + h] = v;
+        choice_bdd[i + h] = prefix & mgr.var(v);
+        prefix &= ~mgr.var(v);
+        before += ch.p;
+      }
+    } else {
+      std::vector<Var> vars;
+      double sum = 0;
+      for (size_t h = 0; h < k; ++h) {
+        Var v = mgr.new_var();
+        c.pos.push_back(g.choices[i + h].p);
+        c.neg.push_back(1);
+        c.choice_var[i + h] = v;
+        choice_bdd[i + h] = mgr.var(v);
+        vars.push_back(v);
+        sum += g.choices[i + h].p;
+      }
+      Var none = mgr.new_var();
+      c.pos.push_back(std::max(0.0, 1 - sum));
+      c.neg.push_back(1);
+      vars.push_back(none);
+      c.constraint &= mgr.exactly_one(vars);
     }
-    double rest = 1 - before;
-    double q = rest <= 1e-15 ? 0.0 : std::min(1.0, ch.p / rest);
-    Var v = mgr.new_var();
-    weights.push_back(q);
-    choice_var[c] = v;
-    choice_bdd[c] = prefix & mgr.var(v);
+    i += k;
   }
   // Strongly connected components of the atom graph (Tarjan, iterative), children first.
   std::vector<int> index(n, -1), low(n, 0), comp(n, -1);
-  std::vector<uint32_t> stack, order_out;
+  std::vector<uint32_t> stack;
   std::vector<bool> on(n, false);
   std::vector<std::vector<uint32_t>> comps;
   int counter = 0;
   auto succ = [&](uint32_t a) {
-    std::vector<uint32_t> s;
+    std::vector<uint32_t> sv;
     for (const auto& body : g.rules[a])
       for (const auto& l : body)
-        if (l.kind != GroundProgram::Literal::Choice) s.push_back(l.index);
-    return s;
+        if (l.kind != GroundProgram::Literal::Choice) sv.push_back(l.index);
+    return sv;
   };
   for (uint32_t root = 0; root < n; ++root) {
     if (index[root] != -1) continue;
@@ -457,16 +495,16 @@ std::vector<QueryResult> ProbLog::Impl::evaluate() {
         continue;
       }
       if (low[v] == index[v]) {
-        std::vector<uint32_t> c;
+        std::vector<uint32_t> cc;
         uint32_t w;
         do {
           w = stack.back();
           stack.pop_back();
           on[w] = false;
           comp[w] = int(comps.size());
-          c.push_back(w);
+          cc.push_back(w);
         } while (w != v);
-        comps.push_back(std::move(c));
+        comps.push_back(std::move(cc));
       }
       uint32_t done = v;
       work.pop_back();
@@ -474,11 +512,11 @@ std::vector<QueryResult> ProbLog::Impl::evaluate() {
       if (!work.empty()) low[work.back().first] = std::min(low[work.back().first], low[done]);
     }
   }
-  std::vector<Bdd> value(n, mgr.bdd_false());
+  c.value.assign(n, mgr.bdd_false());
   for (size_t ci = 0; ci < comps.size(); ++ci) {
-    const auto& c = comps[ci];
-    bool cyclic = c.size() > 1;
-    for (uint32_t a : c)
+    const auto& cc = comps[ci];
+    bool cyclic = cc.size() > 1;
+    for (uint32_t a : cc)
       for (const auto& body : g.rules[a])
         for (const auto& l : body) {
           if (l.kind == GroundProgram::Literal::Choice || comp[l.index] != int(ci)) continue;
@@ -487,52 +525,80 @@ std::vector<QueryResult> ProbLog::Impl::evaluate() {
             throw ProbLogError(name + ": error: cycle through negation involving " + g.atoms[a] +
                                " (the program is not stratified)");
         }
-    for (;;) {
+    for (;;) {  // a positive cycle is iterated from false to its least fixpoint
       bool changed = false;
-      for (uint32_t a : c) {
+      for (uint32_t a : cc) {
         Bdd f = mgr.bdd_false();
         for (const auto& body : g.rules[a]) {
           Bdd conj = mgr.bdd_true();
           for (const auto& l : body) {
             if (l.kind == GroundProgram::Literal::Choice) conj &= choice_bdd[l.index];
-            else if (l.kind == GroundProgram::Literal::Atom) conj &= value[l.index];
-            else conj &= ~value[l.index];
+            else if (l.kind == GroundProgram::Literal::Atom) conj &= c.value[l.index];
+            else conj &= ~c.value[l.index];
             if (conj.is_false()) break;
           }
           f |= conj;
           if (f.is_true()) break;
         }
-        if (f.id() != value[a].id()) {
-          value[a] = f;
+        if (f.id() != c.value[a].id()) {
+          c.value[a] = f;
           changed = true;
         }
       }
       if (!cyclic || !changed) break;
     }
   }
-  Bdd evidence = mgr.bdd_true();
-  for (auto [a, v] : g.evidence) evidence &= v ? value[a] : ~value[a];
-  auto w = probability_weights(weights);
+  c.evidence = mgr.bdd_true();
+  for (auto [a, v] : g.evidence) c.evidence &= v ? c.value[a] : ~c.value[a];
+  return c;
+}
+
+std::vector<QueryResult> ProbLog::Impl::evaluate() {
+  const GroundProgram& g = gp;
+  Compiled c;
+  try {
+    c = compile(false);
+  } catch (const LimitExceeded& e) {
+    throw ProbLogError(name + ": error: BDD compilation stopped: " + e.what());
+  }
+  LiteralWeights<ProbabilitySemiring> w(c.pos, c.neg);
   std::vector<QueryResult> out;
-  WmcCircuit ec(evidence);
-  double pe = ec.evaluate(w)[0];
+  double pe = WmcCircuit(c.evidence).evaluate(w)[0];
   if (!g.evidence.empty() && pe <= 0)
     throw ProbLogError(name + ": error: the evidence is inconsistent (its probability is 0)");
   for (uint32_t qa : g.nonground_answers)
-    if (!value[qa].is_constant())
+    if (!c.value[qa].is_constant())
       throw ProbLogError(name + ": error: the query answer " + g.atoms[qa] +
                          " is not ground and its probability depends on probabilistic choices");
   for (uint32_t qa : g.queries) {
-    WmcCircuit qc(value[qa] & evidence);
-    double pq = qc.evaluate(w)[0];
+    double pq = WmcCircuit(c.value[qa] & c.evidence).evaluate(w)[0];
     out.push_back({g.atoms[qa], g.evidence.empty() ? pq : pq / pe});
   }
   for (uint32_t qa : g.negated_queries) {
-    WmcCircuit qc(~value[qa] & evidence);
-    double pq = qc.evaluate(w)[0];
+    double pq = WmcCircuit(~c.value[qa] & c.evidence).evaluate(w)[0];
     out.push_back({"\\+" + g.atoms[qa], g.evidence.empty() ? pq : pq / pe});
   }
   return out;
+}
+
+MpeResult ProbLog::mpe() {
+  ground();
+  Impl& m = *impl_;
+  const GroundProgram& g = m.gp;
+  Impl::Compiled c = m.compile(true);
+  LiteralWeights<MaxProductSemiring> w(c.pos, c.neg);
+  WmcCircuit circuit(c.evidence & c.constraint);
+  auto best = circuit.mpe(w, 0);
+  if (!best.satisfiable) throw ProbLogError(m.name + ": error: the evidence is inconsistent (no world satisfies it)");
+  MpeResult r;
+  r.p = best.value;
+  for (size_t i = 0; i < g.choices.size(); ++i) {
+    const auto& ch = g.choices[i];
+    if (ch.atom.empty()) continue;
+    bool on = best.assignment[c.choice_var[i]];
+    r.facts.push_back({ch.atom, on});
+  }
+  return r;
 }
 
 }  // namespace strata::prob

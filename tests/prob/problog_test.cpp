@@ -172,3 +172,20 @@ TEST(ProbLog, DifferentialAgainstPossibleWorlds) {
     EXPECT_NEAR(got["r(1,1)"], expect[m + 1], 1e-9) << src.str();
   }
 }
+
+TEST(ProbLog, MostProbableExplanation) {
+  // Worlds consistent with calls: b & e & h (.1*.2*.7), b & ~e & h (.1*.8*.7 = .056),
+  // ~b & e & h (.9*.2*.7 = .126): the last is the most probable.
+  ProbLog pl = ProbLog::from_string("0.1::b. 0.2::e. 0.7::h.\nalarm :- b. alarm :- e.\ncalls :- alarm, h.\n"
+                                    "evidence(calls).\n", "t.pl");
+  auto r = pl.mpe();
+  EXPECT_NEAR(r.p, 0.9 * 0.2 * 0.7, 1e-12);
+  std::map<std::string, bool> v(r.facts.begin(), r.facts.end());
+  EXPECT_FALSE(v["b"]);
+  EXPECT_TRUE(v["e"]);
+  EXPECT_TRUE(v["h"]);
+  // annotated disjunction: the MPE picks the likeliest head, not an artefact of the encoding
+  ProbLog ad = ProbLog::from_string("0.3::c(a); 0.35::c(b); 0.35::c(d).\nq :- c(a).\nq :- c(b).\nevidence(q).\n", "ad.pl");
+  auto m = ad.mpe();
+  EXPECT_NEAR(m.p, 0.35, 1e-12);
+}

@@ -55,6 +55,25 @@ int cmd_prob(const std::vector<std::string>& argv) {
   return 0;
 }
 
+int cmd_mpe(const std::vector<std::string>& argv) {
+  Args a(argv, {});
+  a.check_known({"timeout"});
+  if (a.positional().size() != 1) throw UsageError("expected one FILE.pl");
+  prob::ProbLogOptions o;
+  o.limits.max_seconds = a.get_double("timeout", 300);
+  try {
+    prob::ProbLog pl = prob::ProbLog::from_file(a.positional()[0], o);
+    prob::MpeResult r = pl.mpe();
+    for (const auto& [atom, on] : r.facts) std::printf("%s%s\n", on ? "" : "\\+", atom.c_str());
+    std::printf("%% probability: %.10g\n", r.p);
+  } catch (const prob::ProbLogError& e) {
+    std::string m = e.what();
+    std::cerr << m << (m.empty() || m.back() != '\n' ? "\n" : "");
+    return 2;
+  }
+  return 0;
+}
+
 }  // namespace strata::cli
 
 #endif  // STRATA_HAVE_prob

@@ -56,6 +56,7 @@ struct GroundProgram {
     std::string group;  ///< the clause instance it belongs to, e.g. "c3(b17)"
     uint32_t head;      ///< which head of its annotated disjunction
     double p;           ///< probability of this head
+    std::string atom;   ///< the atom this head makes true (e.g. "burglary"), when used
   };
   std::vector<std::string> atoms;                     ///< ground atoms, as text
   std::vector<std::vector<std::vector<Literal>>> rules;  ///< per atom: bodies (conjunctions)
@@ -72,6 +73,13 @@ struct GroundProgram {
 struct QueryResult {
   std::string atom;
   double p = 0;
+};
+
+/// The most probable world given the evidence: its probability and the truth value of every
+/// probabilistic atom the queries and evidence depend on.
+struct MpeResult {
+  double p = 0;
+  std::vector<std::pair<std::string, bool>> facts;
 };
 
 class ProbLog {
@@ -95,6 +103,8 @@ class ProbLog {
   /// P(query | evidence) for every query, in the order of the program's query/1 facts (a
   /// non-ground query contributes each of its ground answers).
   std::vector<QueryResult> evaluate();
+  /// The most probable explanation (MPE) of the evidence.
+  MpeResult mpe();
 
  private:
   ProbLog();
