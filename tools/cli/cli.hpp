@@ -44,5 +44,7 @@ struct Command {
 int cmd_prove(const std::vector<std::string>& args);
 int cmd_check(const std::vector<std::string>& args);
 int cmd_prob(const std::vector<std::string>& args);
+int cmd_mpe(const std::vector<std::string>& args);
+int cmd_learn(const std::vector<std::string>& args);
 
 }  // namespace strata::cli

@@ -20,6 +20,12 @@ static const Command kCommands[] = {
 #ifdef STRATA_HAVE_prob
     {"prob", "prob [--emit ground] [--evidence 'ATOM[=true|false];...'] [--timeout S] FILE.pl",
      "ProbLog inference: the probability of every query, given the evidence", cmd_prob},
+    {"mpe", "mpe [--timeout S] FILE.pl", "the most probable world given the evidence, and its probability", cmd_mpe},
+#endif
+#ifdef STRATA_HAVE_ilp
+    {"learn", "learn [--noisy] [--json] [--stats] [--quiet] [--timeout S] [--max-tested N] [--max-steps N] "
+              "[--max-depth N] [--ignore-unsupported] DIR",
+     "learn a program from a Popper task directory (bk.pl, exs.pl, bias.pl)", cmd_learn},
 #endif
 };
 
