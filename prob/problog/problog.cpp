@@ -28,7 +28,7 @@ namespace {
 const char* const kGrounder = R"PL(
 :- table '$g'/1.
 '$g'(G) :- '$canon'(G, C), '$rule'(G, B), '$gb'(B, L), '$rec'(C, G, L).
-'$rec'(C, G, L) :- '$canon'(G, G1), assertz('$gr'(C, G1, L)).
+'$rec'(C, G, L) :- '$canon'(G, G1), ( '$remember'(r(C, G1, L)) -> assertz('$gr'(C, G1, L)) ; true ).
 '$canon'(A, A1) :- ( ground(A) -> A1 = A ; copy_term(A, A1), numbervars(A1, 0, _) ).
 '$user'(A) :- callable(A), functor(A, N, Ar), '$udef'(N, Ar).
 '$gb'(V, _) :- var(V), !, throw(error(instantiation_error, call(V))).

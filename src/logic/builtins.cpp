@@ -915,6 +915,9 @@ bool bi_abolish_all_tables(Machine& m, Cell*) {
   return true;
 }
 
+// '$remember'(T): true the first time a variant of T is seen by this engine, false after.
+bool bi_remember(Machine& m, Cell* a) { return m.remembered.insert(m.variant_key(a[0])).second; }
+
 // '$is_defined'(Goal): Goal's predicate is a builtin, a library predicate or has been defined.
 bool bi_is_defined(Machine& m, Cell* a) {
   Cell h = deref(a[0]);
@@ -1309,7 +1312,7 @@ void Machine::init_builtins() {
       {"garbage_collect", 0, bi_true_any}, {"set_prolog_flag", 2, bi_true_any}, {"style_check", 1, bi_true_any},
       {"op", 3, bi_op}, {"statistics", 2, bi_statistics}, {"use_module", 1, bi_use_module},
       {"use_module", 2, bi_use_module}, {"ensure_loaded", 1, bi_use_module}, {"consult", 1, bi_consult},
-      {"$op_list", 2, bi_current_op_list}, {"$is_defined", 1, bi_is_defined}, {"license", 1, bi_true_any}, {"set_stream", 2, bi_true_any}};
+      {"$op_list", 2, bi_current_op_list}, {"$is_defined", 1, bi_is_defined}, {"$remember", 1, bi_remember}, {"license", 1, bi_true_any}, {"set_stream", 2, bi_true_any}};
   for (const Def& d : defs) {
     Pred* p = pred(d.name, d.arity);
     p->kind = PredKind::Builtin;

@@ -332,9 +332,18 @@ void Machine::term_variables(Cell t, std::vector<Cell>& vars) {
 }
 
 bool Machine::is_ground(Cell t) {
-  std::vector<Cell> stack{t};
+  t = deref(t);
+  if (tag_of(t) != TAG_STR && tag_of(t) != TAG_LST) return tag_of(t) != TAG_REF;
+  std::vector<Cell>& stack = walk_stack_;
+  size_t base = stack.size();
+  stack.push_back(t);
   size_t visited = 0;
-  while (!stack.empty()) {
+  struct Restore {
+    std::vector<Cell>& s;
+    size_t b;
+    ~Restore() { s.resize(b); }
+  } restore{stack, base};
+  while (stack.size() > base) {
     check_node_budget(visited);
     Cell c = deref(stack.back());
     stack.pop_back();
@@ -457,8 +466,12 @@ Cell Machine::copy_term(Cell t) {
 
 std::string Machine::variant_key(Cell t) {
   std::string key;
-  std::unordered_map<Cell*, uint32_t> vm;
-  std::vector<Cell> stack{t};
+  std::vector<Cell*>& vm = key_vars_;  // variables in order of appearance (few, usually)
+  vm.clear();
+  std::unordered_map<Cell*, uint32_t> big_vars;  // used once there are more than 32
+  std::vector<Cell>& stack = key_stack_;
+  stack.clear();
+  stack.push_back(t);
   auto put64 = [&](uint64_t v) { key.append(reinterpret_cast<const char*>(&v), 8); };
   size_t visited = 0;
   while (!stack.empty()) {
@@ -467,9 +480,18 @@ std::string Machine::variant_key(Cell t) {
     stack.pop_back();
     switch (tag_of(c)) {
       case TAG_REF: {
-        auto it = vm.find(ptr_of(c));
-        if (it == vm.end()) it = vm.emplace(ptr_of(c), uint32_t(vm.size())).first;
-        put64(mk_tvar(it->second));
+        size_t idx;
+        if (vm.size() <= 32) {
+          idx = size_t(std::find(vm.begin(), vm.end(), ptr_of(c)) - vm.begin());
+          if (idx == vm.size()) vm.push_back(ptr_of(c));
+          if (vm.size() > 32)
+            for (size_t i = 0; i < vm.size(); ++i) big_vars.emplace(vm[i], uint32_t(i));
+        } else {
+          auto it = big_vars.emplace(ptr_of(c), uint32_t(big_vars.size())).first;
+          idx = it->second;
+          vm.push_back(nullptr);  // keeps vm.size() > 32
+        }
+        put64(mk_tvar(uint32_t(idx)));
         break;
       }
       case TAG_FLT:

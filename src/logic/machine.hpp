@@ -451,6 +451,7 @@ class Machine {
   uint64_t choicepoints_made = 0;
 
   // Called by builtins
+  std::unordered_set<std::string> remembered;  // '$remember'/1
   void clear_tables();
   uint64_t rng_state_ = 0x853c49e6748fea9bULL;
   void push_between(Cell* args, int64_t next, int64_t hi);
@@ -523,6 +524,8 @@ class Machine {
   Arena ground_arena_;
   Cell intern_ground(Cell t);
   std::vector<Cell> findall_items_, findall_frame_;
+  std::vector<Cell> walk_stack_, key_stack_;  // scratch stacks of is_ground and variant_key
+  std::vector<Cell*> key_vars_;
 
   void init_builtins();
   void load_library();
