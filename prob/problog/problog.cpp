@@ -199,7 +199,10 @@ struct ProbLog::Impl {
     std::vector<Var> choice_var;      // per choice
   };
   Compiled compile(bool one_hot);
+  void sequential_weights(std::vector<double>& pos, std::vector<double>& neg) const;
   std::vector<QueryResult> evaluate();
+  std::unique_ptr<Compiled> compiled;                      // probabilities: compiled once
+  std::vector<std::pair<std::string, WmcCircuit>> circuits;  // evidence first, then the queries
 };
 
 ProbLog::ProbLog() : impl_(std::make_unique<Impl>()) {}
@@ -246,7 +249,11 @@ void ProbLog::add_weighted(const std::vector<logic::WeightedAtom>& atoms,
 }
 
 const GroundProgram& ProbLog::ground() {
-  if (!impl_->grounded) impl_->run_grounding();
+  if (!impl_->grounded) {
+    impl_->circuits.clear();
+    impl_->compiled.reset();
+    impl_->run_grounding();
+  }
   return impl_->gp;
 }
 
@@ -553,32 +560,73 @@ ProbLog::Impl::Compiled ProbLog::Impl::compile(bool one_hot) {
   return c;
 }
 
+// Weights of the sequential encoding from the choices' current probabilities (one variable
+// per choice, in choice order).
+void ProbLog::Impl::sequential_weights(std::vector<double>& pos, std::vector<double>& neg) const {
+  const auto& ch = gp.choices;
+  pos.assign(ch.size(), 0);
+  neg.assign(ch.size(), 1);
+  double before = 0;
+  for (size_t i = 0; i < ch.size(); ++i) {
+    if (ch[i].head == 0) before = 0;
+    double rest = 1 - before;
+    double q = rest <= 1e-15 ? 0.0 : std::min(1.0, ch[i].p / rest);
+    pos[i] = q;
+    neg[i] = 1 - q;
+    before += ch[i].p;
+  }
+}
+
 std::vector<QueryResult> ProbLog::Impl::evaluate() {
   const GroundProgram& g = gp;
-  Compiled c;
-  try {
-    c = compile(false);
-  } catch (const LimitExceeded& e) {
-    throw ProbLogError(name + ": error: BDD compilation stopped: " + e.what());
+  if (!compiled) {
+    auto c = std::make_unique<Compiled>();
+    try {
+      *c = compile(false);
+    } catch (const LimitExceeded& e) {
+      throw ProbLogError(name + ": error: BDD compilation stopped: " + e.what());
+    }
+    for (uint32_t qa : g.nonground_answers)
+      if (!c->value[qa].is_constant())
+        throw ProbLogError(name + ": error: the query answer " + g.atoms[qa] +
+                           " is not ground and its probability depends on probabilistic choices");
+    circuits.clear();
+    circuits.emplace_back("", WmcCircuit(c->evidence));
+    for (uint32_t qa : g.queries) circuits.emplace_back(g.atoms[qa], WmcCircuit(c->value[qa] & c->evidence));
+    for (uint32_t qa : g.negated_queries)
+      circuits.emplace_back("\\+" + g.atoms[qa], WmcCircuit(~c->value[qa] & c->evidence));
+    compiled = std::move(c);
   }
-  LiteralWeights<ProbabilitySemiring> w(c.pos, c.neg);
+  // Evaluation only: the circuits stay; new probabilities are new weights.
+  std::vector<double> pos, neg;
+  sequential_weights(pos, neg);
+  LiteralWeights<ProbabilitySemiring> w(pos, neg);
   std::vector<QueryResult> out;
-  double pe = WmcCircuit(c.evidence).evaluate(w)[0];
+  double pe = circuits[0].second.evaluate(w)[0];
   if (!g.evidence.empty() && pe <= 0)
     throw ProbLogError(name + ": error: the evidence is inconsistent (its probability is 0)");
-  for (uint32_t qa : g.nonground_answers)
-    if (!c.value[qa].is_constant())
-      throw ProbLogError(name + ": error: the query answer " + g.atoms[qa] +
-                         " is not ground and its probability depends on probabilistic choices");
-  for (uint32_t qa : g.queries) {
-    double pq = WmcCircuit(c.value[qa] & c.evidence).evaluate(w)[0];
-    out.push_back({g.atoms[qa], g.evidence.empty() ? pq : pq / pe});
-  }
-  for (uint32_t qa : g.negated_queries) {
-    double pq = WmcCircuit(~c.value[qa] & c.evidence).evaluate(w)[0];
-    out.push_back({"\\+" + g.atoms[qa], g.evidence.empty() ? pq : pq / pe});
+  for (size_t i = 1; i < circuits.size(); ++i) {
+    double pq = circuits[i].second.evaluate(w)[0];
+    out.push_back({circuits[i].first, g.evidence.empty() ? pq : pq / pe});
   }
   return out;
+}
+
+void ProbLog::set_probability(const std::string& atom, double p) {
+  ground();
+  if (!(p >= 0 && p <= 1)) throw ProbLogError("set_probability: " + std::to_string(p) + " is outside [0,1]");
+  auto& ch = impl_->gp.choices;
+  bool found = false;
+  for (size_t i = 0; i < ch.size(); ++i) {
+    if (ch[i].atom != atom) continue;
+    found = true;
+    double sum = 0;
+    for (size_t j = i - ch[i].head; j < ch.size() && ch[j].group == ch[i].group; ++j) sum += j == i ? p : ch[j].p;
+    if (sum > 1 + 1e-9) throw ProbLogError("set_probability: the annotated disjunction of " + atom + " would sum to " +
+                                           std::to_string(sum) + " > 1");
+    ch[i].p = p;
+  }
+  if (!found) throw ProbLogError("set_probability: " + atom + " is not a probabilistic atom the queries depend on");
 }
 
 MpeResult ProbLog::mpe() {

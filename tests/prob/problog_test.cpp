@@ -189,3 +189,14 @@ TEST(ProbLog, MostProbableExplanation) {
   auto m = ad.mpe();
   EXPECT_NEAR(m.p, 0.35, 1e-12);
 }
+
+TEST(ProbLog, ChangingWeightsReevaluatesWithoutRecompiling) {
+  const char* prog = "0.6::m(b,stone); 0.3::m(b,brick).\n0.9::seen(b).\nok :- seen(b), m(b,stone).\nquery(ok).\n";
+  ProbLog pl = ProbLog::from_string(prog, "t.pl");
+  EXPECT_NEAR(pl.evaluate()[0].p, 0.54, 1e-12);
+  pl.set_probability("seen(b)", 0.5);
+  pl.set_probability("m(b,stone)", 0.2);
+  EXPECT_NEAR(pl.evaluate()[0].p, 0.1, 1e-12);
+  EXPECT_THROW(pl.set_probability("m(b,brick)", 0.9), ProbLogError);  // 0.2 + 0.9 > 1
+  EXPECT_THROW(pl.set_probability("nothing", 0.5), ProbLogError);
+}

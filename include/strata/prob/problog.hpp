@@ -105,6 +105,11 @@ class ProbLog {
   std::vector<QueryResult> evaluate();
   /// The most probable explanation (MPE) of the evidence.
   MpeResult mpe();
+  /// Changes the probability of a probabilistic atom (as text, e.g. "material(b17,stone)";
+  /// for a head of an annotated disjunction, that head). The next evaluate() re-evaluates the
+  /// compiled circuits with the new weights: nothing is re-ground or recompiled — the use for a
+  /// new frame of the same scene. Throws ProbLogError for an unknown atom or a bad probability.
+  void set_probability(const std::string& atom, double p);
 
  private:
   ProbLog();
