@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -627,6 +628,78 @@ void ProbLog::set_probability(const std::string& atom, double p) {
     ch[i].p = p;
   }
   if (!found) throw ProbLogError("set_probability: " + atom + " is not a probabilistic atom the queries depend on");
+}
+
+std::vector<Explanation> ProbLog::explain(const std::string& query, size_t k) {
+  impl_->program << "'$query'((" << query << ")).\n";
+  impl_->grounded = false;
+  ground();
+  Impl& m = *impl_;
+  const GroundProgram& g = m.gp;
+  std::vector<double> pos, neg;
+  m.sequential_weights(pos, neg);
+  Impl::Compiled c = m.compile(false);
+  // The query's atoms: ground answers of the query text.
+  logic::OpTable ops = m.ops;
+  std::vector<Explanation> out;
+  std::string qtext;
+  try {
+    qtext = logic::format_term(logic::parse_term(query, "<query>", ops).term, ops);
+  } catch (const logic::ParseError& e) {
+    throw ProbLogError(e.what());
+  }
+  std::vector<std::string> qvars;
+  collect_vars(logic::parse_term(query, "<query>", ops).term, qvars);
+  std::string functor = qtext.substr(0, qtext.find('('));
+  for (uint32_t qa : g.queries) {
+    const std::string& at = g.atoms[qa];
+    bool match = qvars.empty() ? at == qtext : at.substr(0, at.find('(')) == functor;
+    if (!match) continue;
+    Bdd f = c.value[qa];  // proofs of the query itself
+    // k best paths to true: each node keeps its best k (probability, literals) by dynamic programming.
+    struct Path {
+      double p;
+      std::vector<std::pair<Var, bool>> lits;
+    };
+    std::unordered_map<uint32_t, std::vector<Path>> memo;
+    std::function<const std::vector<Path>&(const Bdd&)> best = [&](const Bdd& b) -> const std::vector<Path>& {
+      auto it = memo.find(b.id());
+      if (it != memo.end()) return it->second;
+      std::vector<Path> r;
+      if (b.is_true()) {
+        r.push_back({1.0, {}});
+      } else if (!b.is_false()) {
+        Var v = b.var();
+        for (int side = 0; side < 2; ++side) {
+          Bdd child = side == 0 ? b.high() : b.low();
+          const auto& sub = best(child);
+          double w = side == 0 ? pos[v] : neg[v];
+          for (const Path& s2 : sub) {
+            Path np{s2.p * w, {}};
+            np.lits.reserve(s2.lits.size() + 1);
+            np.lits.emplace_back(v, side == 0);
+            np.lits.insert(np.lits.end(), s2.lits.begin(), s2.lits.end());
+            r.push_back(std::move(np));
+          }
+        }
+        std::sort(r.begin(), r.end(), [](const Path& a, const Path& b2) { return a.p > b2.p; });
+        if (r.size() > k) r.resize(k);
+      }
+      return memo.emplace(b.id(), std::move(r)).first->second;
+    };
+    for (const Path& path : best(f)) {
+      Explanation e;
+      e.query = g.atoms[qa];
+      e.p = path.p;
+      for (auto [v, on] : path.lits) {
+        const auto& ch = g.choices[v];
+        std::string a = ch.atom.empty() ? "c" + std::to_string(v) : ch.atom;
+        e.literals.push_back(on ? a : "\\+" + a);
+      }
+      out.push_back(std::move(e));
+    }
+  }
+  return out;
 }
 
 MpeResult ProbLog::mpe() {

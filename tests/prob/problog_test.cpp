@@ -200,3 +200,12 @@ TEST(ProbLog, ChangingWeightsReevaluatesWithoutRecompiling) {
   EXPECT_THROW(pl.set_probability("m(b,brick)", 0.9), ProbLogError);  // 0.2 + 0.9 > 1
   EXPECT_THROW(pl.set_probability("nothing", 0.5), ProbLogError);
 }
+
+TEST(ProbLog, ExplanationsAreTheMostProbableProofs) {
+  ProbLog pl = ProbLog::from_string("0.1::b. 0.2::e. 0.7::h.\nalarm :- b. alarm :- e.\ncalls :- alarm, h.\n", "t.pl");
+  auto ex = pl.explain("calls", 2);
+  ASSERT_EQ(ex.size(), 2u);
+  EXPECT_NEAR(ex[0].p, 0.9 * 0.2 * 0.7, 1e-12);  // ~b, e, h
+  EXPECT_NEAR(ex[1].p, 0.1 * 0.7, 1e-12);        // b, h
+  EXPECT_EQ(ex[1].literals, (std::vector<std::string>{"b", "h"}));
+}

@@ -45,6 +45,11 @@ int cmd_prove(const std::vector<std::string>& args);
 int cmd_check(const std::vector<std::string>& args);
 int cmd_prob(const std::vector<std::string>& args);
 int cmd_mpe(const std::vector<std::string>& args);
+int cmd_explain(const std::vector<std::string>& args);
 int cmd_learn(const std::vector<std::string>& args);
+int cmd_render(const std::vector<std::string>& args);
+int cmd_perceive(const std::vector<std::string>& args);
+int cmd_calibrate(const std::vector<std::string>& args);
+int cmd_perception_report(const std::vector<std::string>& args);
 
 }  // namespace strata::cli

@@ -21,11 +21,24 @@ static const Command kCommands[] = {
     {"prob", "prob [--emit ground] [--evidence 'ATOM[=true|false];...'] [--timeout S] FILE.pl",
      "ProbLog inference: the probability of every query, given the evidence", cmd_prob},
     {"mpe", "mpe [--timeout S] FILE.pl", "the most probable world given the evidence, and its probability", cmd_mpe},
+    {"explain", "explain [--k N] [--timeout S] FILE.pl QUERY",
+     "the N most probable explanations of QUERY (conjunctions of choices), with probabilities", cmd_explain},
 #endif
 #ifdef STRATA_HAVE_ilp
     {"learn", "learn [--noisy] [--json] [--stats] [--quiet] [--timeout S] [--max-tested N] [--max-steps N] "
               "[--max-depth N] [--ignore-unsupported] DIR",
      "learn a program from a Popper task directory (bk.pl, exs.pl, bias.pl)", cmd_learn},
+#endif
+#ifdef STRATA_HAVE_perception
+    {"render", "render [--scene workspace|state] [--seed S] [--count N] [--noise KNOB=LEVEL,...] --out DIR",
+     "render block-world scenes with AprilTags and their ground-truth JSON", cmd_render},
+    {"perceive", "perceive [--calibration C.json] [--mode perceived|catalogue] [--max-pixels N] [--camera CAM.json] "
+                 "[--emit problog] [--out atoms.jsonl] IMAGE|DIR",
+     "detect tagged blocks in images and ground them into weighted atoms (one JSON line per image)", cmd_perceive},
+    {"calibrate", "calibrate [--scenes N] [--seed S] [--max-level L] [--report DIR] --out C.json",
+     "render calibration sets, fit detection and attribute confidences (Ceres), report NLL and ECE", cmd_calibrate},
+    {"perception-report", "perception-report [--calibration C.json] [--scenes N] [--levels 0,1,2,3] [--knobs K,...] [--out DIR]",
+     "recall, wrong ids, attribute accuracy and calibration per noise knob and level, and timings", cmd_perception_report},
 #endif
 };
 

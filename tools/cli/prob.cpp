@@ -55,6 +55,32 @@ int cmd_prob(const std::vector<std::string>& argv) {
   return 0;
 }
 
+int cmd_explain(const std::vector<std::string>& argv) {
+  Args a(argv, {});
+  a.check_known({"timeout", "k"});
+  if (a.positional().size() != 2) throw UsageError("expected FILE.pl and QUERY");
+  prob::ProbLogOptions o;
+  o.limits.max_seconds = a.get_double("timeout", 300);
+  try {
+    prob::ProbLog pl = prob::ProbLog::from_file(a.positional()[0], o);
+    auto ex = pl.explain(a.positional()[1], size_t(a.get_u64("k", 3)));
+    if (ex.empty()) {
+      std::printf("%% %s has no explanation (its probability is 0)\n", a.positional()[1].c_str());
+      return 1;
+    }
+    for (const auto& e : ex) {
+      std::printf("%.10g  %s :- ", e.p, e.query.c_str());
+      for (size_t i = 0; i < e.literals.size(); ++i) std::printf("%s%s", i ? ", " : "", e.literals[i].c_str());
+      std::printf("%s.\n", e.literals.empty() ? "true" : "");
+    }
+  } catch (const prob::ProbLogError& e) {
+    std::string m = e.what();
+    std::cerr << m << (m.empty() || m.back() != '\n' ? "\n" : "");
+    return 2;
+  }
+  return 0;
+}
+
 int cmd_mpe(const std::vector<std::string>& argv) {
   Args a(argv, {});
   a.check_known({"timeout"});

@@ -77,6 +77,14 @@ struct QueryResult {
 
 /// The most probable world given the evidence: its probability and the truth value of every
 /// probabilistic atom the queries and evidence depend on.
+/// One explanation of a query: a conjunction of probabilistic atoms (true, or `\+` false) that
+/// entails it (with the evidence), and its probability.
+struct Explanation {
+  std::string query;
+  double p = 0;
+  std::vector<std::string> literals;
+};
+
 struct MpeResult {
   double p = 0;
   std::vector<std::pair<std::string, bool>> facts;
@@ -105,6 +113,9 @@ class ProbLog {
   std::vector<QueryResult> evaluate();
   /// The most probable explanation (MPE) of the evidence.
   MpeResult mpe();
+  /// The k most probable explanations of `query` (Prolog text, ground or not), each a
+  /// conjunction of probabilistic choices under which the query and the evidence hold.
+  std::vector<Explanation> explain(const std::string& query, size_t k = 3);
   /// Changes the probability of a probabilistic atom (as text, e.g. "material(b17,stone)";
   /// for a head of an annotated disjunction, that head). The next evaluate() re-evaluates the
   /// compiled circuits with the new weights: nothing is re-ground or recompiled — the use for a
