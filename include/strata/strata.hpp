@@ -14,6 +14,7 @@
 #if __has_include("strata/ilp/learner.hpp")
 #include "strata/ilp/learner.hpp"
 #endif
-#if __has_include("strata/perception/perception.hpp")
+// Perception needs OpenCV on the include path (a target linked with strata::perception has it).
+#if __has_include("strata/perception/perception.hpp") && __has_include(<opencv2/core.hpp>)
 #include "strata/perception/perception.hpp"
 #endif

@@ -1,0 +1,102 @@
+// strata/perception/attributes.hpp — block attributes perceived from appearance (perception hooks).
+//
+// The tag gives identity and where to look: the face around it is rectified through the tag's
+// homography into a canonical patch, from which each attribute takes its own features (colour:
+// colour statistics; material: texture statistics; shape: how the face's corners are filled).
+// A classifier returns a categorical distribution over the catalogue's values plus "none" (for
+// materials: a plain distractor). The built-in classifier is a Gaussian naive Bayes model fitted on
+// rendered faces; any other classifier can be plugged in through AttributeClassifier. Example:
+//   FacePatch face = extract_face(image, detection.H, world);
+//   auto feats = face_features(face);
+//   Distribution d = model.classify(Attribute::material, feats);   // d.p[k] for model.labels(...)
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "strata/perception/world.hpp"
+
+namespace strata::perception {
+
+enum class Attribute { color = 0, material = 1, shape = 2 };
+inline constexpr int kAttributes = 3;
+const char* attribute_name(Attribute a);  ///< "color", "material", "shape"
+
+/// A categorical distribution: p[i] is the probability of labels[i]; sums to 1.
+struct Distribution {
+  std::vector<std::string> labels;
+  std::vector<double> p;
+  /// Index of the most probable label.
+  size_t argmax() const;
+};
+
+/// The rectified front face of a block: `bgr` is size x size pixels, face units [0,1]^2.
+struct FacePatch {
+  cv::Mat bgr;
+  double white = 255, black = 0;  ///< grey levels of the tag's white border and black square
+};
+
+/// Rectifies the face around a tag with homography `H` (tag coords -> image px). Pixels outside
+/// the image are black. `size` is the patch side in pixels.
+FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& H, const World& world, int size = 64);
+
+/// Feature vectors per attribute, computed from a face patch.
+struct FaceFeatures {
+  std::array<std::vector<double>, kAttributes> f;
+};
+FaceFeatures face_features(const FacePatch& face, const World& world);
+
+/// The hook: anything that maps an attribute and a face's features (or the face itself) to a
+/// distribution over `labels(attr)`.
+class AttributeClassifier {
+ public:
+  virtual ~AttributeClassifier() = default;
+  virtual const std::vector<std::string>& labels(Attribute a) const = 0;
+  virtual Distribution classify(Attribute a, const FaceFeatures& feats) const = 0;
+};
+
+/// Gaussian naive Bayes per attribute, with a temperature on the log-likelihoods (set by
+/// calibration). Labels: the catalogue's values, plus "none" for materials.
+class NaiveBayesClassifier : public AttributeClassifier {
+ public:
+  /// Each label is a mixture of `sub` Gaussian components (materials: one per colour, since a
+  /// texture's statistics depend on the colour under it); component j of label k is k * sub + j.
+  struct Model {
+    std::vector<std::string> labels;
+    int sub = 1;
+    std::vector<std::vector<double>> mean, var;  ///< [component][feature]
+    std::vector<double> log_prior;               ///< [component]
+    double temperature = 1.0;
+  };
+  NaiveBayesClassifier() = default;
+  explicit NaiveBayesClassifier(std::array<Model, kAttributes> m) : models_(std::move(m)) {}
+
+  /// Fits every attribute from labelled faces: `labels[a][i]` is the index into `label_names[a]`
+  /// of sample i; the material components are the samples' colours (labels[color]). Variances are
+  /// shrunk towards 5% of the feature's global variance; a label without samples throws
+  /// PerceptionError.
+  static NaiveBayesClassifier fit(const std::vector<FaceFeatures>& samples,
+                                  const std::array<std::vector<int>, kAttributes>& labels,
+                                  const std::array<std::vector<std::string>, kAttributes>& label_names);
+
+  const std::vector<std::string>& labels(Attribute a) const override { return models_[int(a)].labels; }
+  /// softmax(scores / temperature), floored at 1e-4 per label (renormalised): a perceived value is
+  /// never certain.
+  Distribution classify(Attribute a, const FaceFeatures& feats) const override;
+  /// Log-scores before temperature (for calibration).
+  std::vector<double> scores(Attribute a, const FaceFeatures& feats) const;
+  Model& model(Attribute a) { return models_[int(a)]; }
+  const Model& model(Attribute a) const { return models_[int(a)]; }
+  bool empty() const { return models_[0].labels.empty(); }
+
+ private:
+  std::array<Model, kAttributes> models_;
+};
+
+/// Softmax of scores / temperature.
+std::vector<double> softmax(const std::vector<double>& scores, double temperature = 1.0);
+
+}  // namespace strata::perception

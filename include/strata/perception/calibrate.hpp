@@ -1,0 +1,99 @@
+// strata/perception/calibrate.hpp — calibrated confidences (fitted with Ceres) and their metrics.
+//
+// Detection correctness: p = sigmoid(w . [1, margin/50, hamming, log(size_px/30)]), fitted by
+// maximum likelihood on rendered scenes whose near-miss clutter supplies the wrong detections.
+// Attributes: the naive Bayes classifier (fitted on the training faces) and one temperature per
+// attribute, fitted on separate faces. Example:
+//   CalibrationSet train = make_calibration_set(world, cat, {.scenes = 60, .seed = 1});
+//   Calibration c = fit_calibration(train, fit_set);  // Ceres
+//   c.save("calibration.json");
+//   double p = c.p_correct(detection);
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "strata/perception/attributes.hpp"
+#include "strata/perception/detect.hpp"
+#include "strata/perception/render.hpp"
+
+namespace strata::perception {
+
+/// The detection features the correctness model uses.
+std::array<double, 4> detection_features(const Detection& d);
+
+struct Calibration {
+  std::array<double, 4> det_weights{-4.0, 0.0, -4.0, 0.0};  ///< overwritten by fitting or loading
+  bool det_fitted = false;
+  NaiveBayesClassifier attributes;
+  double blocked_prior = 0.3;  ///< P(blocked(S)) when site S cannot be seen
+
+  double p_correct(const Detection& d) const;
+  /// JSON round trip; load throws PerceptionError naming the path.
+  std::string to_json() const;
+  static Calibration from_json(const std::string& text, const std::string& path = "");
+  static Calibration load(const std::string& path);
+  void save(const std::string& path) const;
+};
+
+/// One detection of a rendered scene with its label (same id as a true block at that place).
+struct DetectionSample {
+  Detection det;
+  bool correct = false;
+};
+/// One correctly identified block's face with its true attribute labels (indices into the
+/// classifier's labels: catalogue order, materials "none" last for distractors).
+struct FaceSample {
+  FaceFeatures feats;
+  std::array<int, kAttributes> label{};
+  std::string noise;  ///< noise_to_string of its scene
+};
+struct CalibrationSet {
+  std::vector<DetectionSample> detections;
+  std::vector<FaceSample> faces;
+  int scenes = 0, true_tags = 0;  ///< true blocks rendered (for recall)
+};
+
+struct CalibrationSetOptions {
+  int scenes = 40;
+  uint64_t seed = 1;
+  double max_level = 3;  ///< each scene draws 1-3 knobs at random levels up to this
+  double clutter = 3;    ///< clutter level (near-miss cards give the negatives)
+  /// Called after each scene with (done, total); may be empty.
+  std::function<void(int, int)> progress;
+};
+
+/// Renders scenes with mixed random noise (alternating workspace and state scenes with random
+/// tasks), detects, and labels every detection against the ground truth. Deterministic by seed.
+CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, const Detector& det,
+                                    const CalibrationSetOptions& opts);
+/// Labels of one rendered scene (used by make_calibration_set and the benchmarks).
+void label_scene(const World& world, const Catalogue& cat, const RenderedScene& scene,
+                 const std::vector<Detection>& dets, const cv::Mat& image, CalibrationSet& out);
+
+/// Fits the classifier on `train` and the detection model and temperatures on `fit` (Ceres).
+Calibration fit_calibration(const World& world, const Catalogue& cat, const CalibrationSet& train,
+                            const CalibrationSet& fit);
+
+/// Metrics of probabilities `p` for binary outcomes `y`.
+double nll(const std::vector<double>& p, const std::vector<int>& y);
+/// Expected calibration error with `bins` equal-mass bins (sorted by p).
+double ece_equal_mass(const std::vector<double>& p, const std::vector<int>& y, int bins = 10);
+/// A reliability diagram (mean predicted vs observed frequency per equal-mass bin, before and
+/// after) as a PNG image (BGR). Nothing is written; the caller saves it.
+cv::Mat reliability_diagram(const std::string& title, const std::vector<double>& before,
+                            const std::vector<double>& after, const std::vector<int>& y, int bins = 10);
+
+/// Calibration report of a set under `c`: per target ("detection", "color", "material", "shape")
+/// the predicted probabilities of the top label / detection and whether it was right.
+struct Reliability {
+  std::string target;
+  std::vector<double> p_raw, p_cal;
+  std::vector<int> y;
+};
+std::vector<Reliability> reliability(const Calibration& c, const CalibrationSet& set);
+
+}  // namespace strata::perception

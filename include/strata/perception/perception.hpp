@@ -1,0 +1,72 @@
+// strata/perception/perception.hpp — the whole perception chain, image to weighted atoms.
+//
+// Example:
+//   Perceiver perc(default_data_dir());          // catalogue, world, default calibration
+//   SceneResult r = perc.perceive(image);        // image: cv::Mat (BGR or grey)
+//   std::cout << to_problog(r.grounding);
+// Each stage is also callable on its own (detect.hpp, attributes.hpp, calibrate.hpp, ground.hpp),
+// and perceive_detections() takes detections (and optionally distributions) made elsewhere.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "strata/perception/attributes.hpp"
+#include "strata/perception/calibrate.hpp"
+#include "strata/perception/detect.hpp"
+#include "strata/perception/ground.hpp"
+#include "strata/perception/render.hpp"
+#include "strata/perception/world.hpp"
+
+namespace strata::perception {
+
+struct PerceiveOptions {
+  GroundingMode mode = GroundingMode::perceived;
+  bool state = true;
+  DetectorOptions detector;
+};
+
+struct SceneResult {
+  std::vector<PerceivedBlock> blocks;  ///< every detection of a catalogue id, never thresholded
+  std::vector<SiteObservation> sites;
+  Grounding grounding;
+};
+
+class Perceiver {
+ public:
+  /// Loads block_assembly/{catalogue,world}.json and block_assembly/calibration.json from
+  /// `data_dir`; `calibration_path` (when not empty) replaces the default calibration.
+  explicit Perceiver(const std::string& data_dir, const std::string& calibration_path = "",
+                     PerceiveOptions opts = {});
+  Perceiver(World world, Catalogue cat, Calibration cal, PerceiveOptions opts = {});
+  Perceiver(const Perceiver&) = delete;
+  Perceiver& operator=(const Perceiver&) = delete;
+
+  /// The whole chain on one image taken by `cam` (default: the world's camera). Thread-safe.
+  SceneResult perceive(const cv::Mat& image) const { return perceive(image, world_.camera); }
+  SceneResult perceive(const cv::Mat& image, const Camera& cam) const;
+  /// From detections made elsewhere: locates them, classifies attributes from `image` (when not
+  /// empty and `dists` is empty), calibrates and grounds. `dists`, when given, has one entry per
+  /// detection and replaces the built-in classifier.
+  SceneResult perceive_detections(const cv::Mat& image, const Camera& cam, std::vector<Detection> dets,
+                                  const std::vector<std::array<Distribution, kAttributes>>& dists = {}) const;
+  /// Obstacle markers: p_blocked per site from the marker colour in the site's image region.
+  std::vector<SiteObservation> observe_sites(const cv::Mat& image, const Camera& cam,
+                                             const std::vector<Detection>& dets) const;
+
+  const World& world() const { return world_; }
+  const Catalogue& catalogue() const { return cat_; }
+  const Calibration& calibration() const { return cal_; }
+  const Detector& detector() const { return *det_; }
+  PerceiveOptions& options() { return opts_; }
+
+ private:
+  World world_;
+  Catalogue cat_;
+  Calibration cal_;
+  PerceiveOptions opts_;
+  std::unique_ptr<Detector> det_;
+};
+
+}  // namespace strata::perception

@@ -1,0 +1,365 @@
+// Calibration sets from rendered scenes, Ceres fits (logistic detection model, temperatures), and
+// the calibration metrics.
+#include "strata/perception/calibrate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+#include <ceres/ceres.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace strata::perception {
+
+using nlohmann::json;
+
+std::array<double, 4> detection_features(const Detection& d) {
+  return {1.0, d.margin / 50.0, double(d.hamming), std::log(std::max(d.size_px, 1.0) / 30.0)};
+}
+
+namespace {
+double sigmoid(double z) { return z >= 0 ? 1 / (1 + std::exp(-z)) : std::exp(z) / (1 + std::exp(z)); }
+double clampp(double p) { return std::clamp(p, 1e-6, 1 - 1e-6); }
+
+// Mean negative log-likelihood of a logistic model, with a small ridge term.
+class LogisticNll : public ceres::FirstOrderFunction {
+ public:
+  LogisticNll(std::vector<std::array<double, 4>> x, std::vector<int> y) : x_(std::move(x)), y_(std::move(y)) {}
+  bool Evaluate(const double* w, double* cost, double* grad) const override {
+    double c = 0;
+    double g[4] = {0, 0, 0, 0};
+    const double n = double(x_.size());
+    for (size_t i = 0; i < x_.size(); ++i) {
+      double z = 0;
+      for (int k = 0; k < 4; ++k) z += w[k] * x_[i][size_t(k)];
+      // log(1 + e^z) - y z, stably
+      c += (z > 0 ? z + std::log1p(std::exp(-z)) : std::log1p(std::exp(z))) - y_[i] * z;
+      double r = sigmoid(z) - y_[i];
+      for (int k = 0; k < 4; ++k) g[k] += r * x_[i][size_t(k)];
+    }
+    const double ridge = 1e-3;
+    *cost = c / n;
+    for (int k = 1; k < 4; ++k) *cost += 0.5 * ridge * w[k] * w[k];
+    if (grad) {
+      for (int k = 0; k < 4; ++k) grad[k] = g[k] / n + (k ? ridge * w[k] : 0);
+    }
+    return true;
+  }
+  int NumParameters() const override { return 4; }
+
+ private:
+  std::vector<std::array<double, 4>> x_;
+  std::vector<int> y_;
+};
+
+// Mean NLL of the true label under softmax(scores / e^tau).
+class TemperatureNll : public ceres::FirstOrderFunction {
+ public:
+  TemperatureNll(std::vector<std::vector<double>> s, std::vector<int> y) : s_(std::move(s)), y_(std::move(y)) {
+    for (auto& v : s_) {
+      double m = *std::max_element(v.begin(), v.end());
+      for (double& x : v) x = std::max(x - m, -1e6);
+    }
+  }
+  bool Evaluate(const double* tau, double* cost, double* grad) const override {
+    const double T = std::exp(tau[0]);
+    double c = 0, g = 0;
+    for (size_t i = 0; i < s_.size(); ++i) {
+      const auto& v = s_[i];
+      double z = 0, ez = 0;
+      for (double x : v) z += std::exp(x / T);
+      for (double x : v) ez += std::exp(x / T) / z * x;
+      c += -v[size_t(y_[i])] / T + std::log(z);
+      g += (v[size_t(y_[i])] - ez) / T;
+    }
+    *cost = c / double(s_.size());
+    if (grad) grad[0] = g / double(s_.size());
+    return true;
+  }
+  int NumParameters() const override { return 1; }
+
+ private:
+  std::vector<std::vector<double>> s_;
+  std::vector<int> y_;
+};
+
+void minimize(ceres::FirstOrderFunction* f, double* params) {
+  ceres::GradientProblem problem(f);
+  ceres::GradientProblemSolver::Options o;
+  o.max_num_iterations = 200;
+  o.logging_type = ceres::SILENT;
+  o.minimizer_progress_to_stdout = false;
+  ceres::GradientProblemSolver::Summary summary;
+  ceres::Solve(o, problem, params, &summary);
+}
+
+json model_json(const NaiveBayesClassifier::Model& m) {
+  return {{"labels", m.labels}, {"components_per_label", m.sub}, {"mean", m.mean}, {"var", m.var}, {"log_prior", m.log_prior},
+          {"temperature", m.temperature}};
+}
+}  // namespace
+
+double Calibration::p_correct(const Detection& d) const {
+  auto x = detection_features(d);
+  double z = 0;
+  for (size_t k = 0; k < 4; ++k) z += det_weights[k] * x[k];
+  return sigmoid(z);
+}
+
+std::string Calibration::to_json() const {
+  json j;
+  j["format"] = "strata-perception-calibration-1";
+  j["detection"] = {{"features", {"1", "margin/50", "hamming", "log(size_px/30)"}}, {"weights", det_weights},
+                    {"fitted", det_fitted}};
+  j["blocked_prior"] = blocked_prior;
+  json a;
+  for (int k = 0; k < kAttributes; ++k) a[attribute_name(Attribute(k))] = model_json(attributes.model(Attribute(k)));
+  j["attributes"] = a;
+  return j.dump(1);
+}
+
+Calibration Calibration::from_json(const std::string& text, const std::string& path) {
+  Calibration c;
+  try {
+    json j = json::parse(text);
+    if (j.value("format", "") != "strata-perception-calibration-1")
+      throw PerceptionError(path, "not a strata perception calibration (format field)");
+    auto w = j.at("detection").at("weights").get<std::vector<double>>();
+    if (w.size() != 4) throw PerceptionError(path, "detection weights must have 4 entries");
+    std::copy(w.begin(), w.end(), c.det_weights.begin());
+    c.det_fitted = j.at("detection").value("fitted", true);
+    c.blocked_prior = j.at("blocked_prior").get<double>();
+    std::array<NaiveBayesClassifier::Model, kAttributes> ms;
+    for (int k = 0; k < kAttributes; ++k) {
+      const json& m = j.at("attributes").at(attribute_name(Attribute(k)));
+      auto& mk = ms[size_t(k)];
+      mk.labels = m.at("labels").get<std::vector<std::string>>();
+      mk.sub = m.value("components_per_label", 1);
+      mk.mean = m.at("mean").get<std::vector<std::vector<double>>>();
+      mk.var = m.at("var").get<std::vector<std::vector<double>>>();
+      mk.log_prior = m.at("log_prior").get<std::vector<double>>();
+      mk.temperature = m.at("temperature").get<double>();
+      const size_t K = mk.labels.size() * size_t(std::max(1, mk.sub));
+      if (mk.sub < 1 || mk.mean.size() != K || mk.var.size() != K || mk.log_prior.size() != K || !(mk.temperature > 0))
+        throw PerceptionError(path, std::string("inconsistent model for ") + attribute_name(Attribute(k)));
+    }
+    c.attributes = NaiveBayesClassifier(std::move(ms));
+  } catch (const json::exception& e) {
+    throw PerceptionError(path, std::string("bad calibration JSON: ") + e.what());
+  }
+  return c;
+}
+
+Calibration Calibration::load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw PerceptionError(path, "cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return from_json(ss.str(), path);
+}
+
+void Calibration::save(const std::string& path) const {
+  std::ofstream out(path, std::ios::binary);
+  out << to_json() << "\n";
+  if (!out) throw PerceptionError(path, "cannot write file");
+}
+
+void label_scene(const World& world, const Catalogue& cat, const RenderedScene& scene, const std::vector<Detection>& dets,
+                 const cv::Mat& image, CalibrationSet& out) {
+  out.scenes += 1;
+  out.true_tags += int(scene.blocks.size());
+  const std::string noise = noise_to_string(scene.noise);
+  for (const Detection& d : dets) {
+    const TrueBlock* match = nullptr;
+    for (const TrueBlock& b : scene.blocks) {
+      if (b.id != d.id) continue;
+      double cx = 0, cy = 0;
+      for (auto& p : b.tag_corners) cx += p[0] / 4, cy += p[1] / 4;
+      if (std::hypot(cx - d.center[0], cy - d.center[1]) < std::max(3.0, 0.5 * d.size_px)) match = &b;
+    }
+    out.detections.push_back({d, match != nullptr});
+    if (!match) continue;
+    const BlockInfo& info = *cat.find(d.id);
+    FaceSample fs;
+    fs.feats = face_features(extract_face(image, d.H, world), world);
+    fs.label[0] = cat.index_of(0, info.color);
+    fs.label[1] = match->distractor ? int(cat.materials.size()) : cat.index_of(1, info.material);
+    fs.label[2] = cat.index_of(2, info.shape);
+    fs.noise = noise;
+    out.faces.push_back(std::move(fs));
+  }
+}
+
+CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, const Detector& det,
+                                    const CalibrationSetOptions& opts) {
+  CalibrationSet set;
+  const auto& knobs = noise_knobs();
+  for (int i = 0; i < opts.scenes; ++i) {
+    cv::RNG rng(opts.seed * 1000003ull + uint64_t(i) * 7919ull + 17);
+    SceneSpec spec;
+    spec.kind = i % 2 ? SceneKind::state : SceneKind::workspace;
+    std::vector<int> ids(cat.blocks.size());
+    std::iota(ids.begin(), ids.end(), 0);
+    for (size_t k = 0; k < 12; ++k) std::swap(ids[k], ids[size_t(rng.uniform(int(k), int(ids.size())))]);
+    spec.task.blocks.assign(ids.begin(), ids.begin() + 12);
+    spec.task.distractors.assign(ids.begin() + 9, ids.begin() + 12);
+    std::vector<std::string> sites;
+    for (const Site& s : world.sites) sites.push_back(s.name);
+    for (size_t k = 0; k < sites.size(); ++k) std::swap(sites[k], sites[size_t(rng.uniform(int(k), int(sites.size())))]);
+    size_t next = 0, b = 0;
+    if (spec.kind == SceneKind::state) {
+      for (int t = 0; t < 3 && b < spec.task.blocks.size(); ++t) {
+        Task::Tower tw{sites[next++], {}};
+        int h = rng.uniform(1, int(world.levels.size()) + 1);
+        for (int k = 0; k < h && b < spec.task.blocks.size(); ++k) tw.blocks.push_back(spec.task.blocks[b++]);
+        spec.task.state.push_back(tw);
+      }
+    }
+    int nblocked = rng.uniform(0, 3);
+    for (int k = 0; k < nblocked; ++k) spec.task.blocked.push_back(sites[next++]);
+    int nk = rng.uniform(1, 4);
+    for (int k = 0; k < nk; ++k)
+      set_noise(spec.noise, knobs[size_t(rng.uniform(0, int(knobs.size()) - 1))], rng.uniform(0.0, opts.max_level));
+    spec.noise.clutter = opts.clutter;
+    RenderedScene scene = render_scene(world, cat, spec, opts.seed * 7777ull + uint64_t(i));
+    auto dets = det.detect(scene.image, scene.camera);
+    label_scene(world, cat, scene, dets, scene.image, set);
+    if (opts.progress) opts.progress(i + 1, opts.scenes);
+  }
+  return set;
+}
+
+Calibration fit_calibration(const World& world, const Catalogue& cat, const CalibrationSet& train,
+                            const CalibrationSet& fit) {
+  (void)world;
+  Calibration c;
+  // Attribute classifier on the training faces.
+  std::vector<FaceFeatures> feats;
+  std::array<std::vector<int>, kAttributes> labels;
+  for (const FaceSample& f : train.faces) {
+    feats.push_back(f.feats);
+    for (int a = 0; a < kAttributes; ++a) labels[size_t(a)].push_back(f.label[size_t(a)]);
+  }
+  auto materials = cat.materials;
+  materials.push_back("none");
+  c.attributes = NaiveBayesClassifier::fit(feats, labels, {cat.colors, materials, cat.shapes});
+  // Temperatures on the held-apart faces.
+  for (int a = 0; a < kAttributes; ++a) {
+    std::vector<std::vector<double>> s;
+    std::vector<int> y;
+    for (const FaceSample& f : fit.faces) {
+      s.push_back(c.attributes.scores(Attribute(a), f.feats));
+      y.push_back(f.label[size_t(a)]);
+    }
+    double tau = 0;
+    if (!s.empty()) minimize(new TemperatureNll(s, y), &tau);
+    c.attributes.model(Attribute(a)).temperature = std::exp(tau);
+  }
+  // Detection correctness on both sets' detections.
+  std::vector<std::array<double, 4>> x;
+  std::vector<int> y;
+  for (const CalibrationSet* set : {&train, &fit})
+    for (const DetectionSample& d : set->detections) {
+      x.push_back(detection_features(d.det));
+      y.push_back(d.correct);
+    }
+  if (!x.empty()) {
+    double w[4] = {2, 0, -2, 0};
+    minimize(new LogisticNll(x, y), w);
+    std::copy(w, w + 4, c.det_weights.begin());
+    c.det_fitted = true;
+  }
+  return c;
+}
+
+double nll(const std::vector<double>& p, const std::vector<int>& y) {
+  double s = 0;
+  for (size_t i = 0; i < p.size(); ++i) s -= y[i] ? std::log(clampp(p[i])) : std::log(1 - clampp(p[i]));
+  return p.empty() ? 0 : s / double(p.size());
+}
+
+namespace {
+std::vector<std::array<double, 3>> equal_mass_bins(const std::vector<double>& p, const std::vector<int>& y, int bins) {
+  std::vector<size_t> idx(p.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  std::stable_sort(idx.begin(), idx.end(), [&](size_t a, size_t b) { return p[a] < p[b]; });
+  std::vector<std::array<double, 3>> out;  // mean p, frequency, count
+  const size_t n = p.size();
+  bins = std::max(1, std::min<int>(bins, int(n)));
+  for (int b = 0; b < bins && n; ++b) {
+    size_t lo = n * size_t(b) / size_t(bins), hi = n * size_t(b + 1) / size_t(bins);
+    double sp = 0, sy = 0;
+    for (size_t i = lo; i < hi; ++i) sp += p[idx[i]], sy += y[idx[i]];
+    double m = double(hi - lo);
+    if (m > 0) out.push_back({sp / m, sy / m, m});
+  }
+  return out;
+}
+}  // namespace
+
+double ece_equal_mass(const std::vector<double>& p, const std::vector<int>& y, int bins) {
+  double e = 0;
+  for (auto& b : equal_mass_bins(p, y, bins)) e += b[2] / double(p.size()) * std::abs(b[0] - b[1]);
+  return e;
+}
+
+cv::Mat reliability_diagram(const std::string& title, const std::vector<double>& before, const std::vector<double>& after,
+                            const std::vector<int>& y, int bins) {
+  const int W = 420, M = 50, P = W - 2 * M;
+  cv::Mat img(W, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  auto pt = [&](double px, double py) { return cv::Point(M + int(px * P), W - M - int(py * P)); };
+  cv::rectangle(img, pt(0, 0), pt(1, 1), cv::Scalar(0, 0, 0), 1);
+  cv::line(img, pt(0, 0), pt(1, 1), cv::Scalar(160, 160, 160), 1, cv::LINE_AA);
+  for (int k = 1; k < 10; ++k) {
+    cv::line(img, pt(k / 10.0, 0), pt(k / 10.0, 0.015), cv::Scalar(0, 0, 0));
+    cv::line(img, pt(0, k / 10.0), pt(0.015, k / 10.0), cv::Scalar(0, 0, 0));
+  }
+  auto series = [&](const std::vector<double>& p, cv::Scalar col, int row, const char* name) {
+    auto bs = equal_mass_bins(p, y, bins);
+    for (size_t i = 0; i < bs.size(); ++i) {
+      cv::circle(img, pt(bs[i][0], bs[i][1]), 4, col, cv::FILLED, cv::LINE_AA);
+      if (i) cv::line(img, pt(bs[i - 1][0], bs[i - 1][1]), pt(bs[i][0], bs[i][1]), col, 1, cv::LINE_AA);
+    }
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%s: ECE %.3f  NLL %.3f", name, ece_equal_mass(p, y, bins), nll(p, y));
+    cv::putText(img, buf, {M + 8, M + 18 + 18 * row}, cv::FONT_HERSHEY_SIMPLEX, 0.45, col, 1, cv::LINE_AA);
+  };
+  if (!before.empty()) series(before, cv::Scalar(40, 40, 220), 0, "before");
+  if (!after.empty()) series(after, cv::Scalar(200, 90, 20), 1, "after");
+  cv::putText(img, title, {M, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "predicted probability (equal-mass bins)", {M + 40, W - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.42,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "observed", {4, M + P / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  return img;
+}
+
+std::vector<Reliability> reliability(const Calibration& c, const CalibrationSet& set) {
+  std::vector<Reliability> out;
+  Reliability det{"detection", {}, {}, {}};
+  for (const DetectionSample& d : set.detections) {
+    // Before calibration: the detector is trusted, less so per corrected bit.
+    det.p_raw.push_back(std::max(0.5, 0.99 - 0.2 * d.det.hamming));
+    det.p_cal.push_back(c.p_correct(d.det));
+    det.y.push_back(d.correct);
+  }
+  out.push_back(det);
+  for (int a = 0; a < kAttributes; ++a) {
+    Reliability r{attribute_name(Attribute(a)), {}, {}, {}};
+    const auto& m = c.attributes.model(Attribute(a));
+    for (const FaceSample& f : set.faces) {
+      auto s = c.attributes.scores(Attribute(a), f.feats);
+      auto raw = softmax(s, 1.0), cal = softmax(s, m.temperature);
+      size_t top = size_t(std::max_element(cal.begin(), cal.end()) - cal.begin());
+      r.p_raw.push_back(raw[top]);
+      r.p_cal.push_back(cal[top]);
+      r.y.push_back(int(top) == f.label[size_t(a)]);
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace strata::perception

@@ -1,0 +1,106 @@
+// The whole chain: detect, locate, classify attributes, calibrate, observe sites, ground.
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "strata/perception/perception.hpp"
+
+namespace strata::perception {
+
+Perceiver::Perceiver(const std::string& data_dir, const std::string& calibration_path, PerceiveOptions opts)
+    : Perceiver(World::load(data_dir + "/block_assembly/world.json"),
+                Catalogue::load(data_dir + "/block_assembly/catalogue.json"),
+                Calibration::load(calibration_path.empty() ? data_dir + "/block_assembly/calibration.json"
+                                                           : calibration_path),
+                opts) {}
+
+Perceiver::Perceiver(World world, Catalogue cat, Calibration cal, PerceiveOptions opts)
+    : world_(std::move(world)), cat_(std::move(cat)), cal_(std::move(cal)), opts_(opts),
+      det_(std::make_unique<Detector>(world_, cat_, opts.detector)) {}
+
+std::vector<SiteObservation> Perceiver::observe_sites(const cv::Mat& image, const Camera& cam,
+                                                      const std::vector<Detection>& dets) const {
+  std::vector<SiteObservation> out;
+  cv::Mat hsv;
+  if (image.type() == CV_8UC3) cv::cvtColor(image, hsv, cv::COLOR_BGR2HSV);
+  cv::Mat rgbm(1, 1, CV_8UC3, cv::Scalar(world_.marker_rgb[2], world_.marker_rgb[1], world_.marker_rgb[0])), mh;
+  cv::cvtColor(rgbm, mh, cv::COLOR_BGR2HSV);
+  const int marker_hue = mh.at<cv::Vec3b>(0, 0)[0];
+  const double sx = double(image.cols) / cam.width, sy = double(image.rows) / cam.height;
+  for (const Site& s : world_.sites) {
+    SiteObservation o{s.name, false, cal_.blocked_prior};
+    std::vector<cv::Point> poly;
+    int inside = 0;
+    for (int k = 0; k < 24; ++k) {
+      double a = 2 * 3.14159265358979 * k / 24, u, v;
+      if (!cam.project({s.center[0] + 0.4 * world_.site_size * std::cos(a), s.center[1] + 0.4 * world_.site_size * std::sin(a), 0},
+                       u, v))
+        continue;
+      u *= sx, v *= sy;
+      inside += u >= 0 && v >= 0 && u < image.cols && v < image.rows;
+      poly.emplace_back(int(std::lround(u)), int(std::lround(v)));
+    }
+    if (!hsv.empty() && inside >= 16) {
+      cv::Mat mask(image.size(), CV_8UC1, cv::Scalar(0));
+      cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
+      int n = 0, hit = 0;
+      cv::Rect bb = cv::boundingRect(poly) & cv::Rect(0, 0, image.cols, image.rows);
+      for (int y = bb.y; y < bb.y + bb.height; ++y)
+        for (int x = bb.x; x < bb.x + bb.width; ++x) {
+          if (!mask.at<uint8_t>(y, x)) continue;
+          ++n;
+          auto p = hsv.at<cv::Vec3b>(y, x);
+          hit += std::abs(int(p[0]) - marker_hue) <= 5 && p[1] > 110 && p[2] > 90;
+        }
+      if (n > 20) {
+        double f = double(hit) / n;
+        o.seen = true;
+        o.p_blocked = std::clamp(1 / (1 + std::exp(-14 * (f - 0.18))), 0.01, 0.99);
+        for (const Detection& d : dets)
+          if (d.site == s.name) o.p_blocked = std::min(o.p_blocked, 0.02);  // a block stands there
+      }
+    }
+    out.push_back(o);
+  }
+  return out;
+}
+
+SceneResult Perceiver::perceive_detections(const cv::Mat& image, const Camera& cam, std::vector<Detection> dets,
+                                           const std::vector<std::array<Distribution, kAttributes>>& dists) const {
+  if (!dists.empty() && dists.size() != dets.size())
+    throw PerceptionError("", "perceive_detections: one distribution triple per detection is needed");
+  SceneResult r;
+  for (size_t i = 0; i < dets.size(); ++i) {
+    Detection& d = dets[i];
+    if (!cat_.find(d.id)) continue;
+    det_->locate(d, cam);
+    PerceivedBlock pb;
+    pb.det = d;
+    pb.p_correct = cal_.p_correct(d);
+    if (!dists.empty()) {
+      pb.attrs = dists[i];
+    } else if (opts_.mode == GroundingMode::perceived && !image.empty() && !cal_.attributes.empty()) {
+      FaceFeatures f = face_features(extract_face(image, d.H, world_), world_);
+      for (int a = 0; a < kAttributes; ++a) pb.attrs[size_t(a)] = cal_.attributes.classify(Attribute(a), f);
+    }
+    r.blocks.push_back(std::move(pb));
+  }
+  std::vector<Detection> located;
+  for (const PerceivedBlock& b : r.blocks) located.push_back(b.det);
+  if (!image.empty()) r.sites = observe_sites(image, cam, located);
+  GroundOptions go;
+  go.mode = opts_.mode;
+  go.state = opts_.state;
+  go.blocked_prior = cal_.blocked_prior;
+  go.catalogue = &cat_;
+  go.distractors = world_.default_task.distractors;
+  r.grounding = ground(r.blocks, r.sites, go);
+  return r;
+}
+
+SceneResult Perceiver::perceive(const cv::Mat& image, const Camera& cam) const {
+  auto dets = det_->detect(image, cam);
+  return perceive_detections(image, cam, std::move(dets));
+}
+
+}  // namespace strata::perception

@@ -1,0 +1,243 @@
+// Tests of the perception layer: renderer, detector, attributes, calibration, grounding, CLI.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "strata/perception/perception.hpp"
+
+namespace sp = strata::perception;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kData = std::string(STRATA_SOURCE_DIR) + "/datasets";
+
+struct Env {
+  sp::World world = sp::World::load(kData + "/block_assembly/world.json");
+  sp::Catalogue cat = sp::Catalogue::load(kData + "/block_assembly/catalogue.json");
+};
+const Env& env() {
+  static Env e;
+  return e;
+}
+
+fs::path scratch(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("strata_perception_test_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+}  // namespace
+
+TEST(Catalogue, SixtyBlocksIndexedByMaterialColourShape) {
+  const auto& cat = env().cat;
+  ASSERT_EQ(cat.blocks.size(), 60u);
+  for (const auto& b : cat.blocks) {
+    EXPECT_EQ(b.id, cat.index_of(1, b.material) * 15 + cat.index_of(0, b.color) * 3 + cat.index_of(2, b.shape));
+    EXPECT_EQ(b.constant, "b" + std::to_string(b.id));
+  }
+  EXPECT_EQ(cat.find(60), nullptr);
+  EXPECT_EQ(cat.find(17)->material, "brick");
+}
+
+TEST(Render, SameSeedSameBytesAndSidecar) {
+  sp::SceneSpec spec;
+  spec.noise = sp::parse_noise("pixel=1,blur=1,jpeg=1,jitter=1,occlusion=2");
+  auto a = sp::render_scene(env().world, env().cat, spec, 7);
+  auto b = sp::render_scene(env().world, env().cat, spec, 7);
+  auto c = sp::render_scene(env().world, env().cat, spec, 8);
+  ASSERT_EQ(a.image.size(), cv::Size(640, 480));
+  EXPECT_EQ(cv::norm(a.image, b.image, cv::NORM_INF), 0);
+  EXPECT_GT(cv::norm(a.image, c.image, cv::NORM_INF), 0);
+  EXPECT_EQ(a.truth_json(), b.truth_json());
+  auto j = nlohmann::json::parse(a.truth_json());
+  EXPECT_EQ(j["blocks"].size(), 12u);
+  auto atoms = j["true_atoms"].get<std::vector<std::string>>();
+  EXPECT_NE(std::find(atoms.begin(), atoms.end(), "blocked(s12)"), atoms.end());
+  EXPECT_NE(std::find(atoms.begin(), atoms.end(), "material(b0,stone)"), atoms.end());
+  // Distractors carry no material.
+  EXPECT_EQ(std::find(atoms.begin(), atoms.end(), "material(b7,stone)"), atoms.end());
+}
+
+TEST(Render, BadNoiseAndTaskAreErrors) {
+  EXPECT_THROW(sp::parse_noise("pixel"), std::invalid_argument);
+  EXPECT_THROW(sp::parse_noise("sparkle=1"), std::invalid_argument);
+  EXPECT_THROW(sp::parse_noise("pixel=-1"), std::invalid_argument);
+  sp::SceneSpec spec;
+  spec.task.blocks = {99};
+  EXPECT_THROW(sp::render_scene(env().world, env().cat, spec, 1), sp::PerceptionError);
+}
+
+TEST(Detect, NoiseFreeScenesGiveEveryBlockWithIdSiteAndLevel) {
+  sp::Detector det(env().world, env().cat);
+  for (auto kind : {sp::SceneKind::workspace, sp::SceneKind::state}) {
+    for (uint64_t seed : {1, 2}) {
+      sp::SceneSpec spec;
+      spec.kind = kind;
+      auto s = sp::render_scene(env().world, env().cat, spec, seed);
+      auto dets = det.detect(s.image, s.camera);
+      for (const auto& b : s.blocks) {
+        bool found = false;
+        for (const auto& d : dets)
+          if (d.id == b.id && d.hamming == 0) {
+            found = true;
+            EXPECT_EQ(d.site, b.site) << "block " << b.id;
+            EXPECT_EQ(d.level, b.level) << "block " << b.id;
+            EXPECT_NEAR(d.corners[0][0], b.tag_corners[0][0], 2.0);
+            EXPECT_NEAR(d.corners[0][1], b.tag_corners[0][1], 2.0);
+          }
+        EXPECT_TRUE(found) << "block " << b.id << " not detected (seed " << seed << ")";
+      }
+      for (const auto& d : dets) EXPECT_NE(env().cat.find(d.id), nullptr);
+    }
+  }
+}
+
+TEST(Detect, ConcurrentCallsEachGetTheirOwnDetector) {
+  sp::Detector det(env().world, env().cat);
+  sp::SceneSpec spec;
+  spec.kind = sp::SceneKind::state;
+  auto s = sp::render_scene(env().world, env().cat, spec, 3);
+  size_t expect = det.detect(s.image, s.camera).size();
+  std::vector<size_t> got(4);
+  std::vector<std::thread> ts;
+  for (size_t i = 0; i < got.size(); ++i)
+    ts.emplace_back([&, i] {
+      for (int k = 0; k < 2; ++k) got[i] = det.detect(s.image, s.camera).size();
+    });
+  for (auto& t : ts) t.join();
+  for (size_t g : got) EXPECT_EQ(g, expect);
+}
+
+TEST(Detect, RejectsEmptyImageAndAcceptsTinyOnes) {
+  sp::Detector det(env().world, env().cat);
+  EXPECT_THROW(det.detect(cv::Mat(), env().world.camera), sp::PerceptionError);
+  EXPECT_TRUE(det.detect(cv::Mat(1, 1, CV_8UC3, cv::Scalar(0, 0, 0)), env().world.camera).empty());
+}
+
+TEST(Metrics, EqualMassEceAndNll) {
+  std::vector<double> p = {0.9, 0.9, 0.9, 0.9, 0.1, 0.1, 0.1, 0.1};
+  std::vector<int> y = {1, 1, 1, 1, 0, 0, 0, 0};
+  EXPECT_NEAR(sp::ece_equal_mass(p, y, 2), 0.1, 1e-12);
+  EXPECT_NEAR(sp::nll(p, y), -std::log(0.9), 1e-12);
+  auto img = sp::reliability_diagram("t", p, p, y, 2);
+  EXPECT_FALSE(img.empty());
+}
+
+TEST(Ground, ProblogFragmentAndJson) {
+  sp::PerceivedBlock b;
+  b.det.id = 17;
+  b.det.site = "s22";
+  b.det.level = 2;
+  b.p_correct = 0.97;
+  b.attrs[1] = sp::Distribution{{"stone", "brick", "glass", "wood", "none"}, {0.8, 0.0, 0.15, 0.0, 0.05}};
+  sp::GroundOptions o;
+  auto g = sp::ground({b}, {{"s12", true, 0.9}, {"s13", false, 0}}, o);
+  std::string text = sp::to_problog(g);
+  EXPECT_NE(text.find("0.97::block(b17).\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("0.97::at(b17,s22,z2).\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("0.8::material(b17,stone); 0.15::material(b17,glass) :- block(b17).\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("0.9::blocked(s12).\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("0.3::blocked(s13).\n"), std::string::npos) << text;  // the prior
+  auto j = nlohmann::json::parse(sp::to_json(g));
+  bool grouped = false;
+  for (auto& a : j) grouped = grouped || (a["atom"] == "material(b17,stone)" && a["group"] == "material(b17)");
+  EXPECT_TRUE(grouped);
+  // Catalogue mode: the catalogue's values with probability 1; no material for a distractor.
+  o.mode = sp::GroundingMode::catalogue;
+  o.catalogue = &env().cat;
+  o.distractors = {17};
+  text = sp::to_problog(sp::ground({b}, {}, o));
+  EXPECT_NE(text.find("1::color(b17,red) :- block(b17).\n"), std::string::npos) << text;
+  EXPECT_EQ(text.find("material("), std::string::npos) << text;
+}
+
+TEST(Calibration, FitsOnRenderedSetsAndRoundTrips) {
+  sp::Detector det(env().world, env().cat);
+  sp::CalibrationSetOptions o;
+  o.scenes = 6;
+  o.seed = 5;
+  auto train = sp::make_calibration_set(env().world, env().cat, det, o);
+  o.seed = 6;
+  auto fit = sp::make_calibration_set(env().world, env().cat, det, o);
+  ASSERT_FALSE(train.faces.empty());
+  bool have_negative = false;
+  for (auto& d : train.detections) have_negative = have_negative || !d.correct;
+  for (auto& d : fit.detections) have_negative = have_negative || !d.correct;
+  EXPECT_TRUE(have_negative) << "near-miss clutter should produce wrong detections";
+  // Every label needs a sample: add the missing ones from more scenes when a tiny set lacks one.
+  auto c = sp::fit_calibration(env().world, env().cat, train, fit);
+  EXPECT_TRUE(c.det_fitted);
+  auto d = sp::Calibration::from_json(c.to_json());
+  EXPECT_EQ(d.to_json(), c.to_json());
+  EXPECT_THROW(sp::Calibration::from_json("{}", "x.json"), sp::PerceptionError);
+}
+
+TEST(Perceiver, DefaultCalibrationGroundsANoiseFreeStateScene) {
+  sp::Perceiver perc(kData);
+  sp::SceneSpec spec;
+  spec.kind = sp::SceneKind::state;
+  auto s = sp::render_scene(perc.world(), perc.catalogue(), spec, 11);
+  auto r = perc.perceive(s.image, s.camera);
+  std::string text = sp::to_problog(r.grounding);
+  EXPECT_NE(text.find("::at(b0,s22,z1)."), std::string::npos) << text;
+  EXPECT_NE(text.find("::at(b49,s22,z4)."), std::string::npos) << text;
+  EXPECT_NE(text.find("::blocked(s12)."), std::string::npos) << text;
+  for (auto& o : r.sites) {
+    if (o.site == "s12" || o.site == "s32") {
+      EXPECT_GT(o.p_blocked, 0.5) << o.site;
+    } else if (o.seen) {
+      EXPECT_LT(o.p_blocked, 0.5) << o.site;
+    }
+  }
+}
+
+TEST(Cli, PerceiveSurvivesBadFiles) {
+  fs::path dir = scratch("bad");
+  sp::SceneSpec spec;
+  auto s = sp::render_scene(env().world, env().cat, spec, 4);
+  ASSERT_TRUE(cv::imwrite((dir / "a_good.png").string(), s.image));
+  std::vector<uint8_t> png;
+  cv::imencode(".png", s.image, png);
+  {
+    std::ofstream((dir / "b_truncated.png").string(), std::ios::binary).write(reinterpret_cast<const char*>(png.data()), 600);
+    std::ofstream((dir / "c_empty.png").string(), std::ios::binary);
+    std::ofstream((dir / "d_text.jpg").string()) << "this is not a JPEG\n";
+    std::ofstream((dir / "notes.txt").string()) << "not an image extension: skipped\n";
+  }
+  ASSERT_TRUE(cv::imwrite((dir / "e_one.png").string(), cv::Mat(1, 1, CV_8UC3, cv::Scalar(1, 2, 3))));
+  {
+    // A 20000x20000 PNG header (the data is never decoded).
+    cv::Mat small(2, 2, CV_8UC1, cv::Scalar(0));
+    std::vector<uint8_t> h;
+    cv::imencode(".png", small, h);
+    for (int k = 0; k < 2; ++k) {
+      uint32_t v = 20000;
+      for (int i = 0; i < 4; ++i) h[size_t(16 + 4 * k + i)] = uint8_t(v >> (24 - 8 * i));
+    }
+    std::ofstream((dir / "f_huge.png").string(), std::ios::binary).write(reinterpret_cast<const char*>(h.data()), long(h.size()));
+  }
+  fs::path out = dir / "atoms.jsonl";
+  std::string cmd = std::string(STRATA_CLI) + " perceive " + dir.string() + " --out " + out.string() + " 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(out);
+  std::vector<nlohmann::json> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(nlohmann::json::parse(l));
+  ASSERT_EQ(lines.size(), 6u);
+  EXPECT_TRUE(lines[0].contains("detections"));
+  EXPECT_GE(lines[0]["detections"].size(), 12u);
+  for (size_t i = 1; i < 4; ++i) EXPECT_TRUE(lines[i].contains("error")) << lines[i].dump();
+  EXPECT_TRUE(lines[4].contains("detections")) << lines[4].dump();  // 1x1 is a valid, empty image
+  ASSERT_TRUE(lines[5].contains("error"));
+  EXPECT_NE(lines[5]["error"].get<std::string>().find("max-pixels"), std::string::npos);
+  fs::remove_all(dir);
+}

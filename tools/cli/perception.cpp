@@ -1,0 +1,424 @@
+// strata render / perceive / calibrate / perception-report: thin wrappers over strata::perception.
+#ifdef STRATA_HAVE_perception
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cli.hpp"
+#include "strata/perception/perception.hpp"
+
+namespace strata::cli {
+
+namespace fs = std::filesystem;
+namespace sp = strata::perception;
+using nlohmann::json;
+
+namespace {
+
+std::string data_dir(const Args& a) { return a.get_or("data", sp::default_data_dir()); }
+
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+  if (!out) throw sp::PerceptionError(p.string(), "cannot write file");
+}
+
+void write_png(const fs::path& p, const cv::Mat& img) {
+  if (!cv::imwrite(p.string(), img)) throw sp::PerceptionError(p.string(), "cannot write image");
+}
+
+// Image dimensions from the file header (PNG, JPEG, BMP, PGM/PPM), without decoding.
+bool header_dims(const std::vector<uint8_t>& b, uint64_t& w, uint64_t& h) {
+  auto be32 = [&](size_t i) { return uint64_t(b[i]) << 24 | uint64_t(b[i + 1]) << 16 | uint64_t(b[i + 2]) << 8 | b[i + 3]; };
+  if (b.size() >= 24 && std::memcmp(b.data(), "\x89PNG\r\n\x1a\n", 8) == 0 && std::memcmp(&b[12], "IHDR", 4) == 0) {
+    w = be32(16), h = be32(20);
+    return true;
+  }
+  if (b.size() >= 4 && b[0] == 0xFF && b[1] == 0xD8) {
+    size_t i = 2;
+    while (i + 9 < b.size()) {
+      if (b[i] != 0xFF) return false;
+      uint8_t m = b[i + 1];
+      if (m == 0xFF) { ++i; continue; }
+      size_t len = size_t(b[i + 2]) << 8 | b[i + 3];
+      if ((m >= 0xC0 && m <= 0xCF) && m != 0xC4 && m != 0xC8 && m != 0xCC) {
+        h = uint64_t(b[i + 5]) << 8 | b[i + 6];
+        w = uint64_t(b[i + 7]) << 8 | b[i + 8];
+        return true;
+      }
+      if (m == 0xD8 || (m >= 0xD0 && m <= 0xD7)) { i += 2; continue; }
+      i += 2 + len;
+    }
+    return false;
+  }
+  if (b.size() >= 26 && b[0] == 'B' && b[1] == 'M') {
+    auto le32 = [&](size_t i) { return int64_t(int32_t(uint32_t(b[i]) | uint32_t(b[i + 1]) << 8 | uint32_t(b[i + 2]) << 16 | uint32_t(b[i + 3]) << 24)); };
+    w = uint64_t(std::llabs(le32(18))), h = uint64_t(std::llabs(le32(22)));
+    return true;
+  }
+  if (b.size() >= 3 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6') {
+    std::string head(b.begin(), b.begin() + long(std::min<size_t>(b.size(), 512)));
+    std::istringstream in(head.substr(2));
+    std::string tok;
+    std::vector<uint64_t> v;
+    while (v.size() < 2 && in >> tok) {
+      if (tok[0] == '#') { std::getline(in, tok); continue; }
+      try { v.push_back(std::stoull(tok)); } catch (...) { return false; }
+    }
+    if (v.size() < 2) return false;
+    w = v[0], h = v[1];
+    return true;
+  }
+  return false;
+}
+
+// Reads and decodes an image file, refusing it before decoding when it has more than max_pixels.
+cv::Mat read_image(const std::string& path, uint64_t max_pixels) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw sp::PerceptionError(path, "cannot open file");
+  std::vector<uint8_t> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (buf.empty()) throw sp::PerceptionError(path, "empty file");
+  uint64_t w = 0, h = 0;
+  if (!header_dims(buf, w, h)) throw sp::PerceptionError(path, "not a PNG, JPEG, BMP, PGM or PPM image (unreadable header)");
+  if (w == 0 || h == 0) throw sp::PerceptionError(path, "image header gives zero width or height");
+  if (w * h > max_pixels)
+    throw sp::PerceptionError(path, "image is " + std::to_string(w) + "x" + std::to_string(h) + ", over --max-pixels " +
+                                        std::to_string(max_pixels));
+  cv::Mat img;
+  try {
+    img = cv::imdecode(buf, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    throw sp::PerceptionError(path, std::string("cannot decode image: ") + e.what());
+  }
+  if (img.empty()) throw sp::PerceptionError(path, "cannot decode image (corrupt or truncated)");
+  return img;
+}
+
+bool is_image_path(const fs::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  for (const char* x : {".png", ".jpg", ".jpeg", ".pgm", ".ppm", ".bmp"})
+    if (e == x) return true;
+  return false;
+}
+
+sp::Camera camera_for(const sp::Camera& base, const cv::Mat& img) {
+  sp::Camera c = base;
+  if (img.cols != c.width || img.rows != c.height) {
+    double kx = double(img.cols) / c.width, ky = double(img.rows) / c.height;
+    c.fx *= kx, c.cx = (c.cx + 0.5) * kx - 0.5, c.fy *= ky, c.cy = (c.cy + 0.5) * ky - 0.5;
+    c.width = img.cols, c.height = img.rows;
+  }
+  return c;
+}
+
+json result_json(const std::string& image, const sp::SceneResult& r) {
+  json dets = json::array();
+  for (const sp::PerceivedBlock& b : r.blocks)
+    dets.push_back({{"id", b.det.id}, {"hamming", b.det.hamming}, {"margin", b.det.margin}, {"p_correct", b.p_correct},
+                    {"site", b.det.site.empty() ? json(nullptr) : json(b.det.site)},
+                    {"level", b.det.level ? json(std::string("z").append(std::to_string(b.det.level))) : json(nullptr)},
+                    {"size_px", b.det.size_px}});
+  return {{"image", image}, {"detections", dets}, {"atoms", json::parse(sp::to_json(r.grounding))}};
+}
+
+sp::SceneKind scene_kind(const std::string& s) {
+  if (s == "workspace") return sp::SceneKind::workspace;
+  if (s == "state") return sp::SceneKind::state;
+  throw UsageError("--scene must be workspace or state, got '" + s + "'");
+}
+
+sp::Noise noise_arg(const Args& a) {
+  try {
+    return sp::parse_noise(a.get_or("noise", ""));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--noise: ") + e.what());
+  }
+}
+
+}  // namespace
+
+int cmd_render(const std::vector<std::string>& argv) {
+  Args a(argv, {});
+  a.check_known({"scene", "seed", "count", "noise", "out", "data"});
+  if (!a.has("out")) throw UsageError("--out DIR is required");
+  const std::string dir = data_dir(a);
+  sp::World world = sp::World::load(dir + "/block_assembly/world.json");
+  sp::Catalogue cat = sp::Catalogue::load(dir + "/block_assembly/catalogue.json");
+  sp::SceneSpec spec;
+  spec.kind = scene_kind(a.get_or("scene", "workspace"));
+  spec.noise = noise_arg(a);
+  const uint64_t seed = a.get_u64("seed", 1), count = a.get_u64("count", 1);
+  fs::path out = *a.get("out");
+  fs::create_directories(out);
+  for (uint64_t i = 0; i < count; ++i) {
+    sp::RenderedScene s = sp::render_scene(world, cat, spec, seed + i);
+    std::string stem = a.get_or("scene", "workspace") + "_" + std::to_string(seed + i);
+    write_png(out / (stem + ".png"), s.image);
+    write_file(out / (stem + ".json"), s.truth_json() + "\n");
+    if (count > 1) std::fprintf(stderr, "\rrendered %llu/%llu", (unsigned long long)(i + 1), (unsigned long long)count);
+  }
+  if (count > 1) std::fprintf(stderr, "\n");
+  return 0;
+}
+
+int cmd_perceive(const std::vector<std::string>& argv) {
+  Args a(argv, {});
+  a.check_known({"calibration", "out", "max-pixels", "mode", "camera", "data", "emit"});
+  if (a.positional().size() != 1) throw UsageError("expected one IMAGE or DIR");
+  sp::PerceiveOptions po;
+  std::string mode = a.get_or("mode", "perceived");
+  if (mode == "catalogue") po.mode = sp::GroundingMode::catalogue;
+  else if (mode != "perceived") throw UsageError("--mode must be perceived or catalogue");
+  std::string emit = a.get_or("emit", "");
+  if (!emit.empty() && emit != "problog") throw UsageError("--emit takes 'problog'");
+  const uint64_t max_pixels = a.get_u64("max-pixels", 40000000);
+  sp::Perceiver perc(data_dir(a), a.get_or("calibration", ""), po);
+  sp::Camera base = a.has("camera") ? sp::load_camera(*a.get("camera")) : perc.world().camera;
+  fs::path in = a.positional()[0];
+  std::vector<std::string> files;
+  std::error_code ec;
+  if (fs::is_directory(in, ec)) {
+    for (const auto& e : fs::recursive_directory_iterator(in, ec))
+      if (e.is_regular_file() && is_image_path(e.path())) files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+  } else if (fs::exists(in, ec)) {
+    files.push_back(in.string());
+  } else {
+    throw sp::PerceptionError(in.string(), "no such file or directory");
+  }
+  std::ofstream fout;
+  std::ostream* out = &std::cout;
+  if (a.has("out")) {
+    fout.open(*a.get("out"), std::ios::binary);
+    if (!fout) throw sp::PerceptionError(*a.get("out"), "cannot write file");
+    out = &fout;
+  }
+  int errors = 0;
+  for (size_t i = 0; i < files.size(); ++i) {
+    json line;
+    try {
+      cv::Mat img = read_image(files[i], max_pixels);
+      sp::SceneResult r = perc.perceive(img, camera_for(base, img));
+      line = result_json(files[i], r);
+      if (emit == "problog") std::cout << "% " << files[i] << "\n" << sp::to_problog(r.grounding);
+    } catch (const sp::PerceptionError& e) {
+      line = {{"image", files[i]}, {"error", e.what()}};
+      ++errors;
+    } catch (const cv::Exception& e) {
+      line = {{"image", files[i]}, {"error", files[i] + ": " + e.what()}};
+      ++errors;
+    }
+    *out << line.dump() << "\n";
+    if (files.size() > 1) std::fprintf(stderr, "\rperceived %zu/%zu", i + 1, files.size());
+  }
+  if (files.size() > 1) std::fprintf(stderr, "\n");
+  if (errors) std::fprintf(stderr, "strata perceive: %d of %zu images could not be read (see their 'error')\n", errors, files.size());
+  out->flush();
+  return 0;
+}
+
+namespace {
+
+struct Fig {
+  double nll_b, ece_b, nll_a, ece_a;
+  size_t n;
+};
+Fig figures(const sp::Reliability& r) {
+  return {sp::nll(r.p_raw, r.y), sp::ece_equal_mass(r.p_raw, r.y), sp::nll(r.p_cal, r.y), sp::ece_equal_mass(r.p_cal, r.y),
+          r.y.size()};
+}
+
+std::function<void(int, int)> progress(const char* what) {
+  return [what](int done, int total) {
+    std::fprintf(stderr, "\r%s: %d/%d scenes", what, done, total);
+    if (done == total) std::fprintf(stderr, "\n");
+  };
+}
+
+}  // namespace
+
+int cmd_calibrate(const std::vector<std::string>& argv) {
+  Args a(argv, {});
+  a.check_known({"out", "scenes", "seed", "report", "data", "max-level"});
+  if (!a.has("out")) throw UsageError("--out C.json is required");
+  const std::string dir = data_dir(a);
+  sp::World world = sp::World::load(dir + "/block_assembly/world.json");
+  sp::Catalogue cat = sp::Catalogue::load(dir + "/block_assembly/catalogue.json");
+  sp::Detector det(world, cat);
+  const int n = int(std::max<uint64_t>(3, a.get_u64("scenes", 150)));
+  const uint64_t seed = a.get_u64("seed", 1);
+  sp::CalibrationSetOptions o;
+  o.scenes = n / 3;
+  o.max_level = a.get_double("max-level", 3);
+  o.seed = seed * 3;
+  o.progress = progress("training set");
+  sp::CalibrationSet train = sp::make_calibration_set(world, cat, det, o);
+  o.seed = seed * 3 + 1;
+  o.progress = progress("fitting set");
+  sp::CalibrationSet fit = sp::make_calibration_set(world, cat, det, o);
+  o.seed = seed * 3 + 2;
+  o.progress = progress("held-out set");
+  sp::CalibrationSet test = sp::make_calibration_set(world, cat, det, o);
+  sp::Calibration c = sp::fit_calibration(world, cat, train, fit);
+  c.save(*a.get("out"));
+  std::printf("calibration written to %s (%zu+%zu detections, %zu+%zu faces)\n", a.get("out")->c_str(),
+              train.detections.size(), fit.detections.size(), train.faces.size(), fit.faces.size());
+  std::printf("held-out set: %d scenes, mixed noise, %zu detections, %zu faces\n", test.scenes, test.detections.size(),
+              test.faces.size());
+  std::printf("%-10s %6s %10s %10s %10s %10s\n", "target", "n", "NLL before", "ECE before", "NLL after", "ECE after");
+  for (const sp::Reliability& r : sp::reliability(c, test)) {
+    Fig f = figures(r);
+    std::printf("%-10s %6zu %10.4f %10.4f %10.4f %10.4f\n", r.target.c_str(), f.n, f.nll_b, f.ece_b, f.nll_a, f.ece_a);
+    if (a.has("report")) {
+      fs::create_directories(*a.get("report"));
+      write_png(fs::path(*a.get("report")) / ("reliability_" + r.target + ".png"),
+                sp::reliability_diagram(r.target + " (held-out, mixed noise)", r.p_raw, r.p_cal, r.y));
+    }
+  }
+  std::printf("(ECE: equal-mass bins, 10; detection 'before' = trusting the detector: 0.99 - 0.2 * hamming;\n"
+              " attribute 'before' = naive Bayes at temperature 1, top label)\n");
+  return 0;
+}
+
+int cmd_perception_report(const std::vector<std::string>& argv) {
+  Args a(argv, {});
+  a.check_known({"calibration", "scenes", "levels", "seed", "out", "data", "knobs"});
+  sp::Perceiver perc(data_dir(a), a.get_or("calibration", ""));
+  const sp::World& world = perc.world();
+  const sp::Catalogue& cat = perc.catalogue();
+  const int n = int(std::max<uint64_t>(1, a.get_u64("scenes", 6)));
+  const uint64_t seed = a.get_u64("seed", 1000);
+  std::vector<double> levels;
+  {
+    std::stringstream ss(a.get_or("levels", "0,1,2,3"));
+    std::string t;
+    while (std::getline(ss, t, ',')) levels.push_back(std::stod(t));
+  }
+  std::vector<std::string> knobs;
+  {
+    std::stringstream ss(a.get_or("knobs", "pixel,defocus,motion,contrast,occlusion,jpeg,jitter,tagsize"));
+    std::string t;
+    while (std::getline(ss, t, ',')) knobs.push_back(t);
+  }
+  std::printf("%-9s %5s %4s %6s %6s %6s %6s %6s %6s %7s %7s %7s %7s\n", "knob", "level", "tags", "recall", "wrong",
+              "place", "color", "matl", "shape", "det NLL", "det ECE", "att NLL", "att ECE");
+  std::vector<std::vector<double>> recall_curve(knobs.size());
+  double t_render = 0, t_detect = 0, t_rest = 0;
+  int timed = 0;
+  for (size_t k = 0; k < knobs.size(); ++k) {
+    for (double lv : levels) {
+      sp::CalibrationSet set;
+      int placed_ok = 0, placed_n = 0;
+      for (int i = 0; i < n; ++i) {
+        sp::SceneSpec spec;
+        spec.kind = i % 2 ? sp::SceneKind::state : sp::SceneKind::workspace;
+        try {
+          sp::set_noise(spec.noise, knobs[k], lv);
+        } catch (const std::invalid_argument& e) {
+          throw UsageError(e.what());
+        }
+        auto t0 = std::chrono::steady_clock::now();
+        sp::RenderedScene s = sp::render_scene(world, cat, spec, seed + uint64_t(i));
+        auto t1 = std::chrono::steady_clock::now();
+        // The perceiver knows the lens (intrinsics) but not the pose jitter.
+        sp::Camera cam = s.nominal_camera;
+        cam.fx = s.camera.fx, cam.fy = s.camera.fy;
+        auto dets = perc.detector().detect(s.image, cam);
+        auto t2 = std::chrono::steady_clock::now();
+        sp::SceneResult r = perc.perceive_detections(s.image, cam, dets);
+        auto t3 = std::chrono::steady_clock::now();
+        t_render += std::chrono::duration<double>(t1 - t0).count();
+        t_detect += std::chrono::duration<double>(t2 - t1).count();
+        t_rest += std::chrono::duration<double>(t3 - t2).count();
+        ++timed;
+        size_t before = set.detections.size();
+        sp::label_scene(world, cat, s, r.blocks.empty() ? dets : [&] {
+          std::vector<sp::Detection> v;
+          for (auto& b : r.blocks) v.push_back(b.det);
+          return v;
+        }(), s.image, set);
+        for (size_t j = before; j < set.detections.size(); ++j) {
+          if (!set.detections[j].correct) continue;
+          const sp::Detection& d = set.detections[j].det;
+          for (const sp::TrueBlock& b : s.blocks)
+            if (b.id == d.id) {
+              ++placed_n;
+              placed_ok += b.site == d.site && b.level == d.level;
+            }
+        }
+      }
+      // Recall: true blocks with a correct detection.
+      std::vector<int> found;
+      for (auto& d : set.detections)
+        if (d.correct) found.push_back(d.det.id);
+      std::sort(found.begin(), found.end());
+      size_t correct = size_t(std::unique(found.begin(), found.end()) - found.begin());
+      (void)correct;
+      size_t ncorrect = 0, nwrong = 0;
+      for (auto& d : set.detections) (d.correct ? ncorrect : nwrong)++;
+      double recall = set.true_tags ? double(ncorrect) / set.true_tags : 0;
+      recall_curve[k].push_back(recall);
+      auto rel = sp::reliability(perc.calibration(), set);
+      double acc[3] = {0, 0, 0};
+      std::vector<double> ap;
+      std::vector<int> ay;
+      for (int at = 0; at < 3; ++at) {
+        const auto& r = rel[size_t(at + 1)];
+        for (size_t j = 0; j < r.y.size(); ++j) acc[at] += r.y[j];
+        if (!r.y.empty()) acc[at] /= double(r.y.size());
+        ap.insert(ap.end(), r.p_cal.begin(), r.p_cal.end());
+        ay.insert(ay.end(), r.y.begin(), r.y.end());
+      }
+      std::printf("%-9s %5.1f %4d %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %7.4f %7.4f %7.4f %7.4f\n", knobs[k].c_str(), lv,
+                  set.true_tags, recall, set.detections.empty() ? 0.0 : double(nwrong) / double(set.detections.size()),
+                  placed_n ? double(placed_ok) / placed_n : 0.0, acc[0], acc[1], acc[2], sp::nll(rel[0].p_cal, rel[0].y),
+                  sp::ece_equal_mass(rel[0].p_cal, rel[0].y), sp::nll(ap, ay), sp::ece_equal_mass(ap, ay));
+      std::fflush(stdout);
+    }
+  }
+  std::printf("(recall: true blocks detected with their id; wrong: share of detections that are not a true block there;\n"
+              " place: site and level right among correct detections; color/matl/shape: top-label accuracy;\n"
+              " att NLL/ECE: top-label confidence of the three attributes pooled, equal-mass bins)\n");
+  std::printf("time per 640x480 image: render %.1f ms, detect %.1f ms, classify+calibrate+ground %.1f ms "
+              "(strata's own stages = %.0f%% of the detector's time)\n",
+              1e3 * t_render / timed, 1e3 * t_detect / timed, 1e3 * t_rest / timed, 100 * t_rest / std::max(1e-9, t_detect));
+  if (a.has("out")) {
+    // Recall against level, one line per knob.
+    const int W = 560, H = 380, M = 50;
+    cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+    double lmax = *std::max_element(levels.begin(), levels.end());
+    auto pt = [&](double x, double y) {
+      return cv::Point(M + int(x / std::max(1e-9, lmax) * (W - 2 * M - 90)), H - M - int(y * (H - 2 * M)));
+    };
+    cv::rectangle(img, pt(0, 0), pt(lmax, 1), cv::Scalar(0, 0, 0));
+    for (size_t k = 0; k < knobs.size(); ++k) {
+      cv::Scalar col((k * 97) % 200, (k * 53 + 80) % 200, (k * 151 + 40) % 220);
+      for (size_t j = 0; j < levels.size(); ++j) {
+        cv::circle(img, pt(levels[j], recall_curve[k][j]), 3, col, cv::FILLED, cv::LINE_AA);
+        if (j) cv::line(img, pt(levels[j - 1], recall_curve[k][j - 1]), pt(levels[j], recall_curve[k][j]), col, 1, cv::LINE_AA);
+      }
+      cv::putText(img, knobs[k], {W - M - 80, M + 16 * int(k)}, cv::FONT_HERSHEY_SIMPLEX, 0.45, col, 1, cv::LINE_AA);
+    }
+    cv::putText(img, "detection recall vs noise level", {M, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+    fs::create_directories(*a.get("out"));
+    write_png(fs::path(*a.get("out")) / "recall.png", img);
+  }
+  return 0;
+}
+
+}  // namespace strata::cli
+
+#endif  // STRATA_HAVE_perception
