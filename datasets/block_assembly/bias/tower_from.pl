@@ -1,0 +1,23 @@
+% Popper bias for tower_from/2: list predicates, level succession and the learned target_z/2.
+head_pred(tower_from,2).
+body_pred(head,2).
+body_pred(tail,2).
+body_pred(empty,1).
+body_pred(target_z,2).
+body_pred(succ_z,2).
+type(tower_from,(list,level)).
+type(head,(list,block)).
+type(tail,(list,list)).
+type(empty,(list,)).
+type(target_z,(block,level)).
+type(succ_z,(level,level)).
+direction(tower_from,(in,in)).
+direction(head,(in,out)).
+direction(tail,(in,out)).
+direction(empty,(in,)).
+direction(target_z,(in,in)).
+direction(succ_z,(in,out)).
+enable_recursion.
+max_vars(5).
+max_body(5).
+max_clauses(2).
