@@ -197,6 +197,8 @@ struct Table {
   int stack_pos = -1;
   int min_dep = 0;
   std::vector<Table*> scc;  // for a leader: tables whose completion waits on it
+  Table* leader = nullptr;  // for an Incomplete table: the leader of its SCC
+  Pred* pred = nullptr;
   Cell call_template = 0;
   uint32_t call_nvars = 0;
 };
@@ -618,6 +620,7 @@ class Machine {
   bool solve_nested(Cell goal, const Goal* body, Env* env);
  private:
   void evaluate_table(Pred* p, Table* t);
+  void table_pass(Pred* p, Table* t);
   bool return_answers(Table* t, uint32_t arity, Env* ce, const Goal* cp, uint64_t depth, size_t from);
   void check_limits();
   void reset_to_base();

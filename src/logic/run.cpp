@@ -778,58 +778,117 @@ bool Machine::return_answers(Table* t, uint32_t arity, Env* ce, const Goal* cp, 
   return true;
 }
 
-void Machine::evaluate_table(Pred* p, Table* t) {
-  t->state = Table::Evaluating;
-  t->stack_pos = int(table_stack_.size());
-  t->min_dep = t->stack_pos;
-  table_stack_.push_back(t);
+// One pass over the clauses of tabled `p` for the call of `t`, adding new answers to `t`.
+// `t` is on the table stack (Evaluating) while it runs; calls of tables on the stack, or of
+// Incomplete tables waiting on a leader, consume the answers found so far and record the
+// dependency in the caller's min_dep.
+void Machine::table_pass(Pred* p, Table* t) {
   uint32_t n = p->arity;
   size_t b0 = B;
   try {
+    push_choice(ChoiceKind::Barrier, 0, nullptr, nullptr, 0, 0);
+    std::vector<Cell> frame(t->call_nvars, 0);
+    Cell tuple = instantiate(t->call_template, frame.data());
+    Env* ke = make_env(table_body_, 2, nullptr, nullptr, B, 1);
+    env_slots(ke)[0] = tuple;
+    env_slots(ke)[1] = mk_int(int64_t(reinterpret_cast<uintptr_t>(t)));
+    for (uint32_t k = 0; k < n; ++k) A[k] = arg_of(tuple, k);
+    const std::vector<Clause*>* list = p->clauses->size() >= 8 ? select_clauses(p, n) : p->clauses.get();
+    E = ke;
+    P = table_body_;
+    bool ok = try_clauses(nullptr, p, list, 0, uint32_t(list->size()), generation, ke, table_body_, B, 2, B);
+    run(!ok);  // the table body always fails: run() ends at the barrier
+    if (B > b0) cut_to(b0);
+  } catch (...) {
+    cut_to(b0);
+    throw;
+  }
+}
+
+// Evaluates a table met for the first time (SCC-level linear tabling). `t` stays on the table
+// stack while it is evaluated. If its passes depend only on complete tables and tables above it,
+// it leads its strongly connected component: it repeats passes over itself and every table that
+// waits on it (its `scc`) until no new answer appears anywhere, then completes them all. If a
+// pass depends on a table below it on the stack, `t` becomes Incomplete and joins the component
+// of that table's leader, which repeats its passes from then on.
+void Machine::evaluate_table(Pred* p, Table* t) {
+  t->pred = p;
+  t->scc.clear();
+  t->leader = nullptr;
+  int pos = int(table_stack_.size());
+  t->state = Table::Evaluating;
+  t->stack_pos = pos;
+  t->min_dep = pos;
+  table_stack_.push_back(t);
+  int dep = pos;
+  try {
     for (;;) {
       uint64_t before = table_answers_total_;
-      // '$tbl'(Tuple) body: call the clauses, then add the answer and fail.
-      push_choice(ChoiceKind::Barrier, 0, nullptr, nullptr, 0, 0);
-      std::vector<Cell> frame(t->call_nvars, 0);
-      Cell tuple = instantiate(t->call_template, frame.data());
-      Env* ke = make_env(table_body_, 2, nullptr, nullptr, B, 1);
-      env_slots(ke)[0] = tuple;
-      env_slots(ke)[1] = mk_int(int64_t(reinterpret_cast<uintptr_t>(t)));
-      for (uint32_t k = 0; k < n; ++k) A[k] = arg_of(tuple, k);
-      const std::vector<Clause*>* list = select_clauses(p, n);
-      E = ke;
-      P = table_body_;
-      bool ok = try_clauses(nullptr, p, list, 0, uint32_t(list->size()), generation, ke, table_body_, B, 2, B);
-      if (ok) {
-        ok = run(false);
-      } else {
-        ok = run(true);
+      table_pass(p, t);
+      dep = std::min(dep, t->min_dep);
+      if (dep < pos) break;  // not a leader: the leader below repeats our passes
+      for (size_t i = 0; i < t->scc.size(); ++i) {  // the component may grow while passing
+        Table* x = t->scc[i];
+        x->state = Table::Evaluating;
+        x->stack_pos = int(table_stack_.size());
+        x->min_dep = x->stack_pos;
+        table_stack_.push_back(x);
+        try {
+          table_pass(x->pred, x);
+        } catch (...) {
+          table_stack_.pop_back();
+          x->stack_pos = -1;
+          x->state = Table::Incomplete;
+          throw;
+        }
+        table_stack_.pop_back();
+        x->stack_pos = -1;
+        x->state = Table::Incomplete;
+        dep = std::min(dep, x->min_dep);
       }
-      (void)ok;  // the table body always fails: run() ends at the barrier
-      if (B > b0) cut_to(b0);
+      if (dep < pos) break;
       if (table_answers_total_ == before) break;
     }
   } catch (...) {
-    cut_to(b0);
     table_stack_.pop_back();
+    for (Table* x : t->scc) {
+      x->state = Table::Fresh;
+      x->answers.clear();
+      x->keys.clear();
+      x->leader = nullptr;
+    }
+    t->scc.clear();
+    t->stack_pos = -1;
     t->state = Table::Fresh;
     t->answers.clear();
     t->keys.clear();
     throw;
   }
   table_stack_.pop_back();
-  if (t->min_dep >= t->stack_pos) {
+  t->stack_pos = -1;
+  if (dep >= pos) {
     t->state = Table::Complete;
-    for (Table* x : t->scc) x->state = Table::Complete;
+    for (Table* x : t->scc) {
+      x->state = Table::Complete;
+      x->leader = nullptr;
+    }
     t->scc.clear();
-  } else {
-    t->state = Table::Incomplete;
-    Table* leader = table_stack_[size_t(t->min_dep)];
-    leader->scc.push_back(t);
-    for (Table* x : t->scc) leader->scc.push_back(x);
-    t->scc.clear();
+    return;
+  }
+  // Wait for the leader of the table on the stack at position `dep`.
+  Table* leader = table_stack_[size_t(dep)];
+  while (leader->leader) leader = leader->leader;
+  t->state = Table::Incomplete;
+  t->leader = leader;
+  leader->scc.push_back(t);
+  for (Table* x : t->scc) {
+    x->leader = leader;
+    leader->scc.push_back(x);
+  }
+  t->scc.clear();
+  if (!table_stack_.empty()) {
     Table* parent = table_stack_.back();
-    parent->min_dep = std::min(parent->min_dep, t->min_dep);
+    parent->min_dep = std::min(parent->min_dep, dep);
   }
 }
 
@@ -847,6 +906,14 @@ bool Machine::call_tabled(Pred* p, uint32_t arity, Env* ce, const Goal* cp, uint
   if (t->state == Table::Evaluating) {
     Table* top = table_stack_.back();
     top->min_dep = std::min(top->min_dep, t->stack_pos);
+  } else if (t->state == Table::Incomplete) {
+    // waiting on a leader that is still being evaluated: consume the answers so far
+    Table* leader = t->leader;
+    while (leader && leader->leader) leader = leader->leader;
+    if (!table_stack_.empty() && leader && leader->stack_pos >= 0) {
+      Table* top = table_stack_.back();
+      top->min_dep = std::min(top->min_dep, leader->stack_pos);
+    }
   } else if (t->state != Table::Complete) {
     if (table_stack_.size() > 10000) throw LimitExceeded("depth", "tabling nesting limit (10000 tables) exceeded");
     Cell* saved = alloc(arity ? arity : 1);
@@ -925,11 +992,15 @@ void Machine::abort_query() {
       x->state = Table::Fresh;
       x->answers.clear();
       x->keys.clear();
+      x->leader = nullptr;
+      x->stack_pos = -1;
     }
     t->scc.clear();
     t->state = Table::Fresh;
     t->answers.clear();
     t->keys.clear();
+    t->leader = nullptr;
+    t->stack_pos = -1;
   }
   table_stack_.clear();
   query_open = false;
