@@ -51,9 +51,5 @@ int cmd_render(const std::vector<std::string>& args);
 int cmd_perceive(const std::vector<std::string>& args);
 int cmd_calibrate(const std::vector<std::string>& args);
 int cmd_perception_report(const std::vector<std::string>& args);
-int cmd_render(const std::vector<std::string>& args);
-int cmd_perceive(const std::vector<std::string>& args);
-int cmd_calibrate(const std::vector<std::string>& args);
-int cmd_perception_report(const std::vector<std::string>& args);
 
 }  // namespace strata::cli

@@ -40,17 +40,6 @@ static const Command kCommands[] = {
     {"perception-report", "perception-report [--calibration C.json] [--scenes N] [--levels 0,1,2,3] [--knobs K,...] [--out DIR]",
      "recall, wrong ids, attribute accuracy and calibration per noise knob and level, and timings", cmd_perception_report},
 #endif
-#ifdef STRATA_HAVE_perception
-    {"render", "render [--scene workspace|state] [--seed S] [--count N] [--noise KNOB=LEVEL,...] --out DIR",
-     "render block-world scenes with AprilTags and their ground-truth JSON", cmd_render},
-    {"perceive", "perceive [--calibration C.json] [--mode perceived|catalogue] [--max-pixels N] [--camera CAM.json] "
-                 "[--emit problog] [--out atoms.jsonl] IMAGE|DIR",
-     "detect tagged blocks in images and ground them into weighted atoms (one JSON line per image)", cmd_perceive},
-    {"calibrate", "calibrate [--scenes N] [--seed S] [--max-level L] [--report DIR] --out C.json",
-     "render calibration sets, fit detection and attribute confidences (Ceres), report NLL and ECE", cmd_calibrate},
-    {"perception-report", "perception-report [--calibration C.json] [--scenes N] [--levels 0,1,2,3] [--knobs K,...] [--out DIR]",
-     "recall, wrong ids, attribute accuracy and calibration per noise knob and level, and timings", cmd_perception_report},
-#endif
 };
 
 static void usage(std::FILE* f) {
