@@ -1,6 +1,7 @@
 // ProbLog-layer benchmarks: the block-world tower query over 12 uncertain blocks (whole
 // pipeline and re-evaluation with new weights), and reachability on random probabilistic
-// graphs of growing size, showing where exact compilation stops within its budget.
+// graphs of growing size, showing where exact compilation stops within its budget and the
+// anytime bounds and Monte Carlo sampling take over.
 #include <chrono>
 #include <cstdio>
 #include <random>
@@ -73,10 +74,33 @@ int main() {
     auto t0 = Clock::now();
     try {
       auto r = ProbLog::from_string(o.str(), "graph.pl", opts).evaluate();
-      std::printf("  n = %3d: %9.2f ms  P = %.6f\n", n, ms_since(t0), r.empty() ? 0.0 : r[0].p);
+      std::printf("  n = %3d: exact   %9.2f ms  P = %.6f\n", n, ms_since(t0), r.empty() ? 0.0 : r[0].p);
+      continue;
     } catch (const std::exception& e) {
-      std::printf("  n = %3d: exact inference stopped after %.0f ms: %s\n", n, ms_since(t0), e.what());
-      break;
+      std::printf("  n = %3d: exact   stopped after %.0f ms: %s\n", n, ms_since(t0), e.what());
+    }
+    // Where exact compilation stops, the anytime bounds and sampling take over.
+    try {
+      ProbLog pl = ProbLog::from_string(o.str(), "graph.pl", opts);
+      auto t1 = Clock::now();
+      pl.ground();
+      double tg = ms_since(t1);
+      t1 = Clock::now();
+      BoundsOptions bo;
+      bo.max_seconds = 3;
+      auto b = pl.bounds(bo);
+      double tb = ms_since(t1);
+      t1 = Clock::now();
+      SampleOptions so;
+      so.samples = 20000;
+      auto s = pl.sample(so);
+      double ts = ms_since(t1);
+      std::printf("           bounds  %9.2f ms  P in [%.6f, %.6f] (depth %u, stopped by %s; grounding %.1f ms)\n", tb,
+                  b.results[0].lower, b.results[0].upper, b.depth, b.stopped_by.c_str(), tg);
+      std::printf("           sample  %9.2f ms  P = %.6f, 95%% interval [%.6f, %.6f] (%llu worlds)\n", ts,
+                  s.results[0].p, s.results[0].lower, s.results[0].upper, (unsigned long long)s.samples);
+    } catch (const std::exception& e) {
+      std::printf("           approximate inference failed: %s\n", e.what());
     }
   }
   return 0;

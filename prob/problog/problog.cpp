@@ -16,6 +16,7 @@
 #include "strata/logic/parser.hpp"
 #include "strata/logic/writer.hpp"
 #include "strata/prob/wmc.hpp"
+#include "encode.hpp"
 
 namespace strata::prob {
 
@@ -411,12 +412,9 @@ std::string GroundProgram::to_string() const {
 
 // Compilation and evaluation ---------------------------------------------------------------
 
-// Compiles every ground atom into a BDD over the probabilistic choices.
-// Sequential encoding (for probabilities): an annotated disjunction with heads 1..k gets
-// independent y_i with q_i = p_i / (1 - p_1 - ... - p_{i-1}), and head i holds when
-// ~y_1 & ... & ~y_{i-1} & y_i. One-hot encoding (for MPE, where the don't-care variables of
-// the sequential one would distort maxima): x_1..x_k and x_none with weights p_i / 1 and the
-// constraint exactly-one.
+// Compiles every ground atom into a BDD over the probabilistic choices (see encode.hpp for the
+// encodings of annotated disjunctions): components bottom-up, a positive cycle iterated from
+// false to its least fixpoint.
 ProbLog::Impl::Compiled ProbLog::Impl::compile(bool one_hot) {
   const GroundProgram& g = gp;
   size_t n = g.atoms.size();
@@ -425,114 +423,17 @@ ProbLog::Impl::Compiled ProbLog::Impl::compile(bool one_hot) {
   bo.node_limit = opts.bdd_node_limit;
   c.mgr = std::make_unique<BddManager>(0, bo);
   BddManager& mgr = *c.mgr;
-  c.constraint = mgr.bdd_true();
-  std::vector<Bdd> choice_bdd(g.choices.size());
-  c.choice_var.assign(g.choices.size(), 0);
-  for (size_t i = 0; i < g.choices.size();) {
-    size_t k = 1;
-    while (i + k < g.choices.size() && g.choices[i + k].group == g.choices[i].group) ++k;
-    if (!one_hot || k == 1) {
-      double before = 0;
-      Bdd prefix = mgr.bdd_true();
-      for (size_t h = 0; h < k; ++h) {
-        const auto& ch = g.choices[i + h];
-        double rest = 1 - before;
-        double q = rest <= 1e-15 ? 0.0 : std::min(1.0, ch.p / rest);
-        Var v = mgr.new_var();
-        c.pos.push_back(q);
-        c.neg.push_back(1 - q);
-        c.choice_var[i + h] = v;
-        choice_bdd[i + h] = prefix & mgr.var(v);
-        prefix &= ~mgr.var(v);
-        before += ch.p;
-      }
-    } else {
-      std::vector<Var> vars;
-      double sum = 0;
-      for (size_t h = 0; h < k; ++h) {
-        Var v = mgr.new_var();
-        c.pos.push_back(g.choices[i + h].p);
-        c.neg.push_back(1);
-        c.choice_var[i + h] = v;
-        choice_bdd[i + h] = mgr.var(v);
-        vars.push_back(v);
-        sum += g.choices[i + h].p;
-      }
-      Var none = mgr.new_var();
-      c.pos.push_back(std::max(0.0, 1 - sum));
-      c.neg.push_back(1);
-      vars.push_back(none);
-      c.constraint &= mgr.exactly_one(vars);
-    }
-    i += k;
-  }
-  // Strongly connected components of the atom graph (Tarjan, iterative), children first.
-  std::vector<int> index(n, -1), low(n, 0), comp(n, -1);
-  std::vector<uint32_t> stack;
-  std::vector<bool> on(n, false);
-  std::vector<std::vector<uint32_t>> comps;
-  int counter = 0;
-  auto succ = [&](uint32_t a) {
-    std::vector<uint32_t> sv;
-    for (const auto& body : g.rules[a])
-      for (const auto& l : body)
-        if (l.kind != GroundProgram::Literal::Choice) sv.push_back(l.index);
-    return sv;
-  };
-  for (uint32_t root = 0; root < n; ++root) {
-    if (index[root] != -1) continue;
-    std::vector<std::pair<uint32_t, size_t>> work{{root, 0}};
-    std::vector<std::vector<uint32_t>> succs{succ(root)};
-    index[root] = low[root] = counter++;
-    stack.push_back(root);
-    on[root] = true;
-    while (!work.empty()) {
-      auto& [v, i] = work.back();
-      auto& sv = succs.back();
-      if (i < sv.size()) {
-        uint32_t w = sv[i++];
-        if (index[w] == -1) {
-          index[w] = low[w] = counter++;
-          stack.push_back(w);
-          on[w] = true;
-          work.emplace_back(w, 0);
-          succs.push_back(succ(w));
-        } else if (on[w]) {
-          low[v] = std::min(low[v], index[w]);
-        }
-        continue;
-      }
-      if (low[v] == index[v]) {
-        std::vector<uint32_t> cc;
-        uint32_t w;
-        do {
-          w = stack.back();
-          stack.pop_back();
-          on[w] = false;
-          comp[w] = int(comps.size());
-          cc.push_back(w);
-        } while (w != v);
-        comps.push_back(std::move(cc));
-      }
-      uint32_t done = v;
-      work.pop_back();
-      succs.pop_back();
-      if (!work.empty()) low[work.back().first] = std::min(low[work.back().first], low[done]);
-    }
-  }
+  detail::ChoiceEncoding enc = detail::encode_choices(g, mgr, one_hot);
+  c.constraint = enc.constraint;
+  c.pos = std::move(enc.pos);
+  c.neg = std::move(enc.neg);
+  c.choice_var = std::move(enc.choice_var);
+  const std::vector<Bdd>& choice_bdd = enc.choice;
+  detail::Components cs = detail::atom_components(g, name);
   c.value.assign(n, mgr.bdd_false());
-  for (size_t ci = 0; ci < comps.size(); ++ci) {
-    const auto& cc = comps[ci];
-    bool cyclic = cc.size() > 1;
-    for (uint32_t a : cc)
-      for (const auto& body : g.rules[a])
-        for (const auto& l : body) {
-          if (l.kind == GroundProgram::Literal::Choice || comp[l.index] != int(ci)) continue;
-          cyclic = true;
-          if (l.kind == GroundProgram::Literal::NegAtom)
-            throw ProbLogError(name + ": error: cycle through negation involving " + g.atoms[a] +
-                               " (the program is not stratified)");
-        }
+  for (size_t ci = 0; ci < cs.comps.size(); ++ci) {
+    const auto& cc = cs.comps[ci];
+    bool cyclic = cs.cyclic[ci];
     for (;;) {  // a positive cycle is iterated from false to its least fixpoint
       bool changed = false;
       for (uint32_t a : cc) {
@@ -720,6 +621,33 @@ MpeResult ProbLog::mpe() {
     r.facts.push_back({ch.atom, on});
   }
   return r;
+}
+
+}  // namespace strata::prob
+
+namespace strata::prob {
+
+ApproxReport ProbLog::sample(const SampleOptions& opts) { return prob::sample(ground(), opts, impl_->name); }
+
+ApproxReport ProbLog::bounds(const BoundsOptions& opts) { return prob::bounds(ground(), opts, impl_->name); }
+
+std::string ProbLog::circuit_dot() {
+  evaluate();  // compiles once
+  const Impl::Compiled& c = *impl_->compiled;
+  const GroundProgram& g = impl_->gp;
+  std::vector<std::string> var_name(c.pos.size());
+  for (size_t i = 0; i < g.choices.size(); ++i) {
+    const auto& ch = g.choices[i];
+    bool ad = ch.head > 0 || (i + 1 < g.choices.size() && g.choices[i + 1].group == ch.group);
+    std::string label = ch.atom.empty() ? ch.group : ch.atom;
+    // sequential encoding: head h of an annotated disjunction holds when its variable does and
+    // no earlier head's does
+    var_name[c.choice_var[i]] = ad ? label + " [AD head " + std::to_string(ch.head + 1) + "]" : label;
+  }
+  std::vector<Bdd> roots;
+  for (uint32_t q : g.queries) roots.push_back(c.value[q] & c.evidence);
+  for (uint32_t q : g.negated_queries) roots.push_back(~c.value[q] & c.evidence);
+  return c.mgr->to_dot(roots, [&](Var v) { return v < var_name.size() ? var_name[v] : "x" + std::to_string(v); });
 }
 
 }  // namespace strata::prob

@@ -209,3 +209,112 @@ TEST(ProbLog, ExplanationsAreTheMostProbableProofs) {
   EXPECT_NEAR(ex[1].p, 0.1 * 0.7, 1e-12);        // b, h
   EXPECT_EQ(ex[1].literals, (std::vector<std::string>{"b", "h"}));
 }
+
+namespace {
+
+// Random cyclic programs for the approximate methods: reachability over probabilistic edges
+// (facts and annotated disjunctions), a negated atom, and sometimes evidence.
+std::string random_cyclic_program(std::mt19937& rng, bool with_evidence) {
+  std::ostringstream src;
+  src.precision(17);
+  int nodes = 4 + int(rng() % 3);
+  for (int k = 0; k < 9; ++k) {
+    int u = int(rng() % nodes), v = int(rng() % nodes);
+    double p = 0.1 + double(rng() % 800) / 1000.0;
+    if (k % 3 == 0) {
+      int v2 = (v + 1) % nodes;
+      src << p / 2 << "::e(" << u << "," << v << "); " << p / 2 << "::e(" << u << "," << v2 << ").\n";
+    } else {
+      src << p << "::e(" << u << "," << v << ").\n";
+    }
+  }
+  src << "0.4::blocked(" << rng() % nodes << ").\n";
+  src << "r(X,Y) :- e(X,Y), \\+ blocked(Y).\nr(X,Y) :- e(X,Z), \\+ blocked(Z), r(Z,Y).\n";
+  src << "query(r(0," << nodes - 1 << ")).\nquery(r(1,1)).\nquery(\\+ r(2,0)).\n";
+  if (with_evidence) src << "evidence(r(" << nodes - 1 << ",0)).\n";
+  return src.str();
+}
+
+}  // namespace
+
+TEST(ProbLogApprox, BoundsBracketTheExactProbabilityAtEveryDepthAndMeetIt) {
+  std::mt19937 rng(7);
+  for (int prog = 0; prog < 30; ++prog) {
+    std::string src = random_cyclic_program(rng, prog % 3 == 0);
+    ProbLog pl = ProbLog::from_string(src, "cyclic.pl");
+    std::vector<strata::prob::QueryResult> exact;
+    try {
+      exact = pl.evaluate();
+    } catch (const ProbLogError&) {
+      continue;  // impossible evidence: covered by the error tests
+    }
+    for (uint32_t d = 1; d <= 8; ++d) {
+      strata::prob::BoundsOptions bo;
+      bo.max_depth = d;
+      auto rep = pl.bounds(bo);
+      ASSERT_EQ(rep.results.size(), exact.size());
+      for (size_t i = 0; i < exact.size(); ++i) {
+        EXPECT_LE(rep.results[i].lower, exact[i].p + 1e-9) << "depth " << d << "\n" << src;
+        EXPECT_GE(rep.results[i].upper, exact[i].p - 1e-9) << "depth " << d << "\n" << src;
+      }
+    }
+    auto full = pl.bounds({});
+    EXPECT_TRUE(full.exact) << src;
+    for (size_t i = 0; i < exact.size(); ++i) EXPECT_NEAR(full.results[i].p, exact[i].p, 1e-9) << src;
+  }
+}
+
+TEST(ProbLogApprox, SamplingEstimatesAreWithinTheirStatedError) {
+  std::mt19937 rng(11);
+  int checked = 0, outside = 0;
+  for (int prog = 0; prog < 20; ++prog) {
+    std::string src = random_cyclic_program(rng, prog % 2 == 0);
+    ProbLog pl = ProbLog::from_string(src, "cyclic.pl");
+    std::vector<strata::prob::QueryResult> exact;
+    try {
+      exact = pl.evaluate();
+    } catch (const ProbLogError&) {
+      continue;
+    }
+    strata::prob::SampleOptions so;
+    so.samples = 20000;
+    so.seed = uint64_t(prog);
+    auto rep = pl.sample(so);
+    ASSERT_EQ(rep.results.size(), exact.size());
+    EXPECT_EQ(rep.samples, so.samples);
+    for (size_t i = 0; i < exact.size(); ++i) {
+      const auto& r = rep.results[i];
+      EXPECT_LE(r.lower, r.p);
+      EXPECT_GE(r.upper, r.p);
+      // a 95% interval misses now and then; five standard errors never should
+      double se = std::sqrt(std::max(exact[i].p * (1 - exact[i].p), 1e-4) / double(rep.accepted));
+      EXPECT_NEAR(r.p, exact[i].p, 5 * se + 1e-9) << src;
+      ++checked;
+      if (exact[i].p < r.lower - 1e-12 || exact[i].p > r.upper + 1e-12) ++outside;
+    }
+  }
+  ASSERT_GT(checked, 20);
+  EXPECT_LE(double(outside) / checked, 0.15) << outside << " of " << checked << " intervals miss";
+}
+
+TEST(ProbLogApprox, SamplingIsDeterministicBySeedAndReportsImpossibleEvidence) {
+  std::string src = "0.3::a. 0.6::b. c :- a. c :- b.\nquery(c).\n";
+  strata::prob::SampleOptions so;
+  so.samples = 5000;
+  so.seed = 42;
+  auto r1 = ProbLog::from_string(src, "t.pl").sample(so);
+  auto r2 = ProbLog::from_string(src, "t.pl").sample(so);
+  EXPECT_EQ(r1.results[0].p, r2.results[0].p);
+  so.seed = 43;
+  auto r3 = ProbLog::from_string(src, "t.pl").sample(so);
+  EXPECT_NE(r1.results[0].p, r3.results[0].p);
+  EXPECT_THROW(ProbLog::from_string("0.5::a. b :- a.\nevidence(b). evidence(a,false).\nquery(b).\n", "t.pl").sample(so),
+               ProbLogError);
+}
+
+TEST(ProbLogApprox, CircuitAsGraphviz) {
+  std::string dot = ProbLog::from_string("0.3::a. 0.6::b. c :- a, b.\nquery(c).\n", "t.pl").circuit_dot();
+  EXPECT_NE(dot.find("digraph"), std::string::npos);
+  EXPECT_NE(dot.find("\"a\""), std::string::npos);
+  EXPECT_NE(dot.find("\"b\""), std::string::npos);
+}

@@ -18,8 +18,10 @@ static const Command kCommands[] = {
      "print every answer of GOAL against FILE.pl, as SWI-Prolog's print/1 writes it", cmd_prove},
     {"check", "check FILE.pl...", "parse the files and report their errors", cmd_check},
 #ifdef STRATA_HAVE_prob
-    {"prob", "prob [--emit ground] [--evidence 'ATOM[=true|false];...'] [--timeout S] FILE.pl",
-     "ProbLog inference: the probability of every query, given the evidence", cmd_prob},
+    {"prob", "prob [--emit ground|circuit.dot] [--evidence 'ATOM[=true|false];...'] [--timeout S] "
+             "[--approx exact|sample|bounds] [--samples N] [--seed S] [--depth D] FILE.pl",
+     "ProbLog inference: the probability of every query, given the evidence (exact by default; "
+     "sampling with 95% intervals or anytime bounds on request)", cmd_prob},
     {"mpe", "mpe [--timeout S] FILE.pl", "the most probable world given the evidence, and its probability", cmd_mpe},
     {"explain", "explain [--k N] [--timeout S] FILE.pl QUERY",
      "the N most probable explanations of QUERY (conjunctions of choices), with probabilities", cmd_explain},

@@ -10,7 +10,7 @@ namespace strata::cli {
 
 int cmd_prob(const std::vector<std::string>& argv) {
   Args a(argv, {});
-  a.check_known({"emit", "evidence", "timeout", "max-steps", "max-depth"});
+  a.check_known({"emit", "evidence", "timeout", "max-steps", "max-depth", "approx", "samples", "seed", "depth"});
   if (a.positional().size() != 1) throw UsageError("expected one FILE.pl");
   prob::ProbLogOptions o;
   o.limits.max_seconds = a.get_double("timeout", 300);
@@ -39,11 +39,46 @@ int cmd_prob(const std::vector<std::string>& argv) {
       }
     }
     if (auto emit = a.get("emit")) {
-      if (*emit != "ground") throw UsageError("--emit takes: ground");
-      std::cout << pl.ground().to_string();
+      if (*emit == "ground") std::cout << pl.ground().to_string();
+      else if (*emit == "circuit" || *emit == "circuit.dot") std::cout << pl.circuit_dot();
+      else throw UsageError("--emit takes: ground, circuit.dot");
       return 0;
     }
-    for (const auto& r : pl.evaluate()) std::printf("%s: %.10g\n", r.atom.c_str(), r.p);
+    std::string approx = a.get("approx").value_or("exact");
+    if (approx == "exact") {
+      for (const auto& r : pl.evaluate()) std::printf("%s: %.10g\n", r.atom.c_str(), r.p);
+      return 0;
+    }
+    prob::ApproxReport rep;
+    auto print = [](const prob::ApproxReport& r) {
+      for (const auto& x : r.results)
+        std::printf("%s: %.10g [%.10g, %.10g]\n", x.atom.c_str(), x.p, x.lower, x.upper);
+      std::fflush(stdout);
+    };
+    double budget = a.get_double("timeout", 300);
+    if (approx == "sample") {
+      prob::SampleOptions so;
+      so.samples = a.get_u64("samples", so.samples);
+      so.seed = a.get_u64("seed", so.seed);
+      so.max_seconds = budget;
+      rep = pl.sample(so);
+      print(rep);
+      std::fprintf(stderr, "%% sample: %llu worlds drawn, %llu consistent with the evidence (stopped by %s); "
+                   "[lower, upper] is the 95%% Wilson interval\n",
+                   (unsigned long long)rep.samples, (unsigned long long)rep.accepted, rep.stopped_by.c_str());
+    } else if (approx == "bounds") {
+      prob::BoundsOptions bo;
+      bo.max_depth = uint32_t(a.get_u64("depth", bo.max_depth));
+      bo.max_seconds = a.get_double("timeout", 10);
+      rep = pl.bounds(bo);
+      print(rep);
+      std::fprintf(stderr, "%% bounds: unfolded to depth %u, stopped by %s%s; lower <= P <= upper, "
+                   "the number shown is their midpoint\n", rep.depth, rep.stopped_by.c_str(),
+                   rep.exact ? " (exact)" : "");
+    } else {
+      throw UsageError("--approx takes: exact, sample, bounds");
+    }
+
   } catch (const prob::ProbLogError& e) {
     std::string m = e.what();
     std::cerr << m << (m.empty() || m.back() != '\n' ? "\n" : "");

@@ -25,6 +25,7 @@
 // choice, evidence with probability 0, a cycle through negation, an unknown predicate.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -75,6 +76,44 @@ struct QueryResult {
   double p = 0;
 };
 
+/// Approximate inference (ProbLog::sample, ProbLog::bounds), for programs whose exact
+/// compilation is too large; exact inference (evaluate) stays the default.
+struct SampleOptions {
+  uint64_t samples = 10000;  ///< worlds drawn (rejection sampling: those violating the evidence are dropped)
+  uint64_t seed = 0;         ///< the same seed gives the same estimates
+  double max_seconds = 0;    ///< stop early after this long (0: no limit); reported in stopped_by
+};
+struct BoundsOptions {
+  uint32_t max_depth = 64;            ///< deepest unfolding of a recursive component tried
+  double max_seconds = 10;            ///< anytime: the bounds of the last finished depth are returned
+  size_t bdd_node_limit = 5'000'000;  ///< likewise when the BDDs of one depth grow beyond this
+};
+/// One query's approximate probability: for sampling the estimate and its 95% (Wilson)
+/// interval; for bounds the midpoint of guaranteed bounds lower <= P <= upper.
+struct ApproxResult {
+  std::string atom;
+  double p = 0, lower = 0, upper = 1;
+};
+struct ApproxReport {
+  std::string method;           ///< "sample" or "bounds"
+  std::vector<ApproxResult> results;  ///< in the order of evaluate()'s results
+  uint64_t samples = 0, accepted = 0;  ///< sample: worlds drawn, and those consistent with the evidence
+  uint32_t depth = 0;           ///< bounds: the deepest finished unfolding
+  bool exact = false;           ///< bounds: nothing was cut off, lower == upper is the exact answer
+  std::string stopped_by;       ///< "samples", "time", "node_limit", "depth" or "converged"
+};
+/// Monte Carlo: draws worlds of the probabilistic choices (seeded), computes the least model of
+/// the ground program in each, and counts. The error is stated as a 95% interval.
+ApproxReport sample(const GroundProgram& g, const SampleOptions& opts, const std::string& name = "<program>");
+/// Anytime bounds: for depth d = 1, 2, ... the ground program is unfolded to depth d inside
+/// each recursive component; the proofs completed give a lower bound, and the goals cut off at
+/// the bound, taken as true, an upper bound (both exact BDD probabilities, conditioned on the
+/// evidence as [P(q,e)_lo / P(e)_hi, P(q,e)_hi / P(e)_lo]). Each depth is unfolded twice: with
+/// shared (memoised) subgoals, cheap, and, while it stays affordable, with a loop check, whose
+/// upper bound tends to the least fixpoint on cyclic programs. Deeper unfoldings tighten the
+/// bounds until they meet (exact), the time or node limit is hit, or max_depth.
+ApproxReport bounds(const GroundProgram& g, const BoundsOptions& opts, const std::string& name = "<program>");
+
 /// The most probable world given the evidence: its probability and the truth value of every
 /// probabilistic atom the queries and evidence depend on.
 /// One explanation of a query: a conjunction of probabilistic atoms (true, or `\+` false) that
@@ -111,6 +150,11 @@ class ProbLog {
   /// P(query | evidence) for every query, in the order of the program's query/1 facts (a
   /// non-ground query contributes each of its ground answers).
   std::vector<QueryResult> evaluate();
+  /// Approximate inference over the relevant ground program (see sample() and bounds() above).
+  ApproxReport sample(const SampleOptions& opts = {});
+  ApproxReport bounds(const BoundsOptions& opts = {});
+  /// The query BDDs (conditioned on the evidence) as Graphviz text, choices named by their atoms.
+  std::string circuit_dot();
   /// The most probable explanation (MPE) of the evidence.
   MpeResult mpe();
   /// The k most probable explanations of `query` (Prolog text, ground or not), each a
