@@ -1,0 +1,855 @@
+#include "search.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <climits>
+#include <cmath>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "combine.hpp"
+#include "exset.hpp"
+#include "lang.hpp"
+#include "tester.hpp"
+
+namespace strata::ilp::detail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+struct Probe {
+  IdSet cov;  ///< proved
+  IdSet unk;  ///< cut off by a limit, raised an error, or not tested (early stop)
+  bool complete = true;  ///< every example asked for was tested
+  IdSet upper() const { return unite(cov, unk); }
+};
+
+/// Probe stop conditions: after the first example entailed (or possibly entailed).
+inline bool first_covered(uint32_t, Outcome o) { return o == Outcome::yes; }
+
+/// A candidate for combining: a consistent clause (exact mode), a clause worth its size (noisy
+/// mode), or a recursive program tested whole.
+struct Unit {
+  std::vector<Clause> clauses;
+  std::vector<std::string> keys;
+  int size = 0;
+  Bits pos, neg;  ///< examples proved covered
+  bool recursive = false;
+};
+
+/// A clause of the breadth-first search.
+struct Node {
+  Clause c;
+  IdSet pu, nu;  ///< upper bounds of the positives / negatives it covers
+  std::vector<uint32_t> gens;  ///< open generalisations in the previous level, until bounds() runs
+  double limit = 1e300;  ///< noisy mode: specialisations of this size or more are dominated
+  bool closed = false;   ///< its specialisations need not be generated
+};
+
+/// A breadth-first level: nodes of one clause size, by canonical key.
+struct Level {
+  std::vector<Node> nodes;
+  std::unordered_map<std::string, uint32_t> index;
+  int size = 1;  ///< clause size of the nodes (the root, with an empty body, has size 1)
+};
+
+/// A clause of a recursion pool (bases or recursive clauses).
+struct PoolClause {
+  Clause c;
+  int size = 0;
+  std::vector<int> gens;  ///< pool ids of its immediate generalisations
+  IdSet pc;               ///< bases: positives proved covered alone
+  IdSet reach;            ///< bases: positives possibly covered alone; recursive: by the clause without its call
+  bool valid1 = false, valid2 = false;  ///< recursive clauses: valid as clause 1 / clause 2 (bans)
+};
+
+struct Pool {
+  std::vector<PoolClause> items;
+  std::unordered_map<std::string, int> ids;
+  Level frontier;
+  bool exhausted = false;
+  int built = 1;  ///< every pool clause of size <= built is in items
+};
+
+struct PairState {
+  bool closed = false;
+  IdSet pu, nu;
+};
+
+class Search {
+ public:
+  Search(const Task& task, const LearnOptions& opts)
+      : task_(task), opts_(opts), lang_(task.bias), t0_(Clock::now()), tester_(task, lang_, opts, res_.stats) {
+    res_.stats.t_load = seconds_since(t0_);
+    res_.warnings = task.warnings;
+    for (const std::string& w : tester_.warnings()) res_.warnings.push_back(w);
+    for (const std::string& n : task.bias.notes) res_.warnings.push_back(n);
+    npos_ = tester_.num_pos();
+    nneg_ = tester_.num_neg();
+    for (uint32_t i = 0; i < npos_; ++i) pos_w_.push_back(tester_.pos_weight(i));
+    for (uint32_t i = 0; i < nneg_; ++i) neg_w_.push_back(tester_.neg_weight(i));
+    for (double w : pos_w_) total_pos_w_ += w;
+    best_score_ = opts_.noisy ? total_pos_w_ : 1e300;
+  }
+
+  LearnResult run() {
+    if (npos_ == 0 && !opts_.noisy) {
+      // Nothing to cover: the empty program is the smallest consistent one.
+      finish(true);
+      return std::move(res_);
+    }
+    Node root;
+    root.c.nvars = uint8_t(lang_.head_arity);
+    root.pu = all_ids(npos_);
+    root.nu = all_ids(nneg_);
+    level_.nodes.push_back(std::move(root));
+    level_.index.emplace(std::string(), 0);
+    ++nodes_in_memory_;
+    bool nonrec_open = true;
+    int max_rec_size = lang_.rec_pred >= 0 ? std::min(3, task_.bias.max_clauses) * (1 + lang_.max_body) : 0;
+    for (int s = 2;; ++s) {
+      if (!useful_size(s)) break;
+      if (nonrec_open) {
+        auto t = Clock::now();
+        nonrec_open = expand(s);
+        res_.stats.t_generate += seconds_since(t);
+      }
+      if (stop_) break;
+      if (lang_.rec_pred >= 0 && s <= max_rec_size) {
+        auto t = Clock::now();
+        recursive_programs(s);
+        res_.stats.t_recursion += seconds_since(t);
+      }
+      if (stop_) break;
+      combine();
+      if (stop_) break;
+      res_.stats.max_clause_size = s;
+      // Every program not seen yet has a clause (or is a recursive program) of size > s.
+      if (best_score_ <= s + 1) break;
+      if (!nonrec_open && s >= max_rec_size) break;
+    }
+    finish(!stop_);
+    return std::move(res_);
+  }
+
+ private:
+  const Task& task_;
+  LearnOptions opts_;
+  Lang lang_;
+  Clock::time_point t0_;
+  LearnResult res_;
+  Tester tester_;
+  uint32_t npos_ = 0, nneg_ = 0;
+  std::vector<double> pos_w_, neg_w_;
+  double total_pos_w_ = 0;
+
+  bool stop_ = false;
+  std::string limit_;
+  // Clauses held by the breadth-first levels and pools; beyond this the search stops (limit
+  // "memory") rather than exhaust the machine.
+  static constexpr size_t kMaxNodes = 6'000'000;
+  size_t nodes_in_memory_ = 0;
+  uint64_t gen_tick_ = 0;
+  bool tick() { return (++gen_tick_ & 4095) == 0 && limited(); }
+
+  Level level_;
+  std::vector<Unit> units_;
+  std::unordered_set<std::string> unit_keys_;
+  bool units_changed_ = false;
+  std::vector<int> best_units_;
+  double best_score_ = 1e300;  ///< size of the best program (exact), its MDL score (noisy)
+
+  Pool bases_, recs_;
+  std::unordered_map<uint64_t, PairState> pairs_;
+  std::unordered_map<std::string, IdSet> reach_cache_;
+  std::vector<std::vector<int>> cons_by_rec_, cons_by_base_;  // consistent 2-clause programs
+  std::unordered_set<std::string> tried_programs_;
+  std::unordered_map<std::string, bool> verified_;
+
+  // ---- limits ----
+
+  bool limited() {
+    if (stop_) return true;
+    if (nodes_in_memory_ > kMaxNodes) {
+      stop_ = true;
+      limit_ = "memory";
+      return true;
+    }
+    if (opts_.timeout > 0 && seconds_since(t0_) > opts_.timeout) {
+      stop_ = true;
+      limit_ = "timeout";
+    } else if (opts_.max_tested > 0 && res_.stats.tested >= opts_.max_tested) {
+      stop_ = true;
+      limit_ = "max-tested";
+    }
+    return stop_;
+  }
+
+  // ---- testing ----
+
+  double weight(const IdSet& s, const std::vector<double>& w) const {
+    double x = 0;
+    for (uint32_t i : s) x += w[i];
+    return x;
+  }
+
+  /// Runs the loaded hypothesis on examples `ids`; stops once `stop(i, outcome)` is true (the
+  /// untested rest then counts as unknown and the probe is not complete).
+  template <class Stop>
+  Probe probe(bool pos, const IdSet& ids, Stop&& stop) {
+    auto t = Clock::now();
+    Probe p;
+    for (size_t k = 0; k < ids.size(); ++k) {
+      uint32_t i = ids[k];
+      Outcome o = tester_.run(pos, i);
+      if (o == Outcome::yes) p.cov.push_back(i);
+      else if (o == Outcome::unknown) p.unk.push_back(i);
+      if (stop(i, o)) {
+        if (k + 1 < ids.size()) {
+          p.unk.insert(p.unk.end(), ids.begin() + long(k) + 1, ids.end());
+          p.complete = false;
+        }
+        break;
+      }
+    }
+    res_.stats.t_test += seconds_since(t);
+    return p;
+  }
+  Probe probe(bool pos, const IdSet& ids) {
+    return probe(pos, ids, [](uint32_t, Outcome) { return false; });
+  }
+
+  /// Would a clause (or recursive program) of size s be part of a better program?
+  bool useful_size(int s) const {
+    if (opts_.noisy) return s < best_score_;
+    return s <= best_score_ - 1;
+  }
+
+  bool covered_by_unit(const IdSet& s, int max_size) const {
+    for (const Unit& u : units_) {
+      if (u.recursive || u.size > max_size) continue;
+      bool all = true;
+      for (uint32_t i : s)
+        if (!u.pos.test(i)) {
+          all = false;
+          break;
+        }
+      if (all) return true;
+    }
+    return false;
+  }
+
+  void add_unit(std::vector<Clause> clauses, const IdSet& pc, const IdSet& nc, bool recursive) {
+    Unit u;
+    u.recursive = recursive;
+    for (const Clause& c : clauses) {
+      u.size += c.size();
+      u.keys.push_back(lang_.canonical_key(c) + (lang_.is_recursive(c) ? "r" : "n"));
+    }
+    std::vector<std::string> ks = u.keys;
+    std::sort(ks.begin(), ks.end());
+    std::string k;
+    for (auto& x : ks) k += x + "|";
+    if (!unit_keys_.insert(k).second) return;
+    u.clauses = std::move(clauses);
+    u.pos = Bits::of(pc, npos_);
+    u.neg = Bits::of(nc, nneg_);
+    if (!opts_.noisy && !recursive) {
+      // Drop units this one makes useless (same size, fewer positives).
+      std::vector<Unit> kept;
+      for (Unit& o : units_)
+        if (o.recursive || o.size < u.size || !o.pos.subset_of(u.pos)) kept.push_back(std::move(o));
+      units_ = std::move(kept);
+    }
+    units_.push_back(std::move(u));
+    units_changed_ = true;
+    ++res_.stats.candidates;
+  }
+
+  // ---- non-recursive clauses, breadth-first ----
+
+  Clause extend(const Clause& c, const Lit& l) const {
+    Clause ch = c;
+    ch.body.push_back(l);
+    for (int i = 0; i < l.arity; ++i) ch.nvars = std::max<uint8_t>(ch.nvars, uint8_t(l.v[i] + 1));
+    return ch;
+  }
+
+  /// Generates and tests the clauses of size s. False when no clause of size s stays open.
+  bool expand(int s) {
+    if (s - 1 > lang_.max_body) return false;
+    bool need_all = !opts_.noisy && s > best_score_ - 3;
+    Level next;
+    next.size = s;
+    std::string key, gkey;
+    Clause g;
+    for (uint32_t pi = 0; pi < level_.nodes.size(); ++pi) {
+      const Node& n = level_.nodes[pi];
+      if (n.closed) continue;
+      if (need_all && n.pu.size() < npos_) continue;
+      if (opts_.noisy && s >= n.limit) continue;
+      lang_.refine(n.c, 0, false, [&](const Lit& l) {
+        if (stop_ || tick()) return;
+        Clause ch = extend(n.c, l);
+        if (lang_.dead(ch, 0)) return;
+        lang_.canonical_key(ch, key);
+        if (next.index.count(key)) return;  // met before, from another generalisation
+        next.index.emplace(key, uint32_t(next.nodes.size()));
+        ++res_.stats.generated;
+        Node m;
+        m.c = std::move(ch);
+        m.gens.push_back(pi);
+        // Every generalisation one literal smaller that was generated: closed ones close this
+        // clause, open ones bound its coverage (see bounds()).
+        for (size_t i = 0; i + 1 < m.c.body.size() && !m.closed; ++i) {
+          lang_.without(m.c, i, g);
+          lang_.canonical_key(g, gkey);
+          auto it = level_.index.find(gkey);
+          if (it == level_.index.end()) continue;
+          if (level_.nodes[it->second].closed) m.closed = true;
+          else m.gens.push_back(it->second);
+        }
+        if (m.closed) m.gens.clear();
+        next.nodes.push_back(std::move(m));
+        ++nodes_in_memory_;
+      });
+      if (limited()) return false;
+    }
+    nodes_in_memory_ -= level_.nodes.size();
+    bool open = false;
+    LearnStats::Level lv;
+    lv.size = s;
+    lv.generated = next.nodes.size();
+    uint64_t cands0 = res_.stats.candidates;
+    for (Node& m : next.nodes)
+      if (!m.closed) bounds(m);
+    // Promising clauses first (those that may cover every positive and few negatives): a
+    // solution of this size found early ends the level.
+    std::vector<uint32_t> order(next.nodes.size());
+    for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+      const Node& x = next.nodes[a];
+      const Node& y = next.nodes[b];
+      if (x.pu.size() != y.pu.size()) return x.pu.size() > y.pu.size();
+      return x.nu.size() < y.nu.size();
+    });
+    for (uint32_t oi : order) {
+      Node& m = next.nodes[oi];
+      if (!m.closed && !opts_.noisy && best_score_ <= s) m.closed = true;  // cannot beat the best any more
+      if (m.closed) {
+        ++res_.stats.pruned_spec;
+      } else {
+        if (limited()) return false;
+        test_clause(m, s, need_all);
+        ++lv.tested;
+      }
+      if (m.closed) {
+        ++res_.stats.constraints;
+        m.c = Clause();
+        m.pu = IdSet();
+        m.nu = IdSet();
+      } else {
+        open = true;
+        ++lv.open;
+      }
+    }
+    lv.candidates = res_.stats.candidates - cands0;
+    res_.stats.levels.push_back(lv);
+    level_ = std::move(next);
+    return open && s - 1 < lang_.max_body;
+  }
+
+  /// A clause covers at most what each of its generalisations covers.
+  void bounds(Node& m) const {
+    const Node& first = level_.nodes[m.gens[0]];
+    m.pu = first.pu;
+    m.nu = first.nu;
+    m.limit = first.limit;
+    for (size_t k = 1; k < m.gens.size(); ++k) {
+      const Node& gn = level_.nodes[m.gens[k]];
+      m.pu = intersect(m.pu, gn.pu);
+      m.nu = intersect(m.nu, gn.nu);
+      m.limit = std::min(m.limit, gn.limit);
+    }
+    m.gens = std::vector<uint32_t>();
+  }
+
+  void test_clause(Node& m, int s, bool need_all) {
+    ++res_.stats.tested;
+    tester_.load({&m.c});
+    bool valid = lang_.valid(m.c, 0);
+    if (opts_.noisy) {
+      Probe pp = probe(true, m.pu);
+      test_clause_noisy(m, s, pp, pp.upper(), valid);
+      tester_.unload();
+      return;
+    }
+    // Negatives first, up to the first one entailed: most clauses are refuted at once.
+    Probe np = probe(false, m.nu, first_covered);
+    bool consistent = np.cov.empty();
+    if (valid && consistent) {
+      // A candidate: its positives exactly.
+      Probe pp = probe(true, m.pu, [&](uint32_t, Outcome o) { return need_all && o != Outcome::yes; });
+      tester_.unload();
+      m.closed = true;
+      if (pp.cov.empty() || (need_all && pp.cov.size() < npos_)) return;
+      if (covered_by_unit(pp.cov, s)) {
+        ++res_.stats.pruned_subsumed;
+        return;
+      }
+      add_unit({m.c}, pp.cov, {}, false);
+      if (pp.cov.size() == npos_ && s < best_score_) {
+        // A single clause covering everything: the best program of this size.
+        best_score_ = s;
+        best_prog_ = {m.c};
+      }
+      return;
+    }
+    // Not a candidate. Its specialisations cover at most what it covers: they are not worth
+    // generating when that is nothing, when a candidate no larger than them covers it all, or
+    // (near the size bound) when it misses a positive. Testing stops once none of these can hold.
+    std::vector<const Unit*> alive;
+    for (const Unit& u : units_)
+      if (!u.recursive && u.size <= s + 1) alive.push_back(&u);
+    Probe pp = probe(true, m.pu, [&](uint32_t i, Outcome o) {
+      if (o == Outcome::no) return need_all;
+      alive.erase(std::remove_if(alive.begin(), alive.end(), [&](const Unit* u) { return !u->pos.test(i); }),
+                  alive.end());
+      return alive.empty() && !need_all;
+    });
+    tester_.unload();
+    IdSet pup = pp.upper();
+    if (pup.empty() || (need_all && pup.size() < npos_)) {
+      m.closed = true;
+      return;
+    }
+    if (pp.complete && !alive.empty()) {
+      ++res_.stats.pruned_subsumed;
+      m.closed = true;
+      return;
+    }
+    m.pu = std::move(pup);
+    m.nu = np.upper();
+  }
+
+  void test_clause_noisy(Node& m, int s, const Probe& pp, const IdSet& pup, bool valid) {
+    // Specialisations cover at most pup: they are useful only while smaller than its weight.
+    double wup = weight(pup, pos_w_);
+    if (wup <= s) {
+      m.closed = true;
+      return;
+    }
+    Probe np = probe(false, m.nu);
+    double wp = weight(pp.cov, pos_w_);
+    double wn = weight(np.cov, neg_w_);
+    if (valid) {
+      if (wp > s) add_unit({m.c}, pp.cov, np.cov, false);
+      // A specialisation of size s + d is dominated by this clause when d >= wn.
+      m.limit = std::min(m.limit, s + std::max(wn, 0.0));
+    }
+    if (s + 1 >= m.limit || wup <= s + 1) {
+      m.closed = true;
+      return;
+    }
+    m.pu = pup;
+    m.nu = np.upper();
+  }
+
+  // ---- combining ----
+
+  std::vector<Clause> program_of(const std::vector<int>& sel, int* size) const {
+    std::vector<Clause> prog;
+    std::unordered_set<std::string> seen;
+    int sz = 0;
+    for (int k : sel)
+      for (size_t i = 0; i < units_[k].clauses.size(); ++i)
+        if (seen.insert(units_[k].keys[i]).second) {
+          prog.push_back(units_[k].clauses[i]);
+          sz += units_[k].clauses[i].size();
+        }
+    if (size) *size = sz;
+    return prog;
+  }
+
+  /// A selection mixing a recursive program with other units must be tested whole: the other
+  /// clauses may give the recursion new base cases.
+  bool accept(const std::vector<int>& sel) {
+    bool rec = false;
+    for (int k : sel) rec |= units_[k].recursive;
+    if (!rec || sel.size() < 2) return true;
+    std::vector<int> s = sel;
+    std::sort(s.begin(), s.end());
+    std::string key;
+    for (int k : s) key += std::to_string(k) + ",";
+    auto it = verified_.find(key);
+    if (it != verified_.end()) return it->second;
+    std::vector<Clause> prog = program_of(s, nullptr);
+    std::vector<const Clause*> ptrs;
+    for (const Clause& c : prog) ptrs.push_back(&c);
+    tester_.load(ptrs);
+    bool ok = true;
+    if (!opts_.noisy) {
+      Probe np = probe(false, all_ids(nneg_), first_covered);
+      ok = np.cov.empty();
+    }
+    tester_.unload();
+    verified_.emplace(key, ok);
+    return ok;
+  }
+
+  void combine() {
+    if (!units_changed_) return;
+    units_changed_ = false;
+    auto t = Clock::now();
+    ++res_.stats.combine_calls;
+    std::vector<CoverItem> items;
+    for (const Unit& u : units_) items.push_back({u.pos, u.neg, u.size});
+    AcceptFn acc = [this](const std::vector<int>& sel) { return accept(sel); };
+    StopFn stop = [this]() { return limited(); };
+    CombineResult r;
+    if (opts_.noisy) {
+      r = min_mdl(items, pos_w_, neg_w_, best_score_, acc, stop);
+    } else {
+      int bound = best_score_ > 1e9 ? INT_MAX / 2 : int(best_score_);
+      r = min_cover(items, npos_, bound, acc, stop);
+    }
+    res_.stats.combine_nodes += r.nodes;
+    if (r.found) {
+      best_units_ = r.items;
+      best_score_ = r.cost;
+      best_prog_ = program_of(r.items, nullptr);
+    }
+    res_.stats.t_combine += seconds_since(t);
+  }
+  std::vector<Clause> best_prog_;
+
+  // ---- recursion ----
+
+  void grow_pool(Pool& pool, bool recursive, int upto) {
+    if (pool.frontier.nodes.empty() && pool.built == 1) {
+      Node root;
+      root.c.nvars = uint8_t(lang_.head_arity);
+      root.pu = all_ids(npos_);
+      root.nu = all_ids(nneg_);
+      pool.frontier.nodes.push_back(std::move(root));
+      pool.frontier.index.emplace(std::string(), 0);
+      ++nodes_in_memory_;
+    }
+    while (pool.built < upto && !pool.exhausted && !limited()) {
+      int s = pool.built + 1;
+      Level next;
+      next.size = s;
+      if (s - 1 > lang_.max_body) {
+        pool.exhausted = true;
+        break;
+      }
+      for (Node& n : pool.frontier.nodes) {
+        if (n.closed) continue;
+        // Recursive clauses are checked against the bans of their clause index when complete.
+        lang_.refine(n.c, recursive ? -1 : 0, recursive, [&](const Lit& l) {
+          if (stop_ || tick()) return;
+          Clause ch = extend(n.c, l);
+          if (lang_.dead(ch, 0)) return;
+          std::string key = lang_.canonical_key(ch);
+          auto [it, fresh] = next.index.try_emplace(std::move(key), uint32_t(next.nodes.size()));
+          if (!fresh) {
+            Node& m = next.nodes[it->second];
+            m.nu = intersect(m.nu, n.nu);
+            return;
+          }
+          Node m;
+          m.c = std::move(ch);
+          m.nu = n.nu;
+          next.nodes.push_back(std::move(m));
+          ++nodes_in_memory_;
+        });
+        if (limited()) return;
+      }
+      nodes_in_memory_ -= pool.frontier.nodes.size();
+      size_t first = pool.items.size();
+      for (Node& m : next.nodes) {
+        if (limited()) return;
+        if (recursive) add_rec(pool, m);
+        else add_base(pool, m);
+      }
+      // Immediate generalisations within the pool.
+      for (size_t id = first; id < pool.items.size(); ++id) {
+        PoolClause& pc = pool.items[id];
+        for (size_t i = 0; i < pc.c.body.size(); ++i) {
+          if (recursive && lang_.preds[pc.c.body[i].pred].is_head) continue;
+          if (pc.c.body.size() < 2) continue;
+          auto g = pool.ids.find(lang_.canonical_key(lang_.without(pc.c, i)));
+          if (g != pool.ids.end()) pc.gens.push_back(g->second);
+        }
+      }
+      if (next.nodes.empty()) pool.exhausted = true;
+      pool.frontier = std::move(next);
+      pool.built = s;
+    }
+  }
+
+  // Base clauses: valid non-recursive clauses entailing no negative example. Their
+  // specialisations stay in the frontier (a more specific base can make a recursion consistent).
+  void add_base(Pool& pool, Node& m) {
+    if (!lang_.valid(m.c, 0)) return;
+    ++res_.stats.tested;
+    tester_.load({&m.c});
+    Probe np = probe(false, m.nu, first_covered);
+    if (!np.cov.empty()) {
+      tester_.unload();
+      m.nu = np.upper();
+      return;
+    }
+    Probe pp = probe(true, all_ids(npos_));
+    tester_.unload();
+    m.nu = np.upper();
+    PoolClause pc;
+    pc.c = m.c;
+    pc.size = m.c.size();
+    pc.pc = pp.cov;
+    pc.reach = pp.upper();
+    pool.ids.emplace(lang_.canonical_key(pc.c), int(pool.items.size()));
+    pool.items.push_back(std::move(pc));
+  }
+
+  void add_rec(Pool& pool, Node& m) {
+    if (!lang_.is_recursive(m.c)) return;
+    PoolClause pc;
+    pc.valid1 = lang_.valid(m.c, 1);
+    pc.valid2 = lang_.valid(m.c, 2);
+    if (!pc.valid1 && !pc.valid2) return;
+    pc.c = m.c;
+    pc.size = m.c.size();
+    // Positives the clause can add to any program are among those its body without the
+    // recursive call covers.
+    size_t ri = 0;
+    for (size_t i = 0; i < m.c.body.size(); ++i)
+      if (lang_.preds[m.c.body[i].pred].is_head) ri = i;
+    Clause rest = lang_.without(m.c, ri);
+    std::string rk = lang_.canonical_key(rest);
+    auto it = reach_cache_.find(rk);
+    if (it == reach_cache_.end()) {
+      ++res_.stats.tested;
+      tester_.load({&rest});
+      Probe pp = probe(true, all_ids(npos_));
+      tester_.unload();
+      it = reach_cache_.emplace(rk, pp.upper()).first;
+    }
+    pc.reach = it->second;
+    if (pc.reach.empty()) return;
+    pool.ids.emplace(lang_.canonical_key(pc.c), int(pool.items.size()));
+    pool.items.push_back(std::move(pc));
+  }
+
+  /// The ids of the pool clauses of one size (pools grow by size).
+  static std::pair<int, int> range(const Pool& p, int size) {
+    auto lo = std::partition_point(p.items.begin(), p.items.end(), [&](const PoolClause& c) { return c.size < size; });
+    auto hi = std::partition_point(lo, p.items.end(), [&](const PoolClause& c) { return c.size <= size; });
+    return {int(lo - p.items.begin()), int(hi - p.items.begin())};
+  }
+
+  static uint64_t pair_key(int b, int r) { return (uint64_t(uint32_t(b)) << 32) | uint32_t(r); }
+
+  /// Tests every recursive program of total size s not pruned.
+  void recursive_programs(int s) {
+    if (!useful_size(s)) return;
+    grow_pool(bases_, false, s - 3);
+    grow_pool(recs_, true, s - 2);
+    if (stop_) return;
+    if (cons_by_rec_.size() < recs_.items.size()) cons_by_rec_.resize(recs_.items.size());
+    if (cons_by_base_.size() < bases_.items.size()) cons_by_base_.resize(bases_.items.size());
+    for (int rs = 3; rs <= s - 2; ++rs) {
+      int bs = s - rs;
+      auto [b0, b1] = range(bases_, bs);
+      auto [r0, r1] = range(recs_, rs);
+      for (int b = b0; b < b1; ++b)
+        for (int r = r0; r < r1; ++r) {
+          if (limited()) return;
+          if (recs_.items[r].valid1) check_pair(b, r);
+        }
+    }
+    if (task_.bias.max_clauses >= 3) triples(s);
+  }
+
+  void check_pair(int b, int r) {
+    uint64_t key = pair_key(b, r);
+    if (pairs_.count(key)) return;
+    const PoolClause& B = bases_.items[b];
+    const PoolClause& R = recs_.items[r];
+    PairState st;
+    // What the recursive clause may add lies among the positives its body reaches.
+    bool useful = false;
+    for (uint32_t i : R.reach)
+      if (!std::binary_search(B.pc.begin(), B.pc.end(), i)) {
+        useful = true;
+        break;
+      }
+    if (!useful) {
+      st.closed = true;
+      pairs_.emplace(key, std::move(st));
+      ++res_.stats.pruned_spec;
+      return;
+    }
+    st.pu = unite(B.reach, R.reach);
+    st.nu = all_ids(nneg_);
+    auto merge = [&](uint64_t k) {
+      auto it = pairs_.find(k);
+      if (it == pairs_.end()) return;
+      if (it->second.closed) st.closed = true;
+      else {
+        st.pu = intersect(st.pu, it->second.pu);
+        st.nu = intersect(st.nu, it->second.nu);
+      }
+    };
+    for (int g : B.gens) merge(pair_key(g, r));
+    for (int g : R.gens) merge(pair_key(b, g));
+    if (st.closed) {
+      ++res_.stats.pruned_spec;
+      pairs_.emplace(key, std::move(st));
+      return;
+    }
+    ++res_.stats.tested;
+    ++res_.stats.generated;
+    tester_.load({&B.c, &R.c});
+    Probe np = opts_.noisy ? probe(false, st.nu) : probe(false, st.nu, first_covered);
+    bool consistent = np.cov.empty();
+    const IdSet& bpc = B.pc;
+    auto beyond = [&](uint32_t i) { return !std::binary_search(bpc.begin(), bpc.end(), i); };
+    Probe pp = consistent || opts_.noisy
+                   ? probe(true, st.pu)
+                   : probe(true, st.pu, [&](uint32_t i, Outcome o) { return o != Outcome::no && beyond(i); });
+    tester_.unload();
+    IdSet pup = pp.upper();
+    bool adds = std::any_of(pp.cov.begin(), pp.cov.end(), beyond);
+    bool may_add = std::any_of(pup.begin(), pup.end(), beyond);
+    int size = B.size + R.size;
+    if (consistent) {
+      cons_by_rec_[size_t(r)].push_back(b);
+      cons_by_base_[size_t(b)].push_back(r);
+    }
+    if (opts_.noisy) {
+      if (may_add && weight(pp.cov, pos_w_) > size) add_unit({B.c, R.c}, pp.cov, np.cov, true);
+      st.closed = consistent || !may_add || weight(pup, pos_w_) <= size + 1;
+    } else if (consistent) {
+      if (adds) add_unit({B.c, R.c}, pp.cov, {}, true);
+      st.closed = true;
+    } else {
+      st.closed = !may_add;
+    }
+    ++res_.stats.constraints;
+    if (!st.closed) {
+      st.pu = std::move(pup);
+      st.nu = np.upper();
+    } else {
+      st.pu = IdSet();
+      st.nu = IdSet();
+    }
+    pairs_.emplace(key, std::move(st));
+  }
+
+  // Three-clause programs built from consistent two-clause ones sharing a clause: two bases and a
+  // recursive clause, or a base and two recursive clauses.
+  void triples(int s) {
+    for (size_t r = 0; r < cons_by_rec_.size(); ++r) {
+      const auto& bs = cons_by_rec_[r];
+      for (size_t i = 0; i < bs.size(); ++i)
+        for (size_t j = i + 1; j < bs.size(); ++j) {
+          const PoolClause& B1 = bases_.items[size_t(bs[i])];
+          const PoolClause& B2 = bases_.items[size_t(bs[j])];
+          const PoolClause& R = recs_.items[r];
+          if (B1.size + B2.size + R.size != s) continue;
+          if (limited()) return;
+          test_program({&B1.c, &B2.c, &R.c});
+        }
+    }
+    for (size_t b = 0; b < cons_by_base_.size(); ++b) {
+      const auto& rs = cons_by_base_[b];
+      for (size_t i = 0; i < rs.size(); ++i)
+        for (size_t j = i + 1; j < rs.size(); ++j) {
+          const PoolClause& B = bases_.items[b];
+          const PoolClause* R1 = &recs_.items[size_t(rs[i])];
+          const PoolClause* R2 = &recs_.items[size_t(rs[j])];
+          if (B.size + R1->size + R2->size != s) continue;
+          if (R1->size > R2->size) std::swap(R1, R2);
+          // Clause indices follow size order; equal sizes may take either order.
+          bool ok = (R1->valid1 && R2->valid2) || (R1->size == R2->size && R2->valid1 && R1->valid2);
+          if (!ok) continue;
+          if (limited()) return;
+          test_program({&B.c, &R1->c, &R2->c});
+        }
+    }
+  }
+
+  void test_program(const std::vector<const Clause*>& prog) {
+    std::vector<std::string> ks;
+    for (const Clause* c : prog) ks.push_back(lang_.canonical_key(*c) + (lang_.is_recursive(*c) ? "r" : "n"));
+    std::sort(ks.begin(), ks.end());
+    std::string key;
+    for (auto& k : ks) key += k + "|";
+    if (!tried_programs_.insert(key).second) return;
+    ++res_.stats.tested;
+    ++res_.stats.generated;
+    tester_.load(prog);
+    Probe np = opts_.noisy ? probe(false, all_ids(nneg_)) : probe(false, all_ids(nneg_), first_covered);
+    if (!opts_.noisy && !np.cov.empty()) {
+      tester_.unload();
+      return;
+    }
+    Probe pp = probe(true, all_ids(npos_));
+    tester_.unload();
+    int size = 0;
+    std::vector<Clause> cl;
+    for (const Clause* c : prog) {
+      size += c->size();
+      cl.push_back(*c);
+    }
+    if (pp.cov.empty()) return;
+    if (opts_.noisy && weight(pp.cov, pos_w_) <= size) return;
+    add_unit(std::move(cl), pp.cov, np.cov, true);
+  }
+
+  // ---- the result ----
+
+  void finish(bool complete) {
+    res_.complete_search = complete;
+    res_.limit = limit_;
+    std::vector<Clause> prog = best_prog_;
+    std::stable_sort(prog.begin(), prog.end(), [&](const Clause& a, const Clause& b) {
+      bool ra = lang_.is_recursive(a), rb = lang_.is_recursive(b);
+      if (ra != rb) return !ra;
+      return a.size() < b.size();
+    });
+    res_.found = !prog.empty() || (npos_ == 0 && !opts_.noisy);
+    int size = 0;
+    for (const Clause& c : prog) {
+      size += c.size();
+      res_.clauses.push_back(tester_.clause_ast(c, false));
+      res_.program.push_back(tester_.clause_text(c));
+    }
+    res_.size = size;
+    // The final confusion matrix, from the program tested whole.
+    std::vector<const Clause*> ptrs;
+    for (const Clause& c : prog) ptrs.push_back(&c);
+    tester_.load(ptrs);
+    Probe pp = probe(true, all_ids(npos_));
+    Probe np = probe(false, all_ids(nneg_));
+    tester_.unload();
+    res_.train.tp = pp.cov.size();
+    res_.train.fn = npos_ - pp.cov.size();
+    res_.train.fp = np.cov.size();
+    res_.train.tn = nneg_ - np.cov.size();
+    res_.weighted_fn = total_pos_w_ - weight(pp.cov, pos_w_);
+    res_.weighted_fp = weight(np.cov, neg_w_);
+    res_.score = opts_.noisy ? res_.weighted_fn + res_.weighted_fp + size : size;
+    res_.stats.t_total = seconds_since(t0_);
+  }
+};
+
+}  // namespace
+
+LearnResult run_search(const Task& task, const LearnOptions& opts) { return Search(task, opts).run(); }
+
+}  // namespace strata::ilp::detail

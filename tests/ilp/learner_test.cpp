@@ -1,0 +1,519 @@
+// ILP layer: the hypothesis generator against hand counts, the learner against an exhaustive
+// search on small random tasks (no pruning rule may lose the optimal program), recursion, noise
+// and weights, limits, bad input and the `strata learn` command.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "strata/ilp/learner.hpp"
+#include "strata/logic/engine.hpp"
+#include "strata/logic/parser.hpp"
+#include "strata/logic/writer.hpp"
+
+using namespace strata;
+using namespace strata::ilp;
+
+namespace {
+
+Task make_task(const std::string& bk, const std::string& bias, const std::string& exs) {
+  Task t;
+  t.background = bk;
+  t.bias = parse_bias(bias, "bias.pl");
+  t.examples = parse_examples(exs, "exs.pl", t.bias.head);
+  return t;
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += x + "\n";
+  return s;
+}
+
+// Counts the clauses of each size.
+std::map<int, int> sizes(const std::vector<std::string>& clauses) {
+  std::map<int, int> m;
+  for (const std::string& c : clauses) {
+    size_t i = c.find(":-");
+    int lits = 1;
+    int depth = 0;
+    for (size_t k = i + 2; k < c.size(); ++k) {
+      if (c[k] == '(') ++depth;
+      else if (c[k] == ')') --depth;
+      else if (c[k] == ',' && depth == 0) ++lits;
+    }
+    ++m[1 + lits];
+  }
+  return m;
+}
+
+}  // namespace
+
+// ---- the generator ----
+
+TEST(Generator, CountsMatchAHandCount) {
+  // f(A) with a/1, b/1, e/2 over one type, two variables, two body literals, no repeated variable
+  // in a literal (as Popper). Size 2: f(A):-a(A). f(A):-b(A).
+  // Size 3: a(A),b(A); e(A,B) with e(B,A), a(B) or b(B); e(B,A) with a(B) or b(B): 1 + 3 + 2 = 6.
+  Bias b = parse_bias(
+      "head_pred(f,1). body_pred(a,1). body_pred(b,1). body_pred(e,2).\n"
+      "type(f,(t,)). type(a,(t,)). type(b,(t,)). type(e,(t,t)).\nmax_vars(2). max_body(2).\n",
+      "bias.pl");
+  std::vector<std::string> cs = enumerate_clauses(b, 3);
+  std::map<int, int> m = sizes(cs);
+  EXPECT_EQ(m[2], 2) << join(cs);
+  EXPECT_EQ(m[3], 6) << join(cs);
+  EXPECT_EQ(cs.size(), 8u);
+  std::set<std::string> uniq(cs.begin(), cs.end());
+  EXPECT_EQ(uniq.size(), cs.size());
+  EXPECT_TRUE(uniq.count("f(A):-e(A,B),e(B,A).")) << join(cs);
+  EXPECT_TRUE(uniq.count("f(A):-a(A),b(A).")) << join(cs);
+}
+
+TEST(Generator, TypesDirectionsAndSingletons) {
+  // Types: e's second argument is of type u, so a(B) (type t) cannot follow e(A,B); c(B) can.
+  // Directions: e(in,out) — e(B,A) would need B bound first. Singletons allowed: e(A,B) alone.
+  Bias b = parse_bias(
+      "head_pred(f,1). body_pred(a,1). body_pred(c,1). body_pred(e,2).\n"
+      "type(f,(t,)). type(a,(t,)). type(c,(u,)). type(e,(t,u)).\n"
+      "direction(f,(in,)). direction(a,(in,)). direction(c,(in,)). direction(e,(in,out)).\n"
+      "max_vars(2). max_body(2). allow_singletons.\n",
+      "bias.pl");
+  std::vector<std::string> cs = enumerate_clauses(b, 3);
+  // Size 2: a(A), e(A,B). Size 3: a(A),e(A,B); e(A,B),c(B).
+  std::set<std::string> want = {"f(A):-a(A).", "f(A):-e(A,B).", "f(A):-a(A),e(A,B).", "f(A):-e(A,B),c(B)."};
+  std::set<std::string> got(cs.begin(), cs.end());
+  EXPECT_EQ(got, want) << join(cs);
+}
+
+TEST(Generator, RecursiveClausesCallLast) {
+  Bias b = parse_bias(
+      "head_pred(f,2). body_pred(tail,2). body_pred(empty,1). enable_recursion.\n"
+      "type(f,(list,list)). type(tail,(list,list)). type(empty,(list,)).\n"
+      "direction(f,(in,out)). direction(tail,(in,out)). direction(empty,(in,)).\nmax_vars(3). max_body(2).\n",
+      "bias.pl");
+  std::vector<std::string> cs = enumerate_clauses(b, 3);
+  std::set<std::string> got(cs.begin(), cs.end());
+  EXPECT_TRUE(got.count("f(A,B):-tail(A,B).")) << join(cs);
+  EXPECT_TRUE(got.count("f(A,B):-tail(A,C),f(C,B).")) << join(cs);
+  for (const std::string& c : cs) {
+    size_t call = c.find("f(", 2);
+    if (call != std::string::npos) {
+      EXPECT_EQ(c.find("),", call), std::string::npos) << "the recursive call is not last in " << c;
+    }
+  }
+  EXPECT_FALSE(got.count("f(A,B):-f(A,B).")) << join(cs);
+}
+
+// ---- optimality against an exhaustive search ----
+
+namespace {
+
+struct Exhaustive {
+  int size = -1;  // -1: no program
+};
+
+// The smallest set of consistent clauses covering every positive, over every clause of the space.
+Exhaustive exhaustive(const Task& t, int max_size) {
+  std::vector<std::string> cs = enumerate_clauses(t.bias, max_size);
+  std::vector<std::string> pos, neg;
+  logic::OpTable ops;
+  for (const Example& e : t.examples) (e.positive ? pos : neg).push_back(logic::format_term(e.atom, ops));
+  struct C {
+    std::vector<bool> cov;
+    int size;
+  };
+  std::vector<C> cons;
+  for (const std::string& c : cs) {
+    logic::Engine eng;
+    eng.consult_string(t.background + "\n" + c + "\n", "h.pl");
+    bool bad = false;
+    for (const std::string& n : neg)
+      if (eng.prove(n)) bad = true;
+    if (bad) continue;
+    C x;
+    for (const std::string& p : pos) x.cov.push_back(eng.prove(p));
+    x.size = sizes({c}).begin()->first;
+    if (std::count(x.cov.begin(), x.cov.end(), true) > 0) cons.push_back(x);
+  }
+  int best = 1 << 20;
+  std::vector<int> covered(pos.size(), 0);
+  auto rec = [&](auto&& self, int cost) -> void {
+    if (cost >= best) return;
+    size_t i = 0;
+    while (i < pos.size() && covered[i]) ++i;
+    if (i == pos.size()) {
+      best = cost;
+      return;
+    }
+    for (const C& c : cons)
+      if (c.cov[i]) {
+        for (size_t k = 0; k < pos.size(); ++k) covered[k] += c.cov[k];
+        self(self, cost + c.size);
+        for (size_t k = 0; k < pos.size(); ++k) covered[k] -= c.cov[k];
+      }
+  };
+  rec(rec, 0);
+  Exhaustive r;
+  if (best < (1 << 20)) r.size = best;
+  return r;
+}
+
+// A random task over constants c0..c5 whose target is drawn from the hypothesis space.
+Task random_task(std::mt19937& rng, int head_arity, std::string* target) {
+  std::string bias = "head_pred(f," + std::to_string(head_arity) +
+                     "). body_pred(a,1). body_pred(b,1). body_pred(e,2).\n"
+                     "max_vars(3). max_body(2).\n";
+  bias += head_arity == 1 ? "type(f,(t,)).\n" : "type(f,(t,t)).\n";
+  bias += "type(a,(t,)). type(b,(t,)). type(e,(t,t)).\n";
+  const int n = 6;
+  std::bernoulli_distribution half(0.5), sparse(0.25);
+  std::string bk;
+  for (int i = 0; i < n; ++i) {
+    if (half(rng)) bk += "a(c" + std::to_string(i) + ").\n";
+    if (half(rng)) bk += "b(c" + std::to_string(i) + ").\n";
+    for (int j = 0; j < n; ++j)
+      if (i != j && sparse(rng)) bk += "e(c" + std::to_string(i) + ",c" + std::to_string(j) + ").\n";
+  }
+  bk += "a(zz). b(zz). e(zz,zz).\n";  // every predicate has a clause
+  Bias b = parse_bias(bias, "bias.pl");
+  std::vector<std::string> space = enumerate_clauses(b, 3);
+  std::uniform_int_distribution<size_t> pick(0, space.size() - 1);
+  int nclauses = std::uniform_int_distribution<int>(1, 2)(rng);
+  *target = "";
+  for (int k = 0; k < nclauses; ++k) *target += space[pick(rng)] + "\n";
+  logic::Engine eng;
+  eng.consult_string(bk + *target, "target.pl");
+  std::string exs;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < (head_arity == 1 ? 1 : n); ++j) {
+      std::string atom = "f(c" + std::to_string(i) + (head_arity == 2 ? ",c" + std::to_string(j) : "") + ")";
+      exs += (eng.prove(atom) ? "pos(" : "neg(") + atom + ").\n";
+    }
+  return make_task(bk, bias, exs);
+}
+
+}  // namespace
+
+TEST(Optimality, PruningNeverLosesTheOptimalProgram) {
+  // The learner prunes generalisations of inconsistent clauses, specialisations of clauses that
+  // cover nothing, of consistent clauses, and of clauses whose positives a no larger candidate
+  // covers, and drops subsumed candidates; the exhaustive search does none of this. Over many
+  // random tasks the optimal sizes must agree, and the pruning rules must have fired.
+  std::mt19937 rng(12345);
+  uint64_t pruned = 0, subsumed = 0;
+  int tasks = 0;
+  for (int round = 0; round < 60; ++round) {
+    std::string target;
+    Task t = random_task(rng, round % 2 ? 2 : 1, &target);
+    bool anypos = std::any_of(t.examples.begin(), t.examples.end(), [](const Example& e) { return e.positive; });
+    if (!anypos) continue;
+    ++tasks;
+    Exhaustive ex = exhaustive(t, 3);
+    LearnResult r = learn(t);
+    SCOPED_TRACE("target:\n" + target + "learned:\n" + join(r.program));
+    ASSERT_TRUE(r.complete_search);
+    ASSERT_TRUE(r.found);
+    ASSERT_NE(ex.size, -1);
+    EXPECT_EQ(r.size, ex.size);
+    EXPECT_EQ(r.train.fn, 0u);
+    EXPECT_EQ(r.train.fp, 0u);
+    pruned += r.stats.pruned_spec;
+    subsumed += r.stats.pruned_subsumed;
+  }
+  EXPECT_GT(tasks, 40);
+  EXPECT_GT(pruned, 0u);
+  EXPECT_GT(subsumed, 0u);
+}
+
+TEST(Optimality, CombinesThreeClausesWithoutMaxClauses) {
+  // Like the block world's target_z/2: three non-recursive clauses, no max_clauses in the bias.
+  std::string bk =
+      "stone(b1). stone(b2). brick(b3). brick(b4). wood(b5). wood(b6). glass(b7).\n"
+      "block(b1). block(b2). block(b3). block(b4). block(b5). block(b6). block(b7).\n";
+  std::string bias =
+      "head_pred(target_z,2). body_pred(stone,1). body_pred(brick,1). body_pred(wood,1). body_pred(glass,1).\n"
+      "body_pred(block,1). body_pred(z1,1). body_pred(z2,1). body_pred(z3,1).\n"
+      "type(target_z,(block,zone)). type(stone,(block,)). type(brick,(block,)). type(wood,(block,)).\n"
+      "type(glass,(block,)). type(block,(block,)). type(z1,(zone,)). type(z2,(zone,)). type(z3,(zone,)).\n";
+  bk += "z1(z1). z2(z2). z3(z3).\n";
+  std::string exs;
+  const char* zone_of[] = {"z1", "z1", "z2", "z2", "z3", "z3", ""};
+  for (int i = 0; i < 7; ++i)
+    for (const char* z : {"z1", "z2", "z3"})
+      exs += std::string(zone_of[i] == std::string(z) ? "pos" : "neg") + "(target_z(b" + std::to_string(i + 1) +
+             "," + z + ")).\n";
+  Task t = make_task(bk, bias, exs);
+  LearnResult r = learn(t);
+  ASSERT_TRUE(r.found);
+  EXPECT_TRUE(r.complete_search);
+  EXPECT_EQ(r.size, 9) << join(r.program);
+  EXPECT_EQ(r.program.size(), 3u);
+  EXPECT_EQ(r.train.fn + r.train.fp, 0u);
+  std::set<std::string> got(r.program.begin(), r.program.end());
+  EXPECT_TRUE(got.count("target_z(A,B):-stone(A),z1(B).")) << join(r.program);
+}
+
+// ---- recursion ----
+
+TEST(Recursion, LearnsLastOfAList) {
+  std::string bk =
+      "head([H|_],H). tail([_|T],T). empty([]).\n";
+  std::string bias =
+      "head_pred(last,2). body_pred(head,2). body_pred(tail,2). body_pred(empty,1).\n"
+      "type(last,(list,element)). type(head,(list,element)). type(tail,(list,list)). type(empty,(list,)).\n"
+      "direction(last,(in,out)). direction(head,(in,out)). direction(tail,(in,out)). direction(empty,(in,)).\n"
+      "enable_recursion. max_vars(4). max_body(3). max_clauses(2).\n";
+  std::string exs =
+      "pos(last([a],a)). pos(last([b,a],a)). pos(last([c,b,d],d)). pos(last([e,f,g,h],h)). pos(last([x,y],y)).\n"
+      "neg(last([a,b],a)). neg(last([c,b,d],c)). neg(last([c,b,d],b)). neg(last([e,f,g,h],g)). neg(last([x],y)).\n";
+  Task t = make_task(bk, bias, exs);
+  LearnResult r = learn(t);
+  ASSERT_TRUE(r.found) << join(r.program);
+  EXPECT_TRUE(r.complete_search);
+  EXPECT_EQ(r.train.fn + r.train.fp, 0u) << join(r.program);
+  EXPECT_EQ(r.size, 7) << join(r.program);
+  ASSERT_EQ(r.program.size(), 2u);
+  EXPECT_EQ(r.program[1], "last(A,B):-tail(A,C),last(C,B).");
+  // The program answers the task's queries left to right, with its output unbound.
+  logic::Engine eng;
+  eng.consult_string(bk + join(r.program), "p.pl");
+  EXPECT_EQ(eng.answers("last([p,q,r],X)"), std::vector<std::string>{"last([p,q,r],r)"});
+}
+
+// ---- noise and weights ----
+
+namespace {
+
+Task weighted_task(double wpos, double wneg) {
+  // f(A):-a(A) covers the negative f(4); f(A):-b(A) misses the positive f(3). Which is better
+  // depends on the weights of those two examples.
+  std::string bk = "a(0). a(1). a(2). a(3). a(4). b(0). b(1). b(2). c(9).\n";
+  std::string bias = "head_pred(f,1). body_pred(a,1). body_pred(b,1). body_pred(c,1).\n";
+  std::string exs = "pos(f(0)). pos(f(1)). pos(f(2)). pos(f(3), " + std::to_string(wpos) + "). neg(f(4), " +
+                    std::to_string(wneg) + "). neg(f(5)).\n";
+  return make_task(bk, bias, exs);
+}
+
+}  // namespace
+
+TEST(Noise, WeightsDecideBetweenErrors) {
+  LearnOptions o;
+  o.noisy = true;
+  LearnResult heavy_pos = learn(weighted_task(5, 1), o);
+  ASSERT_TRUE(heavy_pos.found);
+  EXPECT_EQ(heavy_pos.program, std::vector<std::string>{"f(A):-a(A)."});
+  EXPECT_DOUBLE_EQ(heavy_pos.score, 1 + 2);
+  EXPECT_EQ(heavy_pos.train.fp, 1u);
+  LearnResult heavy_neg = learn(weighted_task(1, 5), o);
+  ASSERT_TRUE(heavy_neg.found);
+  EXPECT_EQ(heavy_neg.program, std::vector<std::string>{"f(A):-b(A)."});
+  EXPECT_DOUBLE_EQ(heavy_neg.score, 1 + 2);
+  EXPECT_EQ(heavy_neg.train.fn, 1u);
+  // Without --noisy no program is perfect.
+  LearnResult exact = learn(weighted_task(1, 1));
+  EXPECT_FALSE(exact.found);
+  EXPECT_TRUE(exact.complete_search);
+}
+
+TEST(Noise, MislabelledExampleIsTolerated) {
+  std::string bk;
+  std::string exs;
+  for (int i = 0; i < 12; ++i) {
+    bk += "n(" + std::to_string(i) + ").\n";
+    if (i % 2 == 0) bk += "even(" + std::to_string(i) + ").\n";
+    bool label = i % 2 == 0;
+    if (i == 7) label = true;  // noise
+    exs += std::string(label ? "pos" : "neg") + "(f(" + std::to_string(i) + ")).\n";
+  }
+  Task t = make_task(bk, "head_pred(f,1). body_pred(n,1). body_pred(even,1).\n", exs);
+  LearnOptions o;
+  o.noisy = true;
+  LearnResult r = learn(t, o);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.program, std::vector<std::string>{"f(A):-even(A)."});
+  EXPECT_EQ(r.train.fn, 1u);
+  EXPECT_EQ(r.train.fp, 0u);
+  EXPECT_DOUBLE_EQ(r.score, 3);
+  EXPECT_FALSE(learn(t).found);
+}
+
+// ---- limits ----
+
+TEST(Limits, MaxTestedStopsAndSaysSo) {
+  std::mt19937 rng(7);
+  std::string target;
+  Task t = random_task(rng, 2, &target);
+  LearnOptions o;
+  o.max_tested = 1;
+  LearnResult r = learn(t, o);
+  EXPECT_FALSE(r.complete_search);
+  EXPECT_EQ(r.limit, "max-tested");
+}
+
+TEST(Limits, StepBoundCountsAsNotCovered) {
+  // loop/1 never terminates: the step bound cuts each test off; the search still completes.
+  Task t = make_task("loop(X) :- loop(X).\nok(1). ok(2).\n", "head_pred(f,1). body_pred(loop,1). body_pred(ok,1).\n",
+                     "pos(f(1)). pos(f(2)). neg(f(3)).\n");
+  LearnOptions o;
+  o.max_steps = 1000;
+  LearnResult r = learn(t, o);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.program, std::vector<std::string>{"f(A):-ok(A)."});
+  EXPECT_GT(r.stats.limit_hits, 0u);
+}
+
+// ---- bad input ----
+
+namespace {
+
+std::string temp_dir() {
+  char tmpl[] = "/tmp/strata-ilp-test-XXXXXX";
+  char* d = mkdtemp(tmpl);
+  return d ? d : "";
+}
+
+void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+}  // namespace
+
+TEST(BadInput, MissingFilesAndDirectories) {
+  EXPECT_THROW(read_task("/nonexistent/strata-task"), TaskError);
+  std::string d = temp_dir();
+  ASSERT_FALSE(d.empty());
+  write(d + "/bias.pl", "head_pred(f,1). body_pred(a,1).\n");
+  write(d + "/bk.pl", "a(1).\n");
+  try {
+    read_task(d);
+    FAIL() << "no exs.pl, no error";
+  } catch (const TaskError& e) {
+    EXPECT_NE(std::string(e.what()).find("exs.pl"), std::string::npos) << e.what();
+  }
+  write(d + "/exs.pl", "pos(f(1)).\n");
+  Task t = read_task(d);
+  LearnResult r = learn(t);
+  EXPECT_EQ(r.program, std::vector<std::string>{"f(A):-a(A)."});
+}
+
+TEST(BadInput, BodyPredicateMissingFromBackground) {
+  Task t = make_task("a(1).\n", "head_pred(f,1). body_pred(a,1). body_pred(nothere,1).\n", "pos(f(1)).\n");
+  try {
+    learn(t);
+    FAIL() << "no error";
+  } catch (const TaskError& e) {
+    EXPECT_NE(std::string(e.what()).find("nothere/1"), std::string::npos) << e.what();
+  }
+}
+
+TEST(BadInput, MalformedExamples) {
+  Bias b = parse_bias("head_pred(f,1). body_pred(a,1).\n", "bias.pl");
+  EXPECT_THROW(parse_examples("pos(g(1)).\n", "exs.pl", b.head), TaskError);       // not the head predicate
+  EXPECT_THROW(parse_examples("pos(f(1,2)).\n", "exs.pl", b.head), TaskError);     // wrong arity
+  EXPECT_THROW(parse_examples("pos(f(X)).\n", "exs.pl", b.head), TaskError);       // not ground
+  EXPECT_THROW(parse_examples("pos(f(1), -2).\n", "exs.pl", b.head), TaskError);   // weight <= 0
+  EXPECT_THROW(parse_examples("pos(f(1), w).\n", "exs.pl", b.head), TaskError);    // weight not a number
+  EXPECT_THROW(parse_examples("example(f(1)).\n", "exs.pl", b.head), TaskError);   // neither pos nor neg
+  EXPECT_THROW(parse_examples("pos(f(1)\n", "exs.pl", b.head), logic::ParseError); // syntax
+  std::vector<std::string> warnings;
+  auto exs = parse_examples("pos(f(1)\n. pos(f(2)).\nneg(f(3), 0.5).\n", "exs.pl", b.head, &warnings);
+  ASSERT_EQ(exs.size(), 2u);
+  EXPECT_EQ(warnings.size(), 1u);
+  EXPECT_DOUBLE_EQ(exs[1].weight, 0.5);
+  EXPECT_FALSE(exs[1].positive);
+  try {
+    parse_examples("pos(f(1)).\npos(g(1)).\n", "exs.pl", b.head);
+    FAIL();
+  } catch (const TaskError& e) {
+    EXPECT_NE(std::string(e.what()).find("exs.pl:2:"), std::string::npos) << e.what();
+  }
+}
+
+TEST(BadInput, UnsupportedBiasConstructNamesFileLineColumn) {
+  std::string text = "head_pred(f,1).\nbody_pred(a,1).\n  enable_pi.\n";
+  try {
+    parse_bias(text, "bias.pl");
+    FAIL() << "no error";
+  } catch (const BiasError& e) {
+    EXPECT_TRUE(e.unsupported());
+    EXPECT_NE(std::string(e.what()).find("bias.pl:3:3: error:"), std::string::npos) << e.what();
+  }
+  BiasReadOptions o;
+  o.ignore_unsupported = true;
+  Bias b = parse_bias(text, "bias.pl", o);
+  ASSERT_EQ(b.notes.size(), 1u);
+  EXPECT_NE(b.notes[0].find("bias.pl:3:3: warning:"), std::string::npos) << b.notes[0];
+  EXPECT_THROW(parse_bias("body_pred(a,1).\n", "bias.pl"), BiasError);  // no head
+}
+
+// ---- the command line ----
+
+namespace {
+
+struct CliRun {
+  int rc = -1;
+  std::string out, err;
+};
+
+CliRun run_cli(const std::string& args) {
+  std::string errf = temp_dir() + "/err";
+  std::string cmd = std::string(STRATA_CLI) + " " + args + " 2>" + errf;
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  int st = pclose(p);
+  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  std::ifstream in(errf);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  r.err = ss.str();
+  return r;
+}
+
+}  // namespace
+
+TEST(Cli, LearnPrintsOnlyTheProgram) {
+  std::string d = temp_dir();
+  write(d + "/bias.pl", "head_pred(f,1).\nbody_pred(a,1).\nbody_pred(b,1).\n");
+  write(d + "/bk.pl", "a(1). a(2). a(3). b(1). b(2).\n");
+  write(d + "/exs.pl", "pos(f(1)). pos(f(2)). neg(f(3)).\n");
+  CliRun r = run_cli("learn " + d);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.out, "f(A):-b(A).\n");
+  EXPECT_NE(r.err.find("optimal"), std::string::npos) << r.err;
+  CliRun j = run_cli("learn --json " + d);
+  EXPECT_EQ(j.rc, 0);
+  EXPECT_NE(j.out.find("\"program\": [\"f(A):-b(A).\"]"), std::string::npos) << j.out;
+  EXPECT_NE(j.out.find("\"size\": 2"), std::string::npos) << j.out;
+  CliRun s = run_cli("learn --stats " + d);
+  EXPECT_EQ(s.out, "f(A):-b(A).\n");
+  EXPECT_NE(s.err.find("generated"), std::string::npos) << s.err;
+  // No program: exit 1.
+  write(d + "/exs.pl", "pos(f(1)). pos(f(3)). neg(f(2)).\n");
+  CliRun none = run_cli("learn " + d);
+  EXPECT_EQ(none.rc, 1) << none.err;
+  EXPECT_EQ(none.out, "");
+  // An unsupported bias line: file:line:col, unless --ignore-unsupported.
+  write(d + "/exs.pl", "pos(f(1)). pos(f(2)). neg(f(3)).\n");
+  write(d + "/bias.pl", "head_pred(f,1).\nbody_pred(a,1).\nbody_pred(b,1).\nenable_pi.\n");
+  CliRun un = run_cli("learn " + d);
+  EXPECT_NE(un.rc, 0);
+  EXPECT_NE(un.err.find("bias.pl:4:1: error:"), std::string::npos) << un.err;
+  CliRun ig = run_cli("learn --ignore-unsupported " + d);
+  EXPECT_EQ(ig.rc, 0) << ig.err;
+  EXPECT_EQ(ig.out, "f(A):-b(A).\n");
+  EXPECT_NE(ig.err.find("warning"), std::string::npos) << ig.err;
+  // Missing directory: an error, exit 2.
+  CliRun miss = run_cli("learn " + d + "/nope");
+  EXPECT_EQ(miss.rc, 2);
+}

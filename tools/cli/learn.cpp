@@ -1,0 +1,153 @@
+// strata learn: learn a program from a Popper task directory.
+#ifdef STRATA_HAVE_ilp
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "cli.hpp"
+#include "strata/ilp/learner.hpp"
+#include "strata/logic/ast.hpp"
+
+namespace strata::cli {
+
+namespace {
+
+std::string json_string(const std::string& s) {
+  std::string o = "\"";
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"': o += "\\\""; break;
+      case '\\': o += "\\\\"; break;
+      case '\n': o += "\\n"; break;
+      case '\t': o += "\\t"; break;
+      default:
+        if (c < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          o += buf;
+        } else {
+          o += char(c);
+        }
+    }
+  }
+  return o + "\"";
+}
+
+std::string num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return buf;
+}
+
+void print_json(const ilp::LearnResult& r, bool noisy) {
+  const ilp::LearnStats& s = r.stats;
+  std::ostringstream o;
+  o << "{\n  \"found\": " << (r.found ? "true" : "false") << ",\n  \"optimal\": "
+    << (r.found && r.complete_search ? "true" : "false") << ",\n  \"complete_search\": "
+    << (r.complete_search ? "true" : "false") << ",\n  \"limit\": " << (r.limit.empty() ? "null" : json_string(r.limit))
+    << ",\n  \"program\": [";
+  for (size_t i = 0; i < r.program.size(); ++i) o << (i ? ", " : "") << json_string(r.program[i]);
+  o << "],\n  \"size\": " << r.size << ",\n  \"tp\": " << r.train.tp << ", \"fn\": " << r.train.fn
+    << ", \"fp\": " << r.train.fp << ", \"tn\": " << r.train.tn << ",\n";
+  if (noisy) o << "  \"mdl\": " << num(r.score) << ",\n";
+  o << "  \"weighted_fn\": " << num(r.weighted_fn) << ", \"weighted_fp\": " << num(r.weighted_fp) << ",\n";
+  o << "  \"time\": " << num(s.t_total) << ",\n  \"stats\": {\"generated\": " << s.generated
+    << ", \"tested\": " << s.tested << ", \"example_tests\": " << s.example_tests
+    << ", \"pruned_specialisations\": " << s.pruned_spec << ", \"pruned_subsumed\": " << s.pruned_subsumed
+    << ", \"constraints\": " << s.constraints << ", \"candidates\": " << s.candidates
+    << ", \"limit_hits\": " << s.limit_hits << ", \"errors\": " << s.errors << ", \"combine_calls\": " << s.combine_calls
+    << ", \"combine_nodes\": " << s.combine_nodes << ", \"max_clause_size\": " << s.max_clause_size
+    << ",\n    \"t_load\": " << num(s.t_load) << ", \"t_generate\": " << num(s.t_generate)
+    << ", \"t_test\": " << num(s.t_test) << ", \"t_recursion\": " << num(s.t_recursion)
+    << ", \"t_combine\": " << num(s.t_combine) << "}\n}\n";
+  std::cout << o.str();
+}
+
+void print_stats(const ilp::LearnResult& r) {
+  const ilp::LearnStats& s = r.stats;
+  std::fprintf(stderr,
+               "%% stats: generated %llu, tested %llu (example tests %llu, cut off by a limit %llu, errors %llu)\n"
+               "%%        pruned: specialisations %llu, subsumed %llu; constraints %llu; candidates %llu\n"
+               "%%        combine: %llu calls, %llu nodes; largest clause size searched %d\n"
+               "%%        time: load %.3f s, generate %.3f s, test %.3f s, recursion %.3f s, combine %.3f s, "
+               "total %.3f s\n",
+               (unsigned long long)s.generated, (unsigned long long)s.tested, (unsigned long long)s.example_tests,
+               (unsigned long long)s.limit_hits, (unsigned long long)s.errors, (unsigned long long)s.pruned_spec,
+               (unsigned long long)s.pruned_subsumed, (unsigned long long)s.constraints,
+               (unsigned long long)s.candidates, (unsigned long long)s.combine_calls,
+               (unsigned long long)s.combine_nodes, s.max_clause_size, s.t_load, s.t_generate, s.t_test,
+               s.t_recursion, s.t_combine, s.t_total);
+  for (const ilp::LearnStats::Level& l : s.levels)
+    std::fprintf(stderr, "%%        clauses of size %d: generated %llu, tested %llu, open %llu, candidates %llu\n", l.size,
+                 (unsigned long long)l.generated, (unsigned long long)l.tested, (unsigned long long)l.open,
+                 (unsigned long long)l.candidates);
+}
+
+}  // namespace
+
+int cmd_learn(const std::vector<std::string>& argv) {
+  Args a(argv, {"noisy", "json", "stats", "quiet", "ignore-unsupported"});
+  a.check_known({"noisy", "json", "stats", "quiet", "ignore-unsupported", "timeout", "max-tested", "max-steps",
+                 "max-depth"});
+  if (a.positional().size() != 1) throw UsageError("expected one task directory");
+  ilp::LearnOptions lo;
+  lo.noisy = a.has("noisy");
+  lo.timeout = a.get_double("timeout", 600);
+  lo.max_tested = a.get_u64("max-tested", 0);
+  lo.max_steps = a.get_u64("max-steps", lo.max_steps);
+  lo.max_depth = a.get_u64("max-depth", lo.max_depth);
+  if (lo.max_steps == 0 || lo.max_depth == 0) throw UsageError("--max-steps and --max-depth must be at least 1");
+  bool quiet = a.has("quiet");
+  ilp::TaskReadOptions ro;
+  ro.bias.ignore_unsupported = a.has("ignore-unsupported");
+  ilp::Task task;
+  ilp::LearnResult r;
+  try {
+    task = ilp::read_task(a.positional()[0], ro);
+    bool weighted = false;
+    for (const ilp::Example& e : task.examples) weighted |= e.weight != 1.0;
+    if (weighted && !lo.noisy && !quiet)
+      std::fprintf(stderr, "strata learn: note: example weights matter only with --noisy\n");
+    r = ilp::learn(task, lo);
+  } catch (const ilp::BiasError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    if (e.unsupported()) std::fprintf(stderr, "strata learn: note: --ignore-unsupported warns and goes on without it\n");
+    return e.unsupported() ? 3 : 2;
+  } catch (const ilp::TaskError& e) {
+    std::string m = e.what();
+    std::fprintf(stderr, "%s%s", m.c_str(), !m.empty() && m.back() == '\n' ? "" : "\n");
+    return 2;
+  } catch (const logic::ParseError& e) {
+    std::fprintf(stderr, "%s", e.what());
+    return 2;
+  }
+  if (!quiet)
+    for (const std::string& w : r.warnings) std::fprintf(stderr, "%s%s", w.c_str(), !w.empty() && w.back() == '\n' ? "" : "\n");
+  if (a.has("json")) {
+    print_json(r, lo.noisy);
+  } else {
+    for (const std::string& c : r.program) std::cout << c << "\n";
+  }
+  std::cout.flush();
+  if (!quiet) {
+    if (!r.found)
+      std::fprintf(stderr, "strata learn: %s\n",
+                   r.complete_search ? "no program within the bias covers the positive examples and no negative one"
+                                     : "no program found before the limit was hit");
+    if (!r.complete_search)
+      std::fprintf(stderr, "strata learn: warning: limit '%s' hit: %s\n", r.limit.c_str(),
+                   r.found ? "the best program found is printed; it may not be optimal" : "the search is incomplete");
+    std::fprintf(stderr, "%% size %d, tp %llu fn %llu fp %llu tn %llu%s, %s, %.3f s\n", r.size,
+                 (unsigned long long)r.train.tp, (unsigned long long)r.train.fn, (unsigned long long)r.train.fp,
+                 (unsigned long long)r.train.tn,
+                 lo.noisy ? (", mdl " + num(r.score)).c_str() : "",
+                 r.complete_search ? (r.found ? "optimal" : "search complete") : "not proved optimal", r.stats.t_total);
+  }
+  if (a.has("stats")) print_stats(r);
+  return r.found ? 0 : 1;
+}
+
+}  // namespace strata::cli
+
+#endif  // STRATA_HAVE_ilp
