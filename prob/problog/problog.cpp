@@ -504,12 +504,21 @@ std::vector<QueryResult> ProbLog::Impl::evaluate() {
   sequential_weights(pos, neg);
   LiteralWeights<ProbabilitySemiring> w(pos, neg);
   std::vector<QueryResult> out;
+  std::vector<double> lpos(pos.size()), lneg(pos.size());
+  for (size_t i = 0; i < pos.size(); ++i) {
+    lpos[i] = std::log(pos[i]);
+    lneg[i] = std::log1p(-pos[i]);
+  }
+  LiteralWeights<LogProbabilitySemiring> lw(lpos, lneg);
   double pe = circuits[0].second.evaluate(w)[0];
-  if (!g.evidence.empty() && pe <= 0)
+  double lpe = circuits[0].second.evaluate(lw)[0];
+  if (!g.evidence.empty() && pe <= 0 && lpe == LogProbabilitySemiring::kNegInf)
     throw ProbLogError(name + ": error: the evidence is inconsistent (its probability is 0)");
   for (size_t i = 1; i < circuits.size(); ++i) {
     double pq = circuits[i].second.evaluate(w)[0];
-    out.push_back({circuits[i].first, g.evidence.empty() ? pq : pq / pe});
+    double lpq = circuits[i].second.evaluate(lw)[0];
+    if (g.evidence.empty()) out.push_back({circuits[i].first, pq, lpq});
+    else out.push_back({circuits[i].first, pe > 0 ? pq / pe : std::exp(lpq - lpe), lpq - lpe});
   }
   return out;
 }
@@ -648,6 +657,65 @@ std::string ProbLog::circuit_dot() {
   for (uint32_t q : g.queries) roots.push_back(c.value[q] & c.evidence);
   for (uint32_t q : g.negated_queries) roots.push_back(~c.value[q] & c.evidence);
   return c.mgr->to_dot(roots, [&](Var v) { return v < var_name.size() ? var_name[v] : "x" + std::to_string(v); });
+}
+
+}  // namespace strata::prob
+
+namespace strata::prob {
+
+std::vector<AtomGradient> ProbLog::gradient(size_t index) {
+  evaluate();  // compiles once
+  Impl& m = *impl_;
+  const GroundProgram& g = m.gp;
+  if (index + 1 >= m.circuits.size())
+    throw ProbLogError("gradient: there is no query number " + std::to_string(index));
+  const Impl::Compiled& c = *m.compiled;
+  std::vector<double> pos, neg;
+  m.sequential_weights(pos, neg);
+  // The circuits' variables are the choices' (sequential encoding, one variable per choice).
+  std::vector<double> vpos(c.pos.size(), 0), vneg(c.pos.size(), 1);
+  for (size_t i = 0; i < g.choices.size(); ++i) {
+    vpos[c.choice_var[i]] = pos[i];
+    vneg[c.choice_var[i]] = neg[i];
+  }
+  LiteralWeights<ProbabilitySemiring> w(vpos, vneg);
+  WmcGradient gq = m.circuits[index + 1].second.gradient(w);
+  WmcGradient ge = m.circuits[0].second.gradient(w);
+  auto dq_of = [&](const WmcGradient& gr, Var v) {
+    return v < gr.d_pos.size() ? gr.d_pos[v] - gr.d_neg[v] : 0.0;
+  };
+  // dP/dq_j per choice, then the chain rule through q_j = p_j / (1 - p_1 - ... - p_{j-1})
+  // within an annotated disjunction: dq_i/dp_i = 1/rest_i, dq_j/dp_i = p_j/rest_j^2 for j > i.
+  std::vector<AtomGradient> out;
+  auto grad_of = [&](const WmcGradient& gr, size_t i) {
+    size_t b = i - g.choices[i].head, e = b;
+    while (e < g.choices.size() && g.choices[e].group == g.choices[b].group) ++e;
+    double before = 0, d = 0;
+    for (size_t j = b; j < e; ++j) {
+      double rest = 1 - before;
+      if (rest > 1e-15) {
+        if (j == i) d += dq_of(gr, c.choice_var[j]) / rest;
+        else if (j > i) d += dq_of(gr, c.choice_var[j]) * g.choices[j].p / (rest * rest);
+      }
+      before += g.choices[j].p;
+    }
+    return d;
+  };
+  bool cond = !g.evidence.empty();
+  double pe = ge.value;
+  for (size_t i = 0; i < g.choices.size(); ++i) {
+    const auto& ch = g.choices[i];
+    double dq = grad_of(gq, i);
+    double d = dq;
+    if (cond) {
+      double de = grad_of(ge, i);
+      d = pe > 0 ? (dq * pe - gq.value * de) / (pe * pe) : 0.0;
+    }
+    out.push_back({ch.atom.empty() ? ch.group : ch.atom, ch.p, d});
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const AtomGradient& a, const AtomGradient& b) { return std::fabs(a.d) > std::fabs(b.d); });
+  return out;
 }
 
 }  // namespace strata::prob

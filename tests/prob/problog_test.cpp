@@ -318,3 +318,40 @@ TEST(ProbLogApprox, CircuitAsGraphviz) {
   EXPECT_NE(dot.find("\"a\""), std::string::npos);
   EXPECT_NE(dot.find("\"b\""), std::string::npos);
 }
+
+TEST(ProbLog, LogProbabilitiesDoNotUnderflow) {
+  // 400 independent facts of probability 0.1 in one conjunction: P = 1e-400 underflows a double.
+  std::ostringstream src;
+  for (int i = 0; i < 400; ++i) src << "0.1::f" << i << ".\n";
+  src << "all :- ";
+  for (int i = 0; i < 400; ++i) src << (i ? ", " : "") << "f" << i;
+  src << ".\nquery(all).\n";
+  auto r = ProbLog::from_string(src.str(), "long.pl").evaluate();
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].p, 0.0);
+  EXPECT_NEAR(r[0].log_p, 400 * std::log(0.1), 1e-6);
+  auto a = ProbLog::from_string("0.3::a. 0.2::b. c :- a. c :- b.\nquery(c).\n", "t.pl").evaluate();
+  EXPECT_NEAR(a[0].log_p, std::log(0.44), 1e-12);
+}
+
+TEST(ProbLog, GradientsMatchFiniteDifferences) {
+  // facts, an annotated disjunction, a cycle and evidence
+  std::string src =
+      "0.3::a. 0.6::b. 0.5::m(x); 0.2::m(y); 0.1::m(z).\n"
+      "0.7::e(1,2). 0.4::e(2,1). 0.5::e(2,3).\n"
+      "r(X,Y) :- e(X,Y). r(X,Y) :- e(X,Z), r(Z,Y).\n"
+      "q :- a, m(x). q :- b, m(y), r(1,3). q :- m(z), \\+ a.\n"
+      "evidence(ev). ev :- b. ev :- m(y).\nquery(q).\n";
+  ProbLog pl = ProbLog::from_string(src, "t.pl");
+  auto grads = pl.gradient(0);
+  ASSERT_FALSE(grads.empty());
+  for (const auto& gr : grads) {
+    const double h = 1e-6;
+    ProbLog up = ProbLog::from_string(src, "t.pl"), down = ProbLog::from_string(src, "t.pl");
+    up.set_probability(gr.atom, gr.p + h);
+    down.set_probability(gr.atom, gr.p - h);
+    double fd = (up.evaluate()[0].p - down.evaluate()[0].p) / (2 * h);
+    EXPECT_NEAR(gr.d, fd, 1e-6) << gr.atom;
+  }
+  for (size_t i = 1; i < grads.size(); ++i) EXPECT_GE(std::fabs(grads[i - 1].d), std::fabs(grads[i].d));
+}

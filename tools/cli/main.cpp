@@ -19,7 +19,7 @@ static const Command kCommands[] = {
     {"check", "check FILE.pl...", "parse the files and report their errors", cmd_check},
 #ifdef STRATA_HAVE_prob
     {"prob", "prob [--emit ground|circuit.dot] [--evidence 'ATOM[=true|false];...'] [--timeout S] "
-             "[--approx exact|sample|bounds] [--samples N] [--seed S] [--depth D] FILE.pl",
+             "[--log] [--approx exact|sample|bounds] [--samples N] [--seed S] [--depth D] FILE.pl",
      "ProbLog inference: the probability of every query, given the evidence (exact by default; "
      "sampling with 95% intervals or anytime bounds on request)", cmd_prob},
     {"mpe", "mpe [--timeout S] FILE.pl", "the most probable world given the evidence, and its probability", cmd_mpe},

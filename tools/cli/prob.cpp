@@ -9,8 +9,8 @@
 namespace strata::cli {
 
 int cmd_prob(const std::vector<std::string>& argv) {
-  Args a(argv, {});
-  a.check_known({"emit", "evidence", "timeout", "max-steps", "max-depth", "approx", "samples", "seed", "depth"});
+  Args a(argv, {"log"});
+  a.check_known({"emit", "evidence", "timeout", "max-steps", "max-depth", "approx", "samples", "seed", "depth", "log"});
   if (a.positional().size() != 1) throw UsageError("expected one FILE.pl");
   prob::ProbLogOptions o;
   o.limits.max_seconds = a.get_double("timeout", 300);
@@ -46,7 +46,8 @@ int cmd_prob(const std::vector<std::string>& argv) {
     }
     std::string approx = a.get("approx").value_or("exact");
     if (approx == "exact") {
-      for (const auto& r : pl.evaluate()) std::printf("%s: %.10g\n", r.atom.c_str(), r.p);
+      bool log = a.has("log");
+      for (const auto& r : pl.evaluate()) std::printf("%s: %.10g\n", r.atom.c_str(), log ? r.log_p : r.p);
       return 0;
     }
     prob::ApproxReport rep;

@@ -74,6 +74,19 @@ struct GroundProgram {
 struct QueryResult {
   std::string atom;
   double p = 0;
+  /// ln P, computed in the log semiring (log-sum-exp), so it stays finite where p underflows
+  /// to 0 on long products; -infinity when the query is impossible.
+  double log_p = 0;
+};
+
+/// The derivative of a query's probability (given the evidence) with respect to the
+/// probability of one probabilistic atom, the others fixed (for a head of an annotated
+/// disjunction, the other heads keep their probabilities). Computed from the compiled circuit
+/// by one backward pass: a sensitivity, e.g. which perceived atom a plan's probability hangs on.
+struct AtomGradient {
+  std::string atom;
+  double p = 0;  ///< the atom's current probability
+  double d = 0;  ///< dP(query | evidence) / dp
 };
 
 /// Approximate inference (ProbLog::sample, ProbLog::bounds), for programs whose exact
@@ -165,6 +178,10 @@ class ProbLog {
   /// compiled circuits with the new weights: nothing is re-ground or recompiled — the use for a
   /// new frame of the same scene. Throws ProbLogError for an unknown atom or a bad probability.
   void set_probability(const std::string& atom, double p);
+  /// dP/dp for every probabilistic atom the query depends on, for the query at `index` in
+  /// evaluate()'s order; sorted by |d|, largest first. Atoms without a name (choices of
+  /// probabilistic clauses) are named by their clause instance.
+  std::vector<AtomGradient> gradient(size_t index);
 
  private:
   ProbLog();
