@@ -286,6 +286,10 @@ void ProbLog::Impl::run_grounding() {
     if (!e.prove("'$ground_all'")) throw ProbLogError(name + ": error: grounding failed");
   } catch (const logic::PrologError& err) {
     throw ProbLogError(name + ": error: " + err.what());
+  } catch (const logic::LimitExceeded& err) {
+    throw ProbLogError(name + ": error: grounding stopped: " + err.what() +
+                       "; the relevant ground program may be infinite (a non-ground query or a recursion "
+                       "over an unbounded domain, such as nat(s(X)) :- nat(X)), or it needs a larger limit");
   }
   GroundProgram g;
   std::unordered_map<std::string, uint32_t> atom_id;

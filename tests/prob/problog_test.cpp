@@ -74,6 +74,15 @@ TEST(ProbLog, Errors) {
   EXPECT_THROW(run("0.5::a.\np :- a, \\+ q.\nq :- \\+ p.\nquery(p).\n"), ProbLogError);
   EXPECT_THROW(run("query(undefined_thing).\n"), ProbLogError);
   EXPECT_THROW(run("0.5::p(X).\nquery(p(X)).\n"), ProbLogError);
+  // a non-ground query over an infinite domain: the grounding limit, reported as such
+  strata::prob::ProbLogOptions o;
+  o.limits.max_seconds = 0.5;
+  try {
+    ProbLog::from_string("nat(0).\nnat(s(X)) :- nat(X).\n0.5::a.\nquery(nat(X)).\n", "inf.pl", o).evaluate();
+    ADD_FAILURE() << "no error for an infinite domain";
+  } catch (const ProbLogError& e) {
+    EXPECT_NE(std::string(e.what()).find("may be infinite"), std::string::npos) << e.what();
+  }
 }
 
 // Random programs: n probabilistic facts f0..f(n-1), derived atoms a0..a(m-1) each with a few
