@@ -42,16 +42,19 @@ const char* const kGrounder = R"PL(
 '$gb'(\+ A, L) :- !, '$gneg'(A, L).
 '$gb'(not(A), L) :- !, '$gneg'(A, L).
 '$gb'(call(G), L) :- !, '$gb'(G, L).
+'$gb'(C, L) :- compound(C), C =.. [call, G|As], !, G =.. L0, append(L0, As, L1), G2 =.. L1, '$gb'(G2, L).
 '$gb'(is_list(X), []) :- !, '$pl_is_list'(X).  % ProbLog's is_list/1 accepts partial lists
 '$gb'('$choice'(K, I, V, Ps), [ch(K, I, V, Qs)]) :- !,
     ( ground(V) -> true ; throw(error(instantiation_error, nonground_probabilistic_clause(K))) ),
     '$evals'(Ps, Qs).
 '$gb'(A, L) :- '$user'(A), !, '$canon'(A, C), '$g'(A), '$canon'(A, A1), L = [pos(C, A1)].
 '$gb'(A, []) :- '$is_defined'(A), !, call(A).
+'$gb'(A, _) :- '$unknown_fail', !, fail.
 '$gb'(A, _) :- functor(A, N, Ar), throw(error(existence_error(procedure, N/Ar), A)).
 '$gneg'(A, L) :- ( ground(A) -> true ; throw(error(instantiation_error, nonground_negation(A))) ),
     ( '$user'(A) -> forall('$g'(A), true), L = [neg(A, A)]
     ; '$is_defined'(A) -> \+ call(A), L = []
+    ; '$unknown_fail' -> L = []
     ; functor(A, N, Ar), throw(error(existence_error(procedure, N/Ar), A)) ).
 '$pl_is_list'(X) :- var(X), !.
 '$pl_is_list'([]) :- !.
@@ -64,6 +67,7 @@ const char* const kGrounder = R"PL(
 '$ground_goal'(\+ Q) :- !, '$ground_goal'(Q).
 '$ground_goal'(Q) :- '$user'(Q), !, forall('$g'(Q), true).
 '$ground_goal'(Q) :- '$is_defined'(Q), !.
+'$ground_goal'(_) :- '$unknown_fail', !.
 '$ground_goal'(Q) :- functor(Q, N, Ar), throw(error(existence_error(procedure, N/Ar), Q)).
 '$ground_all' :- forall('$query'(Q), '$ground_goal'(Q)), forall('$evidence'(A, _), '$ground_goal'(A)).
 '$query_answers'(Q, As) :- '$query'(Q), '$qa'(Q, As).
@@ -137,7 +141,23 @@ struct ProbLog::Impl {
   void add_clause(const logic::ReadClause& rc) {
     const Ast& t = rc.term;
     if (t.is_compound(":-", 1) || t.is_compound("?-", 1)) {
-      program << ":- " << text(t.args[0], ops) << ".\n";
+      const Ast& d = t.args[0];
+      if (d.is_compound("unknown", 1) && d.args[0].kind == Ast::Kind::Atom) {
+        // ProbLog's flag: undefined predicates fail (instead of raising an existence error)
+        if (d.args[0].name == "fail") program << "'$unknown_fail'.\n";
+        else if (d.args[0].name != "error")
+          throw ProbLogError(loc_prefix(rc.loc) + "error: unknown/1 takes fail or error, not " + text(d.args[0], ops));
+        return;
+      }
+      if (d.is_compound("consult", 1) || d.is_compound("ensure_loaded", 1) || d.kind == Ast::Kind::List) {
+        std::vector<Ast> files;
+        if (d.kind == Ast::Kind::List) files = d.args;
+        else if (d.args[0].kind == Ast::Kind::List) files = d.args[0].args;
+        else files.push_back(d.args[0]);
+        for (const Ast& f : files) consult(f, rc.loc);
+        return;
+      }
+      program << ":- " << text(d, ops) << ".\n";
       return;
     }
     Ast head = t, body = Ast::atom("true");
@@ -183,13 +203,47 @@ struct ProbLog::Impl {
     }
   }
 
+  // :- consult(F): F relative to the directory of the file that consults it, '.pl' added when F
+  // has no such file; a file already loaded (or being loaded) is not loaded again.
+  std::vector<std::string> loading, loaded;
+  void consult(const Ast& f, const logic::Location& loc) {
+    std::string rel;
+    if (f.kind == Ast::Kind::Atom) rel = f.name;
+    else if (f.kind == Ast::Kind::String) rel = f.name;
+    else throw ProbLogError(loc_prefix(loc) + "error: consult/1 expects a file name, not " + text(f, ops));
+    std::string base = loading.empty() ? std::string() : loading.back();
+    std::string dir = base.find('/') == std::string::npos ? std::string() : base.substr(0, base.rfind('/') + 1);
+    std::string path = (!rel.empty() && rel[0] == '/') ? rel : dir + rel;
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+      in.clear();
+      in.open(path + ".pl", std::ios::binary);
+      if (!in) throw ProbLogError(loc_prefix(loc) + "error: consult: cannot open " + path + " (nor " + path + ".pl)");
+      path += ".pl";
+    }
+    for (const auto& x : loaded)
+      if (x == path) return;
+    for (const auto& x : loading)
+      if (x == path) return;
+    std::stringstream ss;
+    ss << in.rdbuf();
+    load_text(ss.str(), path);
+  }
+
   void load_text(const std::string& src, const std::string& file) {
+    loading.push_back(file);
     logic::ParseOptions po;
     try {
       for (const auto& rc : logic::parse_program(src, file, ops, po)) add_clause(rc);
     } catch (const logic::ParseError& e) {
+      loading.pop_back();
       throw ProbLogError(e.what());
+    } catch (...) {
+      loading.pop_back();
+      throw;
     }
+    loading.pop_back();
+    loaded.push_back(file);
   }
 
   void run_grounding();
@@ -273,7 +327,7 @@ void ProbLog::Impl::run_grounding() {
   std::string src = program.str();
   std::string decls = ":- op(900, fy, not).\n:- op(1200, xfx, <-).\n"
                       ":- dynamic('$gr'/3).\n:- dynamic('$query'/1).\n:- dynamic('$evidence'/2).\n"
-                      ":- dynamic('$rule'/2).\n:- dynamic('$udef'/2).\n";
+                      ":- dynamic('$rule'/2).\n:- dynamic('$udef'/2).\n:- dynamic('$unknown_fail'/0).\n";
   for (auto& d : defined) decls += d + "\n";
   try {
     e.consult_string(decls, "<declarations>");
