@@ -112,24 +112,28 @@ class Search {
     int max_rec_size = lang_.rec_pred >= 0 ? std::min(3, task_.bias.max_clauses) * (1 + lang_.max_body) : 0;
     for (int s = 2;; ++s) {
       if (!useful_size(s)) break;
-      if (nonrec_open) {
-        auto t = Clock::now();
-        nonrec_open = expand(s);
-        res_.stats.t_generate += seconds_since(t);
-      }
-      if (stop_) break;
+      // Recursive programs of total size s first: when one of them is a solution, the
+      // non-recursive clauses of size s need not be generated at all.
       if (lang_.rec_pred >= 0 && s <= max_rec_size) {
         auto t = Clock::now();
         recursive_programs(s);
         res_.stats.t_recursion += seconds_since(t);
+        if (stop_) break;
+        combine();
+        if (stop_) break;
       }
-      if (stop_) break;
-      combine();
-      if (stop_) break;
+      if (nonrec_open && useful_size(s)) {
+        auto t = Clock::now();
+        nonrec_open = expand(s);
+        res_.stats.t_generate += seconds_since(t);
+        if (stop_) break;
+        combine();
+        if (stop_) break;
+      }
       res_.stats.max_clause_size = s;
       // Every program not seen yet has a clause (or is a recursive program) of size > s.
       if (best_score_ <= s + 1) break;
-      if (!nonrec_open && s >= max_rec_size) break;
+      if (!nonrec_open && (lang_.rec_pred < 0 || s >= max_rec_size)) break;
     }
     finish(!stop_);
     return std::move(res_);
@@ -324,8 +328,11 @@ class Search {
     lv.size = s;
     lv.generated = next.nodes.size();
     uint64_t cands0 = res_.stats.candidates;
-    for (Node& m : next.nodes)
+    for (size_t k = 0; k < next.nodes.size(); ++k) {
+      Node& m = next.nodes[k];
       if (!m.closed) bounds(m);
+      if ((k & 1023) == 1023 && limited()) return false;
+    }
     // Promising clauses first (those that may cover every positive and few negatives): a
     // solution of this size found early ends the level.
     std::vector<uint32_t> order(next.nodes.size());
