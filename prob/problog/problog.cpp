@@ -42,6 +42,11 @@ const char* const kGrounder = R"PL(
 '$gb'(\+ A, L) :- !, '$gneg'(A, L).
 '$gb'(not(A), L) :- !, '$gneg'(A, L).
 '$gb'(call(G), L) :- !, '$gb'(G, L).
+'$gb'(findall(T, G, R), L) :- '$user'(G), !, '$canon'(G, C),
+    findall(A, ('$g'(G), '$canon'(G, A)), As0), list_to_set(As0, As),
+    length(As, N), ( N =< 16 -> true ; throw(error(representation_error(findall_answers(N, max(16))), findall(T, G, R))) ),
+    '$fa'(As, G, T, C, R0, L), R = R0.
+'$gb'(all(T, G, R), L) :- !, '$gb'(findall(T, G, R0), L), R0 \== [], R = R0.
 '$gb'(C, L) :- compound(C), C =.. [call, G|As], !, G =.. L0, append(L0, As, L1), G2 =.. L1, '$gb'(G2, L).
 '$gb'(is_list(X), []) :- !, '$pl_is_list'(X).  % ProbLog's is_list/1 accepts partial lists
 '$gb'('$choice'(K, I, V, Ps), [ch(K, I, V, Qs)]) :- !,
@@ -56,6 +61,11 @@ const char* const kGrounder = R"PL(
     ; '$is_defined'(A) -> \+ call(A), L = []
     ; '$unknown_fail' -> L = []
     ; functor(A, N, Ar), throw(error(existence_error(procedure, N/Ar), A)) ).
+% findall over probabilistic answers: in each world the list holds the answers true in it, so
+% the grounding enumerates which answers hold (a literal for each, positive or negated).
+'$fa'([], _, _, _, [], []).
+'$fa'([A|As], G, T, C, [TA|R], [pos(C, A)|L]) :- copy_term(G-T, A-TA), '$fa'(As, G, T, C, R, L).
+'$fa'([A|As], G, T, C, R, [neg(C, A)|L]) :- '$fa'(As, G, T, C, R, L).
 '$pl_is_list'(X) :- var(X), !.
 '$pl_is_list'([]) :- !.
 '$pl_is_list'([_|T]) :- '$pl_is_list'(T).
@@ -127,6 +137,7 @@ struct ProbLog::Impl {
   logic::OpTable ops;
   bool grounded = false;
   GroundProgram gp;
+  std::vector<uint32_t> open_answers;  // query atoms that are answers of non-ground queries
 
   void define(const Ast& head) {
     std::string key;
@@ -200,6 +211,9 @@ struct ProbLog::Impl {
       define(a);
       program << "'$rule'(" << text(a, ops) << ",((" << b << "),'$choice'(" << k << "," << i << "," << v << ","
               << ps << "))).\n";
+      // possibly true, for plain Prolog calls (the bodies of query/1 and evidence clauses, as
+      // in query(bidding(I,T,As)) :- appears(I,T).)
+      program << text(a, ops) << " :- " << b << ".\n";
     }
   }
 
@@ -346,6 +360,7 @@ void ProbLog::Impl::run_grounding() {
                        "over an unbounded domain, such as nat(s(X)) :- nat(X)), or it needs a larger limit");
   }
   GroundProgram g;
+  open_answers.clear();
   std::unordered_map<std::string, uint32_t> atom_id;
   // A node is an answer of a call (the call pattern matters when non-logical builtins such as
   // ==/2 or var/1 make answers depend on it, as in ProbLog's grounder).
@@ -379,6 +394,7 @@ void ProbLog::Impl::run_grounding() {
         const Ast& a = pr.args[1];
         uint32_t id = node(c, a);
         if (has_numbered_var(a)) g.nonground_answers.push_back(id);
+        if (!vs.empty()) open_answers.push_back(id);
         add_query(id);
       }
     }
@@ -552,7 +568,13 @@ std::vector<QueryResult> ProbLog::Impl::evaluate() {
                            " is not ground and its probability depends on probabilistic choices");
     circuits.clear();
     circuits.emplace_back("", WmcCircuit(c->evidence));
-    for (uint32_t qa : g.queries) circuits.emplace_back(g.atoms[qa], WmcCircuit(c->value[qa] & c->evidence));
+    for (uint32_t qa : g.queries) {
+      // an answer of a non-ground query that holds in no world is not an answer (as in ProbLog,
+      // whose grounding drops it): findall/3 over probabilistic goals enumerates such lists
+      bool open = std::find(open_answers.begin(), open_answers.end(), qa) != open_answers.end();
+      if (open && c->value[qa].is_false()) continue;
+      circuits.emplace_back(g.atoms[qa], WmcCircuit(c->value[qa] & c->evidence));
+    }
     for (uint32_t qa : g.negated_queries)
       circuits.emplace_back("\\+" + g.atoms[qa], WmcCircuit(~c->value[qa] & c->evidence));
     compiled = std::move(c);

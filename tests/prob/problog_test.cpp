@@ -364,3 +364,17 @@ TEST(ProbLog, GradientsMatchFiniteDifferences) {
   }
   for (size_t i = 1; i < grads.size(); ++i) EXPECT_GE(std::fabs(grads[i - 1].d), std::fabs(grads[i].d));
 }
+
+TEST(ProbLog, FindallOverProbabilisticGoalsIsPerWorld) {
+  auto r = run("0.3::a(1). 0.4::a(2).\np(1) :- a(1). p(2) :- a(1). p(3) :- a(2).\n"
+               "f(L) :- findall(q(A), p(A), L).\nquery(f(L)).\n");
+  ASSERT_EQ(r.size(), 4u);  // lists that hold in no world are not answers
+  EXPECT_NEAR(r["f([q(1),q(2),q(3)])"], 0.12, 1e-12);
+  EXPECT_NEAR(r["f([q(1),q(2)])"], 0.18, 1e-12);
+  EXPECT_NEAR(r["f([q(3)])"], 0.28, 1e-12);
+  EXPECT_NEAR(r["f([])"], 0.42, 1e-12);
+  // :- unknown(fail) makes an undefined predicate fail; call/N adds arguments
+  auto u = run(":- unknown(fail).\n0.3::p(1). 0.4::p(2).\nq :- call(p, X), X > 1.\nquery(undefined). query(q).\n");
+  EXPECT_EQ(u["undefined"], 0.0);
+  EXPECT_NEAR(u["q"], 0.4, 1e-12);
+}
