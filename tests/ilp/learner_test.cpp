@@ -517,3 +517,19 @@ TEST(Cli, LearnPrintsOnlyTheProgram) {
   CliRun miss = run_cli("learn " + d + "/nope");
   EXPECT_EQ(miss.rc, 2);
 }
+
+TEST(Docs, ReadmeAndHeaderExamples) {
+  Task t;
+  t.background = "on(b1,b2). on(b2,b3). on(b3,b4).";
+  t.bias = parse_bias("head_pred(above,2). body_pred(on,2). enable_recursion.", "bias");
+  t.examples = parse_examples("pos(above(b1,b4)). pos(above(b1,b2)). neg(above(b3,b1)).", "exs", t.bias.head);
+  LearnResult r = learn(t);
+  EXPECT_EQ(r.program, (std::vector<std::string>{"above(A,B):-on(A,B).", "above(A,B):-on(A,C),above(C,B)."}));
+  Task h;
+  h.background = "edge(a,b). edge(b,c).";
+  h.bias = parse_bias("head_pred(p,2). body_pred(edge,2).", "bias");
+  h.examples = parse_examples("pos(p(a,b)). neg(p(b,a)).", "exs", h.bias.head);
+  LearnResult hr = learn(h);
+  EXPECT_TRUE(hr.complete_search);
+  EXPECT_EQ(hr.program, std::vector<std::string>{"p(A,B):-edge(A,B)."});
+}
