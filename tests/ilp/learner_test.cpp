@@ -289,6 +289,60 @@ TEST(Recursion, LearnsLastOfAList) {
   EXPECT_EQ(eng.answers("last([p,q,r],X)"), std::vector<std::string>{"last([p,q,r],r)"});
 }
 
+TEST(Recursion, TowerFromAsInTheBlockWorld) {
+  // tower_from/2 of issue #4: a recursive program over lists whose clauses have 4 and 5 body
+  // literals, the second with the recursive call last.
+  std::string bk =
+      "head([H|_],H). tail([_|T],T). empty([]).\n"
+      "material(s1,stone). material(s2,stone). material(r1,brick). material(r2,brick). material(g1,glass). material(g2,glass). material(w1,wood). material(w2,wood).\n"
+      "stone(stone). brick(brick). glass(glass). wood(wood).\n"
+      "z1(z1). z2(z2). z3(z3). z4(z4).\n"
+      "succ_z(z1,z2). succ_z(z2,z3). succ_z(z3,z4).\n"
+      "target_z(B,Z) :- material(B,M), stone(M), z1(Z).\n"
+      "target_z(B,Z) :- material(B,M), brick(M), z2(Z).\n"
+      "target_z(B,Z) :- material(B,M), glass(M), z3(Z).\n"
+      "target_z(B,Z) :- material(B,M), wood(M), z4(Z).\n";
+  std::string bias =
+      "% Popper bias for tower_from/2: list predicates, level succession and the learned target_z/2.\n"
+      "head_pred(tower_from,2).\n"
+      "body_pred(head,2).\n"
+      "body_pred(tail,2).\n"
+      "body_pred(empty,1).\n"
+      "body_pred(target_z,2).\n"
+      "body_pred(succ_z,2).\n"
+      "type(tower_from,(list,level)).\n"
+      "type(head,(list,block)).\n"
+      "type(tail,(list,list)).\n"
+      "type(empty,(list,)).\n"
+      "type(target_z,(block,level)).\n"
+      "type(succ_z,(level,level)).\n"
+      "direction(tower_from,(in,in)).\n"
+      "direction(head,(in,out)).\n"
+      "direction(tail,(in,out)).\n"
+      "direction(empty,(in,)).\n"
+      "direction(target_z,(in,in)).\n"
+      "direction(succ_z,(in,out)).\n"
+      "enable_recursion.\n"
+      "max_vars(5).\n"
+      "max_body(5).\n"
+      "max_clauses(2).\n";
+  std::string exs =
+      "pos(tower_from([s1],z1)). pos(tower_from([s1,r1],z1)). pos(tower_from([s2,r2,g1],z1)). pos(tower_from([s1,r1,g2,w1],z1)).\n"
+      "pos(tower_from([r1,g1],z2)). pos(tower_from([g1,w2],z3)). pos(tower_from([w1],z4)). pos(tower_from([r2],z2)).\n"
+      "neg(tower_from([r1],z1)). neg(tower_from([s1,g1],z1)). neg(tower_from([s1,r1],z2)). neg(tower_from([r1,s1],z1)).\n"
+      "neg(tower_from([s1,r1,w1],z1)). neg(tower_from([g1,g2],z3)). neg(tower_from([],z1)). neg(tower_from([w1,s1],z4)).\n"
+      "neg(tower_from([s1,s2],z1)). neg(tower_from([s1,r1,g1,s2],z1)).\n"
+      "neg(tower_from([r1,r2],z1)). neg(tower_from([g1,w1,w2],z3)).\n";
+  Task t = make_task(bk, bias, exs);
+  LearnResult r = learn(t);
+  ASSERT_TRUE(r.found);
+  EXPECT_TRUE(r.complete_search);
+  EXPECT_EQ(r.size, 11) << join(r.program);
+  EXPECT_EQ(r.program, (std::vector<std::string>{
+                           "tower_from(A,B):-head(A,C),target_z(C,B),tail(A,D),empty(D).",
+                           "tower_from(A,B):-head(A,C),target_z(C,B),tail(A,D),succ_z(B,E),tower_from(D,E)."}));
+}
+
 // ---- noise and weights ----
 
 namespace {
