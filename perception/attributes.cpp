@@ -144,8 +144,10 @@ FaceFeatures face_features(const FacePatch& face, const World& world) {
     sat += (mx - mn) / (mx + 1);
   }
   sat /= double(std::max<size_t>(1, bg.size()));
-  out.f[1] = {std::sqrt(spread / np), dx / np, dy / np, profile(rowm), profile(colm), sat,
-              bright - face.black / contrast, highlight};
+  // Spreads, gradients and profiles on a log scale (positive, skewed: closer to Gaussian there).
+  auto lg = [](double x) { return std::log(x + 1e-3); };
+  out.f[1] = {lg(std::sqrt(spread / np)), lg(dx / np), lg(dy / np), lg(profile(rowm)), lg(profile(colm)), sat,
+              bright - face.black / contrast, lg(highlight)};
   // Shape: how much each corner differs from the middle of the same edge (the same distance from
   // the border, so edge darkening and texture cancel): high where the background shows.
   auto patch_mean = [&](double u, double v, double hw) {
@@ -157,6 +159,20 @@ FaceFeatures face_features(const FacePatch& face, const World& world) {
     cv::Vec3d mid = patch_mean(0.5, cv, hw);
     return (cv::norm(patch_mean(cu, cv, hw) - mid) + cv::norm(patch_mean(1 - cu, cv, hw) - mid)) / contrast / 2;
   };
+  // Quality: tag contrast, and the mean gradient over the tag relative to it (blur lowers it).
+  {
+    cv::Mat g;
+    cv::cvtColor(m, g, cv::COLOR_BGR2GRAY);
+    const int x0 = std::max(0, int(tx0 * s)), y0 = std::max(0, int(ty0 * s));
+    const int x1 = std::min(s - 1, int((tx0 + side) * s)), y1 = std::min(s - 1, int((ty0 + side) * s));
+    double grad = 0;
+    int n = 0;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x, ++n)
+        grad += std::abs(int(g.at<uint8_t>(y, x + 1)) - int(g.at<uint8_t>(y, x))) +
+                std::abs(int(g.at<uint8_t>(y + 1, x)) - int(g.at<uint8_t>(y, x)));
+    out.quality = {(face.white - face.black) / 255.0, n ? grad / n / contrast : 0.0};
+  }
   out.f[2] = {corner_diff(0.05, 0.05, 0.03), corner_diff(0.13, 0.13, 0.035), corner_diff(0.05, 0.95, 0.03),
               corner_diff(0.13, 0.87, 0.035)};
   return out;
@@ -241,9 +257,24 @@ std::vector<double> NaiveBayesClassifier::scores(Attribute a, const FaceFeatures
   return s;
 }
 
+std::vector<double> NaiveBayesClassifier::Model::probabilities(const std::vector<double>& scores,
+                                                               const std::array<double, 2>& quality) const {
+  std::vector<double> p = softmax(scores, temperature);
+  if (p.size() < 2 || top_cal == std::array<double, 5>{0.0, 1.0, 1.0, 0.0, 0.0}) return p;
+  const size_t top = size_t(std::max_element(p.begin(), p.end()) - p.begin());
+  const double q = std::clamp(p[top], 1e-12, 1 - 1e-12);
+  const double z = top_cal[0] + top_cal[1] * std::log(q) - top_cal[2] * std::log(1 - q) + top_cal[3] * quality[0] +
+                   top_cal[4] * quality[1];
+  const double q2 = z >= 0 ? 1 / (1 + std::exp(-z)) : std::exp(z) / (1 + std::exp(z));
+  const double rest = 1 - q, rest2 = 1 - q2;
+  for (size_t k = 0; k < p.size(); ++k)
+    p[k] = k == top ? q2 : (rest > 0 ? p[k] * rest2 / rest : rest2 / double(p.size() - 1));
+  return p;
+}
+
 Distribution NaiveBayesClassifier::classify(Attribute a, const FaceFeatures& feats) const {
   const Model& m = models_[int(a)];
-  auto p = softmax(scores(a, feats), m.temperature);
+  auto p = m.probabilities(scores(a, feats), feats.quality);
   const double floor = 1e-4;
   for (double& x : p) x = (x + floor) / (1 + floor * double(p.size()));
   return Distribution{m.labels, p};

@@ -7,6 +7,9 @@
 #include <fstream>
 #include <numeric>
 #include <sstream>
+#include <mutex>
+#include <thread>
+#include <exception>
 
 #include <ceres/ceres.h>
 #include <nlohmann/json.hpp>
@@ -16,43 +19,54 @@ namespace strata::perception {
 
 using nlohmann::json;
 
-std::array<double, 4> detection_features(const Detection& d) {
-  return {1.0, d.margin / 50.0, double(d.hamming), std::log(std::max(d.size_px, 1.0) / 30.0)};
+std::array<double, kDetectionFeatures> detection_features(const Detection& d) {
+  const double m = d.margin / 50.0;
+  return {1.0, m, d.hamming == 1 ? 1.0 : 0.0, d.hamming >= 2 ? 1.0 : 0.0, std::log(std::max(d.size_px, 1.0) / 30.0),
+          d.hamming > 0 ? m : 0.0};
+}
+
+const std::array<const char*, kDetectionFeatures>& detection_feature_names() {
+  static const std::array<const char*, kDetectionFeatures> n = {"1", "margin/50", "hamming=1", "hamming>=2",
+                                                                "log(size_px/30)", "margin/50*(hamming>0)"};
+  return n;
 }
 
 namespace {
 double sigmoid(double z) { return z >= 0 ? 1 / (1 + std::exp(-z)) : std::exp(z) / (1 + std::exp(z)); }
 double clampp(double p) { return std::clamp(p, 1e-6, 1 - 1e-6); }
 
-// Mean negative log-likelihood of a logistic model, with a small ridge term.
+// Mean negative log-likelihood of a logistic model, with a small ridge term (not on the bias,
+// feature 0).
 class LogisticNll : public ceres::FirstOrderFunction {
  public:
-  LogisticNll(std::vector<std::array<double, 4>> x, std::vector<int> y) : x_(std::move(x)), y_(std::move(y)) {}
+  LogisticNll(std::vector<std::vector<double>> x, std::vector<int> y, double ridge = 1e-3)
+      : x_(std::move(x)), y_(std::move(y)), d_(x_.empty() ? 0 : int(x_[0].size())), ridge_(ridge) {}
   bool Evaluate(const double* w, double* cost, double* grad) const override {
     double c = 0;
-    double g[4] = {0, 0, 0, 0};
+    std::vector<double> g(size_t(d_), 0.0);
     const double n = double(x_.size());
     for (size_t i = 0; i < x_.size(); ++i) {
       double z = 0;
-      for (int k = 0; k < 4; ++k) z += w[k] * x_[i][size_t(k)];
+      for (int k = 0; k < d_; ++k) z += w[k] * x_[i][size_t(k)];
       // log(1 + e^z) - y z, stably
       c += (z > 0 ? z + std::log1p(std::exp(-z)) : std::log1p(std::exp(z))) - y_[i] * z;
       double r = sigmoid(z) - y_[i];
-      for (int k = 0; k < 4; ++k) g[k] += r * x_[i][size_t(k)];
+      for (int k = 0; k < d_; ++k) g[size_t(k)] += r * x_[i][size_t(k)];
     }
-    const double ridge = 1e-3;
     *cost = c / n;
-    for (int k = 1; k < 4; ++k) *cost += 0.5 * ridge * w[k] * w[k];
+    for (int k = 1; k < d_; ++k) *cost += 0.5 * ridge_ * w[k] * w[k];
     if (grad) {
-      for (int k = 0; k < 4; ++k) grad[k] = g[k] / n + (k ? ridge * w[k] : 0);
+      for (int k = 0; k < d_; ++k) grad[k] = g[size_t(k)] / n + (k ? ridge_ * w[k] : 0);
     }
     return true;
   }
-  int NumParameters() const override { return 4; }
+  int NumParameters() const override { return d_; }
 
  private:
-  std::vector<std::array<double, 4>> x_;
+  std::vector<std::vector<double>> x_;
   std::vector<int> y_;
+  int d_;
+  double ridge_;
 };
 
 // Mean NLL of the true label under softmax(scores / e^tau).
@@ -98,21 +112,21 @@ void minimize(ceres::FirstOrderFunction* f, double* params) {
 
 json model_json(const NaiveBayesClassifier::Model& m) {
   return {{"labels", m.labels}, {"components_per_label", m.sub}, {"mean", m.mean}, {"var", m.var}, {"log_prior", m.log_prior},
-          {"temperature", m.temperature}};
+          {"temperature", m.temperature}, {"top_calibration", m.top_cal}};
 }
 }  // namespace
 
 double Calibration::p_correct(const Detection& d) const {
   auto x = detection_features(d);
   double z = 0;
-  for (size_t k = 0; k < 4; ++k) z += det_weights[k] * x[k];
+  for (size_t k = 0; k < x.size(); ++k) z += det_weights[k] * x[k];
   return sigmoid(z);
 }
 
 std::string Calibration::to_json() const {
   json j;
   j["format"] = "strata-perception-calibration-1";
-  j["detection"] = {{"features", {"1", "margin/50", "hamming", "log(size_px/30)"}}, {"weights", det_weights},
+  j["detection"] = {{"features", detection_feature_names()}, {"weights", det_weights},
                     {"fitted", det_fitted}};
   j["blocked_prior"] = blocked_prior;
   json a;
@@ -128,7 +142,11 @@ Calibration Calibration::from_json(const std::string& text, const std::string& p
     if (j.value("format", "") != "strata-perception-calibration-1")
       throw PerceptionError(path, "not a strata perception calibration (format field)");
     auto w = j.at("detection").at("weights").get<std::vector<double>>();
-    if (w.size() != 4) throw PerceptionError(path, "detection weights must have 4 entries");
+    auto names = j.at("detection").at("features").get<std::vector<std::string>>();
+    if (w.size() != size_t(kDetectionFeatures) || names.size() != w.size() ||
+        !std::equal(names.begin(), names.end(), detection_feature_names().begin()))
+      throw PerceptionError(path, "detection model: expected the " + std::to_string(kDetectionFeatures) +
+                                      " features of this strata (recalibrate with 'strata calibrate')");
     std::copy(w.begin(), w.end(), c.det_weights.begin());
     c.det_fitted = j.at("detection").value("fitted", true);
     c.blocked_prior = j.at("blocked_prior").get<double>();
@@ -142,6 +160,11 @@ Calibration Calibration::from_json(const std::string& text, const std::string& p
       mk.var = m.at("var").get<std::vector<std::vector<double>>>();
       mk.log_prior = m.at("log_prior").get<std::vector<double>>();
       mk.temperature = m.at("temperature").get<double>();
+      if (m.contains("top_calibration")) {
+        auto pl = m.at("top_calibration").get<std::vector<double>>();
+        if (pl.size() != 5) throw PerceptionError(path, "top_calibration must be [c, a, b, d0, d1]");
+        std::copy(pl.begin(), pl.end(), mk.top_cal.begin());
+      }
       const size_t K = mk.labels.size() * size_t(std::max(1, mk.sub));
       if (mk.sub < 1 || mk.mean.size() != K || mk.var.size() != K || mk.log_prior.size() != K || !(mk.temperature > 0))
         throw PerceptionError(path, std::string("inconsistent model for ") + attribute_name(Attribute(k)));
@@ -195,9 +218,11 @@ void label_scene(const World& world, const Catalogue& cat, const RenderedScene& 
 
 CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, const Detector& det,
                                     const CalibrationSetOptions& opts) {
-  CalibrationSet set;
   const auto& knobs = noise_knobs();
-  for (int i = 0; i < opts.scenes; ++i) {
+  std::vector<CalibrationSet> per_scene(size_t(std::max(0, opts.scenes)));
+  std::mutex mu;
+  int done = 0;
+  auto one = [&](int i) {
     cv::RNG rng(opts.seed * 1000003ull + uint64_t(i) * 7919ull + 17);
     SceneSpec spec;
     spec.kind = i % 2 ? SceneKind::state : SceneKind::workspace;
@@ -226,8 +251,34 @@ CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, co
     spec.noise.clutter = opts.clutter;
     RenderedScene scene = render_scene(world, cat, spec, opts.seed * 7777ull + uint64_t(i));
     auto dets = det.detect(scene.image, scene.camera);
-    label_scene(world, cat, scene, dets, scene.image, set);
-    if (opts.progress) opts.progress(i + 1, opts.scenes);
+    label_scene(world, cat, scene, dets, scene.image, per_scene[size_t(i)]);
+    std::lock_guard<std::mutex> lock(mu);
+    ++done;
+    if (opts.progress) opts.progress(done, opts.scenes);
+  };
+  // Scenes are independent and each has its own seed: the set is the same for any thread count.
+  const int nt = std::max(1, std::min(opts.threads > 0 ? opts.threads : int(std::thread::hardware_concurrency()),
+                                      std::max(1, opts.scenes)));
+  std::exception_ptr error;
+  std::vector<std::thread> workers;
+  for (int t = 0; t < nt; ++t)
+    workers.emplace_back([&, t] {
+      try {
+        for (int i = t; i < opts.scenes; i += nt) one(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!error) error = std::current_exception();
+      }
+    });
+  for (auto& w : workers) w.join();
+  if (error) std::rethrow_exception(error);
+  CalibrationSet set;
+  for (CalibrationSet& s : per_scene) {
+    set.scenes += s.scenes;
+    set.true_tags += s.true_tags;
+    set.detections.insert(set.detections.end(), std::make_move_iterator(s.detections.begin()),
+                          std::make_move_iterator(s.detections.end()));
+    set.faces.insert(set.faces.end(), std::make_move_iterator(s.faces.begin()), std::make_move_iterator(s.faces.end()));
   }
   return set;
 }
@@ -250,26 +301,48 @@ Calibration fit_calibration(const World& world, const Catalogue& cat, const Cali
   for (int a = 0; a < kAttributes; ++a) {
     std::vector<std::vector<double>> s;
     std::vector<int> y;
+    std::vector<std::array<double, 2>> quality;
     for (const FaceSample& f : fit.faces) {
       s.push_back(c.attributes.scores(Attribute(a), f.feats));
       y.push_back(f.label[size_t(a)]);
+      quality.push_back(f.feats.quality);
     }
     double tau = 0;
     if (!s.empty()) minimize(new TemperatureNll(s, y), &tau);
-    c.attributes.model(Attribute(a)).temperature = std::exp(tau);
+    auto& m = c.attributes.model(Attribute(a));
+    m.temperature = std::exp(tau);
+    // Beta calibration of the top label at that temperature, on the same faces.
+    std::vector<std::vector<double>> px;
+    std::vector<int> py;
+    for (size_t i = 0; i < s.size(); ++i) {
+      auto p = softmax(s[i], m.temperature);
+      size_t top = size_t(std::max_element(p.begin(), p.end()) - p.begin());
+      double q = std::clamp(p[top], 1e-12, 1 - 1e-12);
+      px.push_back({1.0, std::log(q), -std::log(1 - q), quality[i][0], quality[i][1]});
+      py.push_back(int(top) == y[i]);
+    }
+    // Five parameters need enough errors to be fitted: with fewer than 30 wrong top labels (or
+    // right ones) the temperature alone is kept.
+    const long right = std::count(py.begin(), py.end(), 1), wrong = long(py.size()) - right;
+    if (right >= 30 && wrong >= 30) {
+      std::array<double, 5> w{0, 1, 1, 0, 0};
+      minimize(new LogisticNll(px, py, 0.0), w.data());
+      m.top_cal = w;
+    }
   }
   // Detection correctness on both sets' detections.
-  std::vector<std::array<double, 4>> x;
+  std::vector<std::vector<double>> x;
   std::vector<int> y;
   for (const CalibrationSet* set : {&train, &fit})
     for (const DetectionSample& d : set->detections) {
-      x.push_back(detection_features(d.det));
+      auto f = detection_features(d.det);
+      x.emplace_back(f.begin(), f.end());
       y.push_back(d.correct);
     }
   if (!x.empty()) {
-    double w[4] = {2, 0, -2, 0};
-    minimize(new LogisticNll(x, y), w);
-    std::copy(w, w + 4, c.det_weights.begin());
+    std::array<double, kDetectionFeatures> w = c.det_weights;
+    minimize(new LogisticNll(x, y), w.data());
+    c.det_weights = w;
     c.det_fitted = true;
   }
   return c;
@@ -351,7 +424,7 @@ std::vector<Reliability> reliability(const Calibration& c, const CalibrationSet&
     const auto& m = c.attributes.model(Attribute(a));
     for (const FaceSample& f : set.faces) {
       auto s = c.attributes.scores(Attribute(a), f.feats);
-      auto raw = softmax(s, 1.0), cal = softmax(s, m.temperature);
+      auto raw = softmax(s, 1.0), cal = m.probabilities(s, f.feats.quality);
       size_t top = size_t(std::max_element(cal.begin(), cal.end()) - cal.begin());
       r.p_raw.push_back(raw[top]);
       r.p_cal.push_back(cal[top]);

@@ -15,6 +15,10 @@ foreach(layer logic ilp prob perception domain plan)
   endif()
 endforeach()
 
+# Extra dependencies of the perception tests (OpenCV's aruco module, when installed).
+if(TARGET perception_tests AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/perception/CMakeLists.txt)
+  add_subdirectory(perception)
+endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/golden/CMakeLists.txt)
   add_subdirectory(golden)
 endif()

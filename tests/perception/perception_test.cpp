@@ -5,11 +5,17 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#ifdef STRATA_HAVE_ARUCO
+#include <opencv2/aruco.hpp>
+#endif
 
 #include "strata/perception/perception.hpp"
 
@@ -240,4 +246,127 @@ TEST(Cli, PerceiveSurvivesBadFiles) {
   ASSERT_TRUE(lines[5].contains("error"));
   EXPECT_NE(lines[5]["error"].get<std::string>().find("max-pixels"), std::string::npos);
   fs::remove_all(dir);
+}
+
+TEST(Calibration, ShippedCalibrationIsCalibratedOnAHeldOutMixedNoiseSet) {
+  // Scenes of seeds that the shipped calibration (strata calibrate --seed 1: sets 3, 4, 5) never saw.
+  sp::Perceiver perc(kData);
+  sp::CalibrationSetOptions o;
+  o.scenes = 90;
+  o.seed = 1001;
+  auto test = sp::make_calibration_set(perc.world(), perc.catalogue(), perc.detector(), o);
+  auto rel = sp::reliability(perc.calibration(), test);
+  ASSERT_EQ(rel.size(), 4u);
+  size_t wrong = 0;
+  for (int y : rel[0].y) wrong += !y;
+  EXPECT_GT(wrong, 20u) << "the held-out set needs wrong detections";
+  EXPECT_LE(sp::ece_equal_mass(rel[0].p_cal, rel[0].y), 0.03) << "detection";
+  EXPECT_LT(sp::nll(rel[0].p_cal, rel[0].y), sp::nll(rel[0].p_raw, rel[0].y)) << "detection";
+  for (size_t a = 1; a < rel.size(); ++a) {
+    EXPECT_GT(rel[a].y.size(), 300u);
+    EXPECT_LE(sp::ece_equal_mass(rel[a].p_cal, rel[a].y), 0.05) << rel[a].target;
+  }
+}
+
+namespace {
+std::vector<nlohmann::json> perceive_lines(const fs::path& input, const fs::path& out, const std::string& extra = "") {
+  std::string cmd = std::string(STRATA_CLI) + " perceive " + input.string() + " --out " + out.string() + " " + extra +
+                    " 2>/dev/null";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(out);
+  std::vector<nlohmann::json> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(nlohmann::json::parse(l));
+  return lines;
+}
+}  // namespace
+
+TEST(Cli, PerceiveWritesTheIssuesFieldsExactly) {
+  fs::path dir = scratch("fields");
+  sp::SceneSpec spec;
+  spec.kind = sp::SceneKind::state;
+  auto s = sp::render_scene(env().world, env().cat, spec, 21);
+  ASSERT_TRUE(cv::imwrite((dir / "state.png").string(), s.image));
+  auto lines = perceive_lines(dir / "state.png", dir / "atoms.jsonl");
+  ASSERT_EQ(lines.size(), 1u);
+  const auto& l = lines[0];
+  std::set<std::string> keys;
+  for (auto& [k, v] : l.items()) keys.insert(k);
+  EXPECT_EQ(keys, (std::set<std::string>{"image", "detections", "atoms"}));
+  EXPECT_EQ(l["image"], (dir / "state.png").string());
+  ASSERT_GE(l["detections"].size(), s.blocks.size());
+  bool on_grid = false;
+  for (auto& d : l["detections"]) {
+    std::set<std::string> dk;
+    for (auto& [k, v] : d.items()) dk.insert(k);
+    EXPECT_EQ(dk, (std::set<std::string>{"id", "hamming", "margin", "p_correct", "site", "level"})) << d.dump();
+    EXPECT_EQ(d["site"].is_null(), d["level"].is_null()) << d.dump();
+    on_grid = on_grid || !d["site"].is_null();
+    double p = d["p_correct"];
+    EXPECT_TRUE(p >= 0 && p <= 1);
+  }
+  EXPECT_TRUE(on_grid);
+  bool grouped = false, at = false;
+  for (auto& a : l["atoms"]) {
+    for (auto& [k, v] : a.items()) EXPECT_TRUE(k == "atom" || k == "p" || k == "group") << a.dump();
+    grouped = grouped || a.contains("group");
+    at = at || a["atom"].get<std::string>().rfind("at(", 0) == 0;
+  }
+  EXPECT_TRUE(grouped);
+  EXPECT_TRUE(at);
+  // --emit problog prints the fragment: block/1 facts, ADs conditioned on block/1, blocked/1, at/3.
+  std::string cmd = std::string(STRATA_CLI) + " perceive " + (dir / "state.png").string() + " --out " +
+                    (dir / "b.jsonl").string() + " --emit problog > " + (dir / "frag.pl").string() + " 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(dir / "frag.pl");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string frag = ss.str();
+  EXPECT_NE(frag.find("::block(b0).\n"), std::string::npos) << frag;
+  EXPECT_NE(frag.find("::material(b0,stone)"), std::string::npos) << frag;
+  EXPECT_NE(frag.find(" :- block(b0).\n"), std::string::npos) << frag;
+  EXPECT_NE(frag.find("::blocked(s12).\n"), std::string::npos) << frag;
+  EXPECT_NE(frag.find("::at(b0,s22,z1).\n"), std::string::npos) << frag;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, PerceiveDetectsOpenCvArucoAprilTags) {
+#ifndef STRATA_HAVE_ARUCO
+  GTEST_SKIP() << "OpenCV's aruco module is not installed (libopencv-contrib-dev)";
+#else
+  // Markers from OpenCV's own AprilTag 36h11 dictionary (its bit table, its drawing), on a plain
+  // background, one of them rotated and one scaled down; plus one id outside the catalogue.
+  fs::path dir = scratch("aruco");
+  auto dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
+  const std::vector<int> ids = {3, 17, 42, 59, 300};
+  cv::Mat page(480, 640, CV_8UC1, cv::Scalar(235));
+  const std::vector<cv::Point> at = {{40, 40}, {250, 40}, {460, 60}, {60, 270}, {330, 280}};
+  const std::vector<int> side = {150, 140, 120, 100, 140};
+  for (size_t i = 0; i < ids.size(); ++i) {
+    cv::Mat m;
+    cv::aruco::drawMarker(dict, ids[i], side[i], m, 1);
+    cv::Mat quiet(m.rows + side[i] / 4, m.cols + side[i] / 4, CV_8UC1, cv::Scalar(255));
+    m.copyTo(quiet(cv::Rect(side[i] / 8, side[i] / 8, m.cols, m.rows)));
+    if (i == 1) {
+      cv::Mat r = cv::getRotationMatrix2D(cv::Point2f(float(quiet.cols) / 2, float(quiet.rows) / 2), 30, 0.8);
+      cv::warpAffine(quiet, quiet, r, quiet.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(235));
+    }
+    quiet.copyTo(page(cv::Rect(at[i], quiet.size())));
+  }
+  cv::Mat colour;
+  cv::cvtColor(page, colour, cv::COLOR_GRAY2BGR);
+  ASSERT_TRUE(cv::imwrite((dir / "aruco.png").string(), colour));
+  ASSERT_TRUE(cv::imwrite((dir / "aruco_grey.pgm").string(), page));
+  auto lines = perceive_lines(dir, dir / "atoms.jsonl");
+  ASSERT_EQ(lines.size(), 2u);
+  for (auto& l : lines) {
+    ASSERT_TRUE(l.contains("detections")) << l.dump();
+    std::set<int> got;
+    for (auto& d : l["detections"]) {
+      got.insert(d["id"].get<int>());
+      EXPECT_EQ(d["hamming"], 0) << d.dump();
+    }
+    EXPECT_EQ(got, (std::set<int>{3, 17, 42, 59})) << l.dump();
+  }
+  fs::remove_all(dir);
+#endif
 }

@@ -128,8 +128,7 @@ json result_json(const std::string& image, const sp::SceneResult& r) {
   for (const sp::PerceivedBlock& b : r.blocks)
     dets.push_back({{"id", b.det.id}, {"hamming", b.det.hamming}, {"margin", b.det.margin}, {"p_correct", b.p_correct},
                     {"site", b.det.site.empty() ? json(nullptr) : json(b.det.site)},
-                    {"level", b.det.level ? json(std::string("z").append(std::to_string(b.det.level))) : json(nullptr)},
-                    {"size_px", b.det.size_px}});
+                    {"level", b.det.level ? json(std::string("z").append(std::to_string(b.det.level))) : json(nullptr)}});
   return {{"image", image}, {"detections", dets}, {"atoms", json::parse(sp::to_json(r.grounding))}};
 }
 
@@ -257,7 +256,7 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   sp::World world = sp::World::load(dir + "/block_assembly/world.json");
   sp::Catalogue cat = sp::Catalogue::load(dir + "/block_assembly/catalogue.json");
   sp::Detector det(world, cat);
-  const int n = int(std::max<uint64_t>(3, a.get_u64("scenes", 150)));
+  const int n = int(std::max<uint64_t>(3, a.get_u64("scenes", 600)));
   const uint64_t seed = a.get_u64("seed", 1);
   sp::CalibrationSetOptions o;
   o.scenes = n / 3;

@@ -46,6 +46,9 @@ FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& H, con
 /// Feature vectors per attribute, computed from a face patch.
 struct FaceFeatures {
   std::array<std::vector<double>, kAttributes> f;
+  /// How well the face is seen (for calibration): the tag's contrast (white - black) / 255 and
+  /// its edge sharpness (mean gradient over the tag relative to that contrast).
+  std::array<double, 2> quality{};
 };
 FaceFeatures face_features(const FacePatch& face, const World& world);
 
@@ -58,8 +61,8 @@ class AttributeClassifier {
   virtual Distribution classify(Attribute a, const FaceFeatures& feats) const = 0;
 };
 
-/// Gaussian naive Bayes per attribute, with a temperature on the log-likelihoods (set by
-/// calibration). Labels: the catalogue's values, plus "none" for materials.
+/// Gaussian naive Bayes per attribute, with a temperature on the log-likelihoods and a beta
+/// calibration of the top label (both set by calibration). Labels: the catalogue's values, plus "none" for materials.
 class NaiveBayesClassifier : public AttributeClassifier {
  public:
   /// Each label is a mixture of `sub` Gaussian components (materials: one per colour, since a
@@ -70,6 +73,14 @@ class NaiveBayesClassifier : public AttributeClassifier {
     std::vector<std::vector<double>> mean, var;  ///< [component][feature]
     std::vector<double> log_prior;               ///< [component]
     double temperature = 1.0;
+    /// Beta calibration of the top label q after the temperature (Kull et al. 2017, a Platt
+    /// scaling with separate slopes), shifted by the face's quality:
+    /// q' = sigmoid(c + a log q - b log(1 - q) + d0 quality[0] + d1 quality[1]),
+    /// top_cal = {c, a, b, d0, d1}; the other labels share 1 - q' in their proportions.
+    /// Identity: {0, 1, 1, 0, 0}.
+    std::array<double, 5> top_cal{0.0, 1.0, 1.0, 0.0, 0.0};
+    /// Calibrated probabilities from log-scores: softmax at the temperature, then top_cal.
+    std::vector<double> probabilities(const std::vector<double>& scores, const std::array<double, 2>& quality) const;
   };
   NaiveBayesClassifier() = default;
   explicit NaiveBayesClassifier(std::array<Model, kAttributes> m) : models_(std::move(m)) {}
@@ -83,8 +94,8 @@ class NaiveBayesClassifier : public AttributeClassifier {
                                   const std::array<std::vector<std::string>, kAttributes>& label_names);
 
   const std::vector<std::string>& labels(Attribute a) const override { return models_[int(a)].labels; }
-  /// softmax(scores / temperature), floored at 1e-4 per label (renormalised): a perceived value is
-  /// never certain.
+  /// Model::probabilities of the scores, floored at 1e-4 per label (renormalised): a perceived
+  /// value is never certain.
   Distribution classify(Attribute a, const FaceFeatures& feats) const override;
   /// Log-scores before temperature (for calibration).
   std::vector<double> scores(Attribute a, const FaceFeatures& feats) const;

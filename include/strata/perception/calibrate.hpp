@@ -1,9 +1,9 @@
 // strata/perception/calibrate.hpp — calibrated confidences (fitted with Ceres) and their metrics.
 //
-// Detection correctness: p = sigmoid(w . [1, margin/50, hamming, log(size_px/30)]), fitted by
-// maximum likelihood on rendered scenes whose near-miss clutter supplies the wrong detections.
-// Attributes: the naive Bayes classifier (fitted on the training faces) and one temperature per
-// attribute, fitted on separate faces. Example:
+// Detection correctness: p = sigmoid(w . detection_features(d)), fitted by maximum likelihood on
+// rendered scenes whose near-miss clutter supplies the wrong detections. Attributes: the naive
+// Bayes classifier (fitted on the training faces), then per attribute a temperature and a beta
+// calibration of the top label (a three-parameter Platt scaling), fitted on separate faces. Example:
 //   CalibrationSet train = make_calibration_set(world, cat, {.scenes = 60, .seed = 1});
 //   Calibration c = fit_calibration(train, fit_set);  // Ceres
 //   c.save("calibration.json");
@@ -22,11 +22,16 @@
 
 namespace strata::perception {
 
-/// The detection features the correctness model uses.
-std::array<double, 4> detection_features(const Detection& d);
+/// The detection features the correctness model uses: 1, margin/50, [hamming = 1], [hamming = 2],
+/// log(size_px/30), margin/50 * [hamming > 0].
+inline constexpr int kDetectionFeatures = 6;
+std::array<double, kDetectionFeatures> detection_features(const Detection& d);
+/// Their names, as written in calibration JSON.
+const std::array<const char*, kDetectionFeatures>& detection_feature_names();
 
 struct Calibration {
-  std::array<double, 4> det_weights{-4.0, 0.0, -4.0, 0.0};  ///< overwritten by fitting or loading
+  /// Logistic weights of detection_features; overwritten by fitting or loading.
+  std::array<double, kDetectionFeatures> det_weights{2.0, 0.0, -2.0, -4.0, 0.0, 0.0};
   bool det_fitted = false;
   NaiveBayesClassifier attributes;
   double blocked_prior = 0.3;  ///< P(blocked(S)) when site S cannot be seen
@@ -62,7 +67,8 @@ struct CalibrationSetOptions {
   uint64_t seed = 1;
   double max_level = 3;  ///< each scene draws 1-3 knobs at random levels up to this
   double clutter = 3;    ///< clutter level (near-miss cards give the negatives)
-  /// Called after each scene with (done, total); may be empty.
+  int threads = 0;        ///< scenes rendered and detected in parallel (0: one per core)
+  /// Called after each scene with (done, total), under a lock; may be empty.
   std::function<void(int, int)> progress;
 };
 
