@@ -51,5 +51,8 @@ int cmd_render(const std::vector<std::string>& args);
 int cmd_perceive(const std::vector<std::string>& args);
 int cmd_calibrate(const std::vector<std::string>& args);
 int cmd_perception_report(const std::vector<std::string>& args);
+#ifdef STRATA_HAVE_plan
+int cmd_plan(const std::vector<std::string>& args);
+#endif
 
 }  // namespace strata::cli

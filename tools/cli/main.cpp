@@ -42,6 +42,12 @@ static const Command kCommands[] = {
     {"perception-report", "perception-report [--calibration C.json] [--scenes N] [--levels 0,1,2,3] [--knobs K,...] [--out DIR]",
      "recall, wrong ids, attribute accuracy and calibration per noise knob and level, and timings", cmd_perception_report},
 #endif
+#ifdef STRATA_HAVE_plan
+    {"plan", "plan --rules H.pl --atoms ATOMS.pl|IMAGE [--heights 2,3,4] [--k N] [--min-prob P] [--json] [--stages] "
+             "[--bk FILE|none] [--objective FILE|none] [--calibration C.json] [--timeout S] [--max-expansions N] "
+             "[--max-candidates N] [--max-steps N] [--explain N]",
+     "the most probable plan whose towers satisfy the objective, its pick/place actions and why", cmd_plan},
+#endif
 };
 
 static void usage(std::FILE* f) {

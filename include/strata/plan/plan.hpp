@@ -1,0 +1,202 @@
+// strata/plan/plan.hpp — the most probable goal-satisfying plans under perceived uncertainty.
+//
+// A Session holds a rule set (H, the background knowledge and the hand-coded objective, one
+// Prolog text) and, per frame, takes perception's weighted atoms and returns the stage
+// probabilities and the k+1 most probable plans:
+//
+//   strata::plan::Session s(rules_text);                    // bk.pl + H + objective.pl
+//   strata::plan::Result r = s.plan(grounding.atoms, grounding.groups);
+//   if (r.best) for (const auto& a : r.best->actions) std::cout << a.to_string() << "\n";
+//
+// What a plan is. With heights h_1..h_n (PlanOptions::heights), a plan is a list of n towers
+// T_i (blocks bottom first, |T_i| = h_i) and a site list S = [S_1..S_n] such that, in the true
+// world, the objective holds: objective_sites(S) and objective_tower(T_i, h_i) for every i
+// (objective.pl: the first site is the anchor, sites distinct, the reversed list satisfies
+// tower_site/1, each tower satisfies tower_from(T, z1)), with no block used twice. Its
+// probability is P(objective_sites(S) & objective_tower(T_1,h_1) & ... | evidence) under ProbLog
+// semantics, computed exactly on one BDD (shared atoms count once; nothing is multiplied as if
+// independent). The predicate names are options; the planner knows nothing else of the domain.
+//
+// How. (1) Candidates: the towers of each height are enumerated by the crisp engine in the
+// union world (every perceived atom of non-zero probability true) — a superset of the towers
+// possible in any world when the towers' definition is monotone in the perceived atoms (no
+// negation over them; true of H_GT and of the definite programs the learner produces); site
+// lists are the answers of a non-ground ProbLog query (exact with negation, e.g. free/1).
+// (2) The ProbLog layer grounds the candidates' queries; the ground program is compiled here
+// into BDDs (sequential encoding of annotated disjunctions, as in strata::prob; positive
+// cycles iterated to their least fixpoint). (3) Best-first search over partial plans (site
+// list, then towers in order): a partial plan's exact probability bounds every completion
+// (adding conjuncts cannot raise it), and so do the best candidates of the remaining slots;
+// nodes are expanded lazily (first child, next sibling), so plans come out in exactly
+// decreasing probability without enumerating the product of candidates.
+//
+// Explanations: for each probabilistic atom (choice) a plan depends on, gain = P(goal | atom) -
+// P(goal) = (1 - p) dP/dp: how much the plan would gain if that atom were certain; the atoms
+// with the largest gain are the ones whose uncertainty matters most. `Result::avoided` says for
+// blocks left out of the best plan why (the best candidate tower using the block, and the atom
+// that limits it).
+//
+// Re-evaluation: when a frame has the same atoms as the previous one (only probabilities
+// differ, and none becomes 0 or 1 or leaves it), nothing is generated, ground or compiled
+// again: the search runs on the compiled BDDs with the new weights (Result::stats.reused).
+//
+// Threads: a Session is not thread-safe; use one Session per thread (Sessions share nothing).
+// Errors: PlanError (bad program, a candidate limit hit, unsupported ground program).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "strata/logic/weighted.hpp"
+
+namespace strata::plan {
+
+class PlanError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Tower {
+  std::string site;
+  std::vector<std::string> blocks;  ///< bottom first
+};
+
+struct Action {
+  enum class Kind : uint8_t { pick, place } kind = Kind::pick;
+  std::string block, site, level;  ///< site and level only for place
+  /// "pick(b4)" or "place(b4,s22,z1)".
+  std::string to_string() const;
+};
+
+/// One probabilistic atom's influence on a plan's probability.
+struct Influence {
+  std::string atom;     ///< e.g. "block(b7)" or "material(b7,stone)"
+  double p = 0;         ///< its probability (for a head of an annotated disjunction: the head's)
+  double p_goal_if_true = 0;  ///< P(goal | atom)
+  double gain = 0;      ///< P(goal | atom) - P(goal) = (1 - p) * dP(goal)/dp
+};
+
+struct Plan {
+  double probability = 0;
+  std::vector<Tower> towers;   ///< in the order of the heights
+  std::vector<Action> actions; ///< pick/place, tower by tower, bottom up
+  std::vector<Influence> explanation;  ///< largest gain first (at most PlanOptions::explain_atoms)
+};
+
+/// Why a block is not in the best plan.
+struct Avoided {
+  std::string block;
+  std::vector<std::string> best_tower;  ///< the most probable candidate tower that uses it
+  int height = 0;
+  double tower_probability = 0;         ///< P(objective_tower(best_tower, height))
+  Influence limiting;                   ///< the atom with the largest gain in that tower
+  std::string text;                     ///< one line for people
+};
+
+struct StageProbability {
+  std::string atom;
+  double p = 0;
+};
+
+/// Confidence propagated through the rules' stages.
+struct Stages {
+  std::vector<StageProbability> atoms;   ///< answers of PlanOptions::stage_queries (target_z(B,Z))
+  std::vector<StageProbability> towers;  ///< tower_from(T,z1) per candidate tower (tower_atom)
+  std::vector<StageProbability> sites;   ///< tower_site(R) per candidate site list (site_atom)
+};
+
+struct SearchStats {
+  std::vector<size_t> candidates;  ///< candidate towers per height (non-zero probability)
+  size_t site_lists = 0;
+  size_t expansions = 0;           ///< queue pops
+  size_t evaluations = 0;          ///< exact conjunction probabilities computed
+  size_t ground_atoms = 0, choices = 0;
+  bool reused = false;             ///< weights changed only: no generation, grounding, compilation
+  /// The parts of every plan depend on disjoint choices (then the search multiplies their
+  /// probabilities and bounds by products; otherwise it conjoins BDDs and bounds by minima).
+  bool independent = false;
+  std::string limit_hit;           ///< "max_expansions" or "timeout" when the search stopped early
+  double generate_ms = 0, ground_ms = 0, compile_ms = 0, search_ms = 0, explain_ms = 0, total_ms = 0;
+};
+
+struct Result {
+  std::optional<Plan> best;        ///< empty: no plan (see reason)
+  std::vector<Plan> alternatives;  ///< the next most probable plans, in decreasing probability
+  std::string reason;              ///< why there is no plan, when there is none
+  bool exact = true;               ///< false when a limit stopped the search (then best may not be optimal)
+  std::vector<Avoided> avoided;    ///< blocks in candidate towers but not in the best plan
+  Stages stages;
+  SearchStats stats;
+};
+
+struct PlanOptions {
+  std::vector<int> heights = {2, 3, 4};  ///< the task's tower heights, in the objective's order
+  size_t k = 3;                          ///< alternatives besides the best plan
+  double min_prob = 0;                   ///< plans below this probability are not returned
+  size_t explain_atoms = 5;              ///< influences per plan
+  // Limits (reported in SearchStats::limit_hit, or a PlanError naming the limit).
+  size_t max_expansions = 2'000'000;     ///< search queue pops
+  double timeout_s = 60;                 ///< wall time of one search
+  size_t max_candidates = 200'000;       ///< candidate towers per height (PlanError "max_candidates")
+  uint64_t max_steps = 200'000'000;      ///< inference steps of candidate generation and grounding
+  // The objective's vocabulary (objective.pl) and the stage atoms reported. In the templates,
+  // %T is a tower (list text), %H its height, %S the site list, %R the site list reversed.
+  std::string tower_goal = "objective_tower(%T,%H)";
+  std::string sites_goal = "objective_sites(%S)";
+  std::string distinct_goal = "objective_distinct(%S)";
+  /// Crisp generator of candidate towers (its answers are then checked by tower_goal); it
+  /// must bind T and is run in the union world.
+  std::string tower_generator = "length(%T,%H), tower_from(%T,z1)";
+  std::vector<std::string> stage_queries = {"target_z(_B,_Z)"};
+  std::string tower_atom = "tower_from(%T,z1)";
+  std::string site_atom = "tower_site(%R)";
+  /// Levels of the actions: the first level, and the successor relation (pred/2) for the next.
+  std::string base_level = "z1";
+  std::string level_successor = "succ_z";
+};
+
+class Session {
+ public:
+  /// `program`: Prolog/ProbLog text with the rules H, the background knowledge and the
+  /// objective. Checked (parsed and loaded) here: throws PlanError.
+  explicit Session(std::string program, PlanOptions opts = {}, std::string name = "rules.pl");
+  Session(Session&&) noexcept;
+  Session& operator=(Session&&) noexcept;
+  ~Session();
+
+  /// One frame: perception's weighted atoms and categorical groups (strata::perception's
+  /// Grounding{atoms, groups} as is). Throws PlanError.
+  Result plan(const std::vector<logic::WeightedAtom>& atoms,
+              const std::vector<logic::CategoricalGroup>& groups = {});
+  /// Options for the next frames; changing heights or vocabulary forces a rebuild.
+  PlanOptions& options();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// One-shot planning: Session(program, opts).plan(atoms, groups).
+Result plan(const std::string& program, const std::vector<logic::WeightedAtom>& atoms,
+            const std::vector<logic::CategoricalGroup>& groups = {}, const PlanOptions& opts = {});
+
+/// Parses weighted atoms from ProbLog text (`p::atom.` and `p1::a1; p2::a2 :- cond.`), the form
+/// perception's to_problog() writes. Every other clause (crisp facts such as goal_heights/1,
+/// rules) is returned in `rest`, program text to add to the rules. Throws PlanError.
+struct AtomsText {
+  std::vector<logic::WeightedAtom> atoms;
+  std::vector<logic::CategoricalGroup> groups;
+  std::string rest;
+};
+AtomsText parse_atoms(const std::string& text, const std::string& name = "atoms.pl");
+
+/// JSON of a plan ({"probability","towers","actions","explanation"}) and of a whole result.
+std::string to_json(const Plan& p);
+std::string to_json(const Result& r);
+
+}  // namespace strata::plan

@@ -1,0 +1,2 @@
+file(GLOB_RECURSE STRATA_PLAN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+strata_add_layer(plan SOURCES ${STRATA_PLAN_SOURCES} DEPS strata::logic strata::prob)

@@ -1,0 +1,807 @@
+// The probabilistic planner: candidates, grounding, BDD compilation, best-first search,
+// explanations (see strata/plan/plan.hpp).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <queue>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+#include "strata/logic/engine.hpp"
+#include "strata/logic/parser.hpp"
+#include "strata/logic/writer.hpp"
+#include "strata/plan/plan.hpp"
+#include "strata/prob/bdd.hpp"
+#include "strata/prob/problog.hpp"
+#include "strata/prob/wmc.hpp"
+
+namespace strata::plan {
+
+using prob::Bdd;
+using prob::BddManager;
+using prob::GroundProgram;
+using prob::Var;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+  for (size_t i = s.find(from); i != std::string::npos; i = s.find(from, i + to.size())) s.replace(i, from.size(), to);
+  return s;
+}
+
+std::string list_text(const std::vector<std::string>& xs) {
+  std::string s = "[";
+  for (size_t i = 0; i < xs.size(); ++i) s += (i ? "," : "") + xs[i];
+  return s + "]";
+}
+
+const logic::OpTable& default_ops() {
+  static const logic::OpTable ops;
+  return ops;
+}
+
+logic::Ast parse_ast(const std::string& text, const std::string& what) {
+  logic::OpTable ops;
+  try {
+    return logic::parse_term(text, what, ops).term;
+  } catch (const logic::ParseError& e) {
+    throw PlanError(what + ": " + e.what());
+  }
+}
+
+// The text the grounder gives an atom (print/1 style).
+std::string normalise(const std::string& atom, const std::string& what) {
+  return logic::format_term(parse_ast(atom, what), default_ops());
+}
+
+std::vector<std::string> list_items(const logic::Ast& a) {
+  std::vector<std::string> out;
+  if (a.kind != logic::Ast::Kind::List || a.tail) return out;
+  for (const auto& e : a.args) out.push_back(logic::format_term(e, default_ops()));
+  return out;
+}
+
+struct Candidate {
+  std::vector<std::string> items;  // blocks (towers) or sites
+  uint32_t atom = 0;               // ground atom of its query
+  Bdd bdd;
+  std::shared_ptr<prob::WmcCircuit> circuit;  // bdd & evidence, evaluated per frame
+  double p = 0;
+  std::vector<uint64_t> mask;      // blocks used (towers)
+};
+
+// Where a choice's probability comes from in a frame.
+struct ChoiceSource {
+  enum Kind : uint8_t { fixed, weighted, group } kind = fixed;
+  size_t index = 0;  // frame atom index, or group index
+  size_t head = 0;
+};
+
+struct Structure {
+  std::unique_ptr<BddManager> mgr;  // first: destroyed after the handles below
+  GroundProgram gp;
+  std::vector<Bdd> atom_bdd, choice_bdd;
+  Bdd evidence;
+  std::vector<std::vector<Candidate>> slots;  // 0: site lists; 1..n: towers per height
+  std::vector<std::string> blocks;            // block table for masks
+  std::vector<std::string> levels;
+  std::vector<std::pair<std::string, uint32_t>> stage_atoms;
+  std::vector<std::pair<std::string, uint32_t>> tower_atoms, site_atoms;  // stage atoms found
+  std::vector<ChoiceSource> source;
+  std::vector<std::string> choice_name;
+  std::vector<double> choice_p;
+  prob::LiteralWeights<prob::ProbabilitySemiring> w;
+  double p_evidence = 1;
+  // True when any two candidates that can be in one plan (different slots, no common block)
+  // depend on disjoint sets of choices: a plan's parts are then independent, its probability
+  // is the product of theirs, and products of the remaining slots' best candidates bound it.
+  bool independent = false;
+  double generate_ms = 0, ground_ms = 0, compile_ms = 0;
+};
+
+// Compiles every ground atom into a BDD over the choices (bottom-up over strongly connected
+// components; a positive cycle is iterated to its least fixpoint; negation inside a cycle is
+// an error, as in strata::prob).
+void compile_atoms(Structure& s) {
+  const GroundProgram& g = s.gp;
+  const size_t n = g.atoms.size();
+  BddManager& m = *s.mgr;
+  s.atom_bdd.assign(n, m.bdd_false());
+  std::vector<int> idx(n, -1), low(n, 0), comp(n, -1);
+  std::vector<char> on(n, 0);
+  std::vector<uint32_t> stack;
+  struct Frame {
+    uint32_t a;
+    size_t bi = 0, li = 0;
+  };
+  int counter = 0, ncomp = 0;
+  auto eval = [&](uint32_t a) {
+    Bdd v = m.bdd_false();
+    for (const auto& body : g.rules[a]) {
+      Bdd c = m.bdd_true();
+      for (const auto& l : body) {
+        if (l.kind == GroundProgram::Literal::Choice) c &= s.choice_bdd[l.index];
+        else if (l.kind == GroundProgram::Literal::Atom) c &= s.atom_bdd[l.index];
+        else c &= ~s.atom_bdd[l.index];
+        if (c.is_false()) break;
+      }
+      v |= c;
+    }
+    return v;
+  };
+  for (uint32_t r = 0; r < n; ++r) {
+    if (idx[r] >= 0) continue;
+    std::vector<Frame> cs;
+    auto visit = [&](uint32_t a) {
+      idx[a] = low[a] = counter++;
+      on[a] = 1;
+      stack.push_back(a);
+      cs.push_back({a});
+    };
+    visit(r);
+    while (!cs.empty()) {
+      bool pushed = false;
+      {
+        Frame& f = cs.back();
+        const auto& rules = g.rules[f.a];
+        while (f.bi < rules.size()) {
+          const auto& body = rules[f.bi];
+          if (f.li >= body.size()) {
+            ++f.bi;
+            f.li = 0;
+            continue;
+          }
+          const auto& l = body[f.li++];
+          if (l.kind == GroundProgram::Literal::Choice) continue;
+          uint32_t c = l.index;
+          if (idx[c] < 0) {
+            visit(c);
+            pushed = true;
+            break;
+          }
+          if (on[c]) low[f.a] = std::min(low[f.a], idx[c]);
+        }
+      }
+      if (pushed) continue;
+      uint32_t a = cs.back().a;
+      cs.pop_back();
+      if (!cs.empty()) low[cs.back().a] = std::min(low[cs.back().a], low[a]);
+      if (low[a] != idx[a]) continue;
+      std::vector<uint32_t> scc;
+      uint32_t x;
+      do {
+        x = stack.back();
+        stack.pop_back();
+        on[x] = 0;
+        comp[x] = ncomp;
+        scc.push_back(x);
+      } while (x != a);
+      bool cyclic = scc.size() > 1;
+      for (uint32_t y : scc)
+        for (const auto& body : g.rules[y])
+          for (const auto& l : body) {
+            if (l.kind == GroundProgram::Literal::Choice || comp[l.index] != ncomp) continue;
+            cyclic = true;
+            if (l.kind == GroundProgram::Literal::NegAtom)
+              throw PlanError("the ground program has a cycle through negation at " + g.atoms[y]);
+          }
+      if (!cyclic) {
+        s.atom_bdd[a] = eval(a);
+      } else {
+        for (bool changed = true; changed;) {
+          changed = false;
+          for (uint32_t y : scc) {
+            Bdd v = eval(y);
+            if (!(v == s.atom_bdd[y])) {
+              s.atom_bdd[y] = v;
+              changed = true;
+            }
+          }
+        }
+      }
+      ++ncomp;
+    }
+  }
+  s.evidence = m.bdd_true();
+  for (auto [a, v] : g.evidence) s.evidence &= v ? s.atom_bdd[a] : ~s.atom_bdd[a];
+}
+
+}  // namespace
+
+std::string Action::to_string() const {
+  if (kind == Kind::pick) return "pick(" + block + ")";
+  return "place(" + block + "," + site + "," + level + ")";
+}
+
+struct Session::Impl {
+  std::string program, name;
+  PlanOptions opts;
+  std::string signature, opts_signature;
+  std::unique_ptr<Structure> st;
+  std::unique_ptr<logic::Engine> engine;  // the crisp engine with the program consulted
+  size_t layer = 0;
+  bool layered = false;
+
+  std::string options_key() const {
+    std::ostringstream o;
+    for (int h : opts.heights) o << h << ",";
+    o << "|" << opts.tower_goal << "|" << opts.sites_goal << "|" << opts.distinct_goal << "|" << opts.tower_generator
+      << "|" << opts.tower_atom << "|" << opts.site_atom << "|" << opts.base_level << "|" << opts.level_successor
+      << "|" << opts.max_candidates << "|" << opts.max_steps;
+    for (const auto& q : opts.stage_queries) o << "|" << q;
+    return o.str();
+  }
+
+  void load_engine() {
+    logic::EngineOptions eo;
+    eo.limits.max_steps = opts.max_steps;
+    eo.unknown_fails = true;
+    engine = std::make_unique<logic::Engine>(eo);
+    try {
+      engine->consult_string(program, name);
+    } catch (const std::exception& e) {
+      throw PlanError(e.what());
+    }
+    layered = false;
+  }
+
+  static std::string frame_signature(const std::vector<logic::WeightedAtom>& atoms,
+                                     const std::vector<logic::CategoricalGroup>& groups) {
+    auto cls = [](double p) { return p <= 0 ? '0' : p >= 1 ? '1' : 'p'; };
+    std::string s;
+    for (const auto& a : atoms) s += a.atom + cls(a.p) + "\n";
+    s += "--\n";
+    for (const auto& g : groups) {
+      s += g.condition + ":";
+      for (const auto& a : g.atoms) s += a.atom + cls(a.p) + ";";
+      s += "\n";
+    }
+    return s;
+  }
+
+  void build(const std::vector<logic::WeightedAtom>& atoms, const std::vector<logic::CategoricalGroup>& groups,
+             Result& res);
+  void set_weights(Structure& s, const std::vector<logic::WeightedAtom>& atoms,
+                   const std::vector<logic::CategoricalGroup>& groups);
+  double prob(const Structure& s, const Bdd& f) const {
+    prob::WmcCircuit c(f & s.evidence);
+    return c.evaluate(s.w)[0] / s.p_evidence;
+  }
+  std::vector<Influence> explain(const Structure& s, const Bdd& f, double pf, size_t max) const;
+  void search(Structure& s, Result& res);
+};
+
+void Session::Impl::set_weights(Structure& s, const std::vector<logic::WeightedAtom>& atoms,
+                                const std::vector<logic::CategoricalGroup>& groups) {
+  const auto& ch = s.gp.choices;
+  s.choice_p.resize(ch.size());
+  for (size_t i = 0; i < ch.size(); ++i) {
+    const ChoiceSource& src = s.source[i];
+    double p = ch[i].p;
+    if (src.kind == ChoiceSource::weighted) p = atoms.at(src.index).p;
+    else if (src.kind == ChoiceSource::group) p = groups.at(src.index).atoms.at(src.head).p;
+    if (!(p >= 0 && p <= 1)) throw PlanError("probability " + std::to_string(p) + " outside [0,1] for " + s.choice_name[i]);
+    s.choice_p[i] = p;
+  }
+  std::vector<double> q(ch.size());
+  double before = 0;
+  for (size_t i = 0; i < ch.size(); ++i) {
+    if (ch[i].head == 0) before = 0;
+    double rest = 1 - before;
+    q[i] = rest <= 1e-15 ? 0.0 : std::min(1.0, s.choice_p[i] / rest);
+    before += s.choice_p[i];
+  }
+  s.w = prob::probability_weights(q);
+  prob::WmcCircuit ce(s.evidence);
+  s.p_evidence = ce.evaluate(s.w)[0];
+  if (s.p_evidence <= 0) throw PlanError("the evidence has probability 0");
+  for (auto& slot : s.slots)
+    for (auto& c : slot) c.p = c.circuit->evaluate(s.w)[0] / s.p_evidence;
+}
+
+void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
+                          const std::vector<logic::CategoricalGroup>& groups, Result& res) {
+  auto st_new = std::make_unique<Structure>();
+  Structure& s = *st_new;
+  const size_t n = opts.heights.size();
+  if (n == 0) throw PlanError("no tower heights");
+  for (int h : opts.heights)
+    if (h <= 0) throw PlanError("tower height " + std::to_string(h) + " is not positive");
+
+  // 1. Candidate towers in the union world (crisp engine).
+  auto t0 = Clock::now();
+  if (!engine) load_engine();
+  if (layered) engine->pop_layer(layer);
+  layer = engine->push_layer();
+  layered = true;
+  auto add_fact = [&](const std::string& atom, const std::string& cond) {
+    std::string text = cond.empty() ? atom : "(" + atom + ") :- (" + cond + ")";
+    engine->add_clause(parse_ast(text, "weighted atom " + atom));
+  };
+  for (const auto& a : atoms)
+    if (a.p > 0) add_fact(a.atom, "");
+  for (const auto& g : groups)
+    for (const auto& a : g.atoms)
+      if (a.p > 0) add_fact(a.atom, g.condition);
+  std::vector<std::vector<std::vector<std::string>>> towers(n);
+  try {
+    for (size_t i = 0; i < n; ++i) {
+      std::string h = std::to_string(opts.heights[i]);
+      std::string goal = replace_all(replace_all(opts.tower_generator, "%T", "T"), "%H", h) + ", " +
+                         replace_all(replace_all(opts.tower_goal, "%T", "T"), "%H", h);
+      std::set<std::string> seen;
+      auto q = engine->query(goal);
+      while (q.next()) {
+        std::vector<std::string> items = list_items(q.binding("T"));
+        if (items.size() != size_t(opts.heights[i])) continue;
+        if (!seen.insert(list_text(items)).second) continue;
+        if (seen.size() > opts.max_candidates)
+          throw PlanError("limit max_candidates (" + std::to_string(opts.max_candidates) +
+                          ") hit: too many candidate towers of height " + h);
+        towers[i].push_back(std::move(items));
+      }
+    }
+    // Levels for the actions.
+    s.levels.push_back(opts.base_level);
+    int maxh = *std::max_element(opts.heights.begin(), opts.heights.end());
+    while (int(s.levels.size()) < maxh) {
+      auto q = engine->query(opts.level_successor + "(" + s.levels.back() + ", Next)");
+      if (!q.next()) throw PlanError("no level after " + s.levels.back() + " (" + opts.level_successor + "/2)");
+      s.levels.push_back(logic::format_term(q.binding("Next"), default_ops()));
+    }
+  } catch (const logic::LimitExceeded& e) {
+    throw PlanError("limit max_steps hit while generating candidate towers: " + std::string(e.what()));
+  } catch (const logic::PrologError& e) {
+    throw PlanError(std::string("candidate generation: ") + e.what());
+  }
+  s.generate_ms = ms_since(t0);
+
+  // 2. Ground the candidates' queries with the ProbLog layer.
+  t0 = Clock::now();
+  std::ostringstream extra;
+  extra << "\n'$plan_tower'(T, H) :- " << replace_all(replace_all(opts.tower_goal, "%T", "T"), "%H", "H") << ".\n";
+  extra << "'$plan_sites'(S) :- length(S, " << n << "), " << replace_all(opts.sites_goal, "%S", "S") << ", "
+        << replace_all(opts.distinct_goal, "%S", "S") << ".\n";
+  extra << "query('$plan_sites'(_S)).\n";
+  for (size_t i = 0; i < n; ++i)
+    for (const auto& t : towers[i]) extra << "query('$plan_tower'(" << list_text(t) << "," << opts.heights[i] << ")).\n";
+  for (const auto& q : opts.stage_queries) extra << "query(" << q << ").\n";
+  prob::ProbLogOptions po;
+  po.limits.max_steps = opts.max_steps;
+  try {
+    prob::ProbLog pl = prob::ProbLog::from_string(program + extra.str(), name, po);
+    pl.add_weighted(atoms, groups);
+    s.gp = pl.ground();
+  } catch (const prob::ProbLogError& e) {
+    throw PlanError(e.what());
+  } catch (const logic::LimitExceeded& e) {
+    throw PlanError("limit max_steps hit while grounding: " + std::string(e.what()));
+  }
+  s.ground_ms = ms_since(t0);
+
+  // 3. Compile.
+  t0 = Clock::now();
+  const GroundProgram& g = s.gp;
+  s.mgr = std::make_unique<BddManager>(0);
+  BddManager& m = *s.mgr;
+  s.choice_bdd.resize(g.choices.size());
+  for (size_t i = 0; i < g.choices.size();) {
+    size_t k = 1;
+    while (i + k < g.choices.size() && g.choices[i + k].group == g.choices[i].group) ++k;
+    Bdd prefix = m.bdd_true();
+    for (size_t h = 0; h < k; ++h) {
+      Var v = m.new_var();  // == i + h
+      s.choice_bdd[i + h] = prefix & m.var(v);
+      prefix &= ~m.var(v);
+    }
+    i += k;
+  }
+  compile_atoms(s);
+  std::unordered_map<std::string, uint32_t> atom_id;
+  for (uint32_t a = 0; a < g.atoms.size(); ++a) atom_id.emplace(g.atoms[a], a);
+
+  // Choice sources: which frame atom gives each choice its probability.
+  std::unordered_map<std::string, std::vector<size_t>> weighted_by_name;
+  for (size_t i = 0; i < atoms.size(); ++i) weighted_by_name[normalise(atoms[i].atom, "weighted atom")].push_back(i);
+  std::unordered_map<std::string, std::vector<std::pair<size_t, size_t>>> group_by_head;  // head atom -> (group, head)
+  for (size_t gi = 0; gi < groups.size(); ++gi)
+    for (size_t h = 0; h < groups[gi].atoms.size(); ++h)
+      group_by_head[normalise(groups[gi].atoms[h].atom, "group atom")].push_back({gi, h});
+  s.source.assign(g.choices.size(), {});
+  s.choice_name.assign(g.choices.size(), "");
+  std::unordered_map<std::string, size_t> used_weighted, used_group;
+  for (size_t i = 0; i < g.choices.size();) {
+    size_t k = 1;
+    while (i + k < g.choices.size() && g.choices[i + k].group == g.choices[i].group) ++k;
+    // A group of the frame: a head whose atom and index match.
+    bool mapped = false;
+    for (size_t h = 0; h < k && !mapped; ++h) {
+      const auto& c = g.choices[i + h];
+      if (c.atom.empty()) continue;
+      if (k == 1) {
+        auto it = weighted_by_name.find(c.atom);
+        if (it != weighted_by_name.end()) {
+          size_t& u = used_weighted[c.atom];
+          if (u < it->second.size()) {
+            s.source[i] = {ChoiceSource::weighted, it->second[u++], 0};
+            mapped = true;
+            break;
+          }
+        }
+      }
+      auto it = group_by_head.find(c.atom);
+      if (it == group_by_head.end()) continue;
+      size_t& u = used_group[c.atom];
+      while (u < it->second.size() && (it->second[u].second != c.head || groups[it->second[u].first].atoms.size() != k)) ++u;
+      if (u < it->second.size()) {
+        size_t gi = it->second[u++].first;
+        for (size_t j = 0; j < k; ++j) s.source[i + j] = {ChoiceSource::group, gi, j};
+        mapped = true;
+      }
+    }
+    for (size_t h = 0; h < k; ++h) {
+      const auto& c = g.choices[i + h];
+      const ChoiceSource& src = s.source[i + h];
+      if (!c.atom.empty()) s.choice_name[i + h] = c.atom;
+      else if (src.kind == ChoiceSource::group) s.choice_name[i + h] = normalise(groups[src.index].atoms[src.head].atom, "group atom");
+      else s.choice_name[i + h] = c.group + "#" + std::to_string(c.head);
+    }
+    i += k;
+  }
+
+  // Candidates per slot, from the queries.
+  s.slots.assign(n + 1, {});
+  std::map<std::string, size_t> block_index;
+  std::vector<std::map<std::string, size_t>> slot_of_height;
+  for (uint32_t qa : g.queries) {
+    logic::Ast a = parse_ast(g.atoms[qa], "query answer");
+    if (a.is_compound("$plan_sites", 1)) {
+      Candidate c;
+      c.items = list_items(a.args[0]);
+      c.atom = qa;
+      c.bdd = s.atom_bdd[qa];
+      if (c.items.size() == n && !c.bdd.is_false()) s.slots[0].push_back(std::move(c));
+    } else if (a.is_compound("$plan_tower", 2)) {
+      Candidate c;
+      c.items = list_items(a.args[0]);
+      c.atom = qa;
+      c.bdd = s.atom_bdd[qa];
+      if (c.bdd.is_false()) continue;
+      int h = int(a.args[1].ival);
+      for (size_t i = 0; i < n; ++i)
+        if (opts.heights[i] == h) s.slots[i + 1].push_back(c);
+    } else {
+      s.stage_atoms.push_back({g.atoms[qa], qa});
+    }
+  }
+  for (size_t i = 1; i <= n; ++i)
+    for (auto& c : s.slots[i])
+      for (const auto& b : c.items) block_index.emplace(b, 0);
+  for (auto& [b, i] : block_index) {
+    i = s.blocks.size();
+    s.blocks.push_back(b);
+  }
+  const size_t words = (s.blocks.size() + 63) / 64;
+  for (size_t i = 1; i <= n; ++i)
+    for (auto& c : s.slots[i]) {
+      c.mask.assign(words, 0);
+      for (const auto& b : c.items) {
+        size_t bi = block_index.at(b);
+        c.mask[bi / 64] |= uint64_t(1) << (bi % 64);
+      }
+    }
+  for (auto& slot : s.slots)
+    for (auto& c : slot) c.circuit = std::make_shared<prob::WmcCircuit>(c.bdd & s.evidence);
+  // Independence of the parts of any plan (see Structure::independent).
+  s.independent = g.evidence.empty();
+  {
+    std::unordered_map<Var, std::vector<std::pair<size_t, size_t>>> occ;
+    for (size_t i = 0; i <= n && s.independent; ++i)
+      for (size_t j = 0; j < s.slots[i].size(); ++j)
+        for (Var v : s.slots[i][j].bdd.support()) occ[v].push_back({i, j});
+    for (const auto& [v, list] : occ) {
+      if (!s.independent) break;
+      bool several = false;
+      for (const auto& x : list) several |= x.first != list[0].first;
+      if (!several) continue;
+      std::vector<uint64_t> common(words, ~uint64_t(0));
+      for (const auto& [i, j] : list)
+        for (size_t w = 0; w < words; ++w) common[w] &= i == 0 ? 0 : s.slots[i][j].mask[w];
+      bool shared_block = false;
+      for (uint64_t w : common) shared_block |= w != 0;
+      if (!shared_block) s.independent = false;  // (conservative: pairs might still all overlap)
+    }
+  }
+  // Stage atoms of towers and site lists (when the rules have them).
+  std::set<std::string> seen_tower;
+  for (size_t i = 1; i <= n; ++i)
+    for (const auto& c : s.slots[i]) {
+      std::string t = normalise(replace_all(replace_all(opts.tower_atom, "%T", list_text(c.items)), "%H",
+                                            std::to_string(c.items.size())), "tower atom");
+      auto it = atom_id.find(t);
+      if (it != atom_id.end() && seen_tower.insert(t).second) s.tower_atoms.push_back({t, it->second});
+    }
+  for (const auto& c : s.slots[0]) {
+    std::vector<std::string> r(c.items.rbegin(), c.items.rend());
+    std::string t = normalise(replace_all(replace_all(opts.site_atom, "%S", list_text(c.items)), "%R", list_text(r)),
+                              "site atom");
+    auto it = atom_id.find(t);
+    if (it != atom_id.end()) s.site_atoms.push_back({t, it->second});
+  }
+  s.compile_ms = ms_since(t0);
+  st = std::move(st_new);
+  (void)res;
+}
+
+std::vector<Influence> Session::Impl::explain(const Structure& s, const Bdd& f, double pf, size_t max) const {
+  std::vector<Influence> out;
+  if (max == 0) return out;
+  for (Var v : f.support()) {
+    size_t c = v;
+    double p = s.choice_p[c];
+    if (p <= 0) continue;
+    Bdd fc = f & s.choice_bdd[c];
+    double pc = prob(s, s.choice_bdd[c]);
+    if (pc <= 0) continue;
+    Influence in;
+    in.atom = s.choice_name[c];
+    in.p = p;
+    in.p_goal_if_true = prob(s, fc) / pc;
+    in.gain = in.p_goal_if_true - pf;
+    if (in.gain > 1e-12) out.push_back(in);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const Influence& a, const Influence& b) { return a.gain > b.gain; });
+  if (out.size() > max) out.resize(max);
+  return out;
+}
+
+void Session::Impl::search(Structure& s, Result& res) {
+  auto t0 = Clock::now();
+  const size_t n = opts.heights.size();
+  const size_t nslots = n + 1;
+  const double floor = std::max(0.0, opts.min_prob);
+  for (auto& slot : s.slots) {
+    std::stable_sort(slot.begin(), slot.end(), [](const Candidate& a, const Candidate& b) { return a.p > b.p; });
+    while (!slot.empty() && slot.back().p <= 0) slot.pop_back();
+  }
+  for (size_t i = 0; i < nslots; ++i)
+    if (s.slots[i].empty()) {
+      res.reason = i == 0 ? "no site list satisfies the objective with non-zero probability"
+                          : "no tower of height " + std::to_string(opts.heights[i - 1]) +
+                                " satisfies the objective with non-zero probability";
+      res.stats.search_ms = ms_since(t0);
+      return;
+    }
+  // rest[i]: an upper bound on the probability of slots i.. together (their best candidates:
+  // the product when the parts are independent, else the minimum).
+  std::vector<double> rest(nslots + 1, 1.0);
+  for (size_t i = nslots; i-- > 0;)
+    rest[i] = s.independent ? rest[i + 1] * s.slots[i][0].p : std::min(rest[i + 1], s.slots[i][0].p);
+  auto bound = [&](double a, double b) { return s.independent ? a * b : std::min(a, b); };
+
+  struct Node {
+    int parent, slot, j;
+    Bdd conj;
+    double p;
+    std::vector<uint64_t> used;
+  };
+  std::vector<Node> nodes;
+  const size_t words = (s.blocks.size() + 63) / 64;
+  nodes.push_back({-1, -1, -1, s.mgr->bdd_true(), 1.0, std::vector<uint64_t>(words, 0)});
+  struct Entry {
+    double key;
+    uint64_t seq;
+    bool evaluated;
+    int node;  // evaluated: the node; else the parent
+    int slot, j;
+    bool operator<(const Entry& o) const { return key != o.key ? key < o.key : seq > o.seq; }
+  };
+  std::priority_queue<Entry> q;
+  uint64_t seq = 0;
+  double best_pruned = 0;  // the largest bound cut off by the floor
+  auto disjoint = [&](const std::vector<uint64_t>& a, const std::vector<uint64_t>& b) {
+    for (size_t i = 0; i < a.size(); ++i)
+      if (a[i] & b[i]) return false;
+    return true;
+  };
+  auto push_candidate = [&](int parent, int slot, int j) {
+    const auto& cands = s.slots[slot];
+    const Node& pn = nodes[parent];
+    for (; j < int(cands.size()); ++j) {
+      const Candidate& c = cands[j];
+      double key = bound(bound(pn.p, c.p), rest[slot + 1]);
+      if (key <= 0 || key < floor) {  // sorted: no later candidate does better
+        best_pruned = std::max(best_pruned, key);
+        return;
+      }
+      if (slot > 0 && !disjoint(pn.used, c.mask)) continue;
+      q.push({key, seq++, false, parent, slot, j});
+      return;
+    }
+  };
+  push_candidate(0, 0, 0);
+  std::vector<int> found;
+  const size_t want = opts.k + 1;
+  const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(opts.timeout_s));
+  double best_rejected = -1;  // the best exact probability found below the floor
+  while (!q.empty() && found.size() < want) {
+    if (res.stats.expansions >= opts.max_expansions) {
+      res.stats.limit_hit = "max_expansions";
+      break;
+    }
+    if ((res.stats.expansions & 255) == 0 && opts.timeout_s > 0 && Clock::now() > deadline) {
+      res.stats.limit_hit = "timeout";
+      break;
+    }
+    Entry e = q.top();
+    q.pop();
+    ++res.stats.expansions;
+    if (!e.evaluated) {
+      push_candidate(e.node, e.slot, e.j + 1);
+      const Candidate& c = s.slots[e.slot][e.j];
+      Bdd conj;
+      double p;
+      if (s.independent) {
+        p = nodes[e.node].p * c.p;  // exact: the parts depend on disjoint choices
+      } else {
+        conj = nodes[e.node].conj & c.bdd;
+        p = conj.is_false() ? 0.0 : prob(s, conj);
+      }
+      ++res.stats.evaluations;
+      if (p <= 0) continue;
+      if (p < floor) {
+        best_rejected = std::max(best_rejected, p);
+        continue;
+      }
+      Node nd{e.node, e.slot, e.j, std::move(conj), p, nodes[e.node].used};
+      if (e.slot > 0)
+        for (size_t i = 0; i < words; ++i) nd.used[i] |= c.mask[i];
+      nodes.push_back(std::move(nd));
+      q.push({bound(p, rest[e.slot + 1]), seq++, true, int(nodes.size() - 1), e.slot, e.j});
+    } else if (e.slot + 1 == int(nslots)) {
+      found.push_back(e.node);
+    } else {
+      push_candidate(e.node, e.slot + 1, 0);
+    }
+  }
+  if (!res.stats.limit_hit.empty()) res.exact = false;
+  res.stats.search_ms = ms_since(t0);
+
+  t0 = Clock::now();
+  for (size_t f = 0; f < found.size(); ++f) {
+    const Node& leaf = nodes[found[f]];
+    std::vector<int> chain;  // slots 0..n
+    for (int x = found[f]; x > 0; x = nodes[x].parent) chain.push_back(x);
+    std::reverse(chain.begin(), chain.end());
+    Plan plan;
+    Bdd conj = s.mgr->bdd_true();
+    for (int x : chain) conj &= s.slots[nodes[x].slot][nodes[x].j].bdd;
+    plan.probability = prob(s, conj);  // exact on the plan's BDD (equal to the search's value)
+    (void)leaf;
+    const Candidate& sites = s.slots[0][nodes[chain[0]].j];
+    for (size_t i = 1; i < chain.size(); ++i) {
+      const Candidate& c = s.slots[i][nodes[chain[i]].j];
+      Tower t{sites.items[i - 1], c.items};
+      for (size_t l = 0; l < c.items.size(); ++l) {
+        plan.actions.push_back({Action::Kind::pick, c.items[l], "", ""});
+        plan.actions.push_back({Action::Kind::place, c.items[l], t.site, s.levels.at(l)});
+      }
+      plan.towers.push_back(std::move(t));
+    }
+    plan.explanation = explain(s, conj, plan.probability, opts.explain_atoms);
+    if (f == 0) res.best = std::move(plan);
+    else res.alternatives.push_back(std::move(plan));
+  }
+  if (!res.best) {
+    std::ostringstream o;
+    if (!res.stats.limit_hit.empty()) {
+      o << "the search stopped at limit " << res.stats.limit_hit << " before finding a plan";
+    } else if (floor > 0) {
+      o << "no plan reaches the minimum probability " << floor;
+      if (best_rejected > 0) o << " (the best plan checked has probability " << best_rejected << ")";
+      else if (best_pruned > 0) o << " (no plan can have a probability above " << best_pruned << ")";
+    } else {
+      o << "no plan satisfies the objective with non-zero probability (no disjoint choice of towers)";
+    }
+    res.reason = o.str();
+  } else {
+    // Why blocks were left out: the most probable candidate tower using each.
+    std::set<std::string> in_plan;
+    for (const auto& t : res.best->towers) in_plan.insert(t.blocks.begin(), t.blocks.end());
+    std::map<std::string, std::pair<double, std::pair<size_t, size_t>>> best_use;
+    for (size_t i = 1; i <= n; ++i)
+      for (size_t j = 0; j < s.slots[i].size(); ++j)
+        for (const auto& b : s.slots[i][j].items) {
+          if (in_plan.count(b)) continue;
+          auto it = best_use.find(b);
+          if (it == best_use.end() || s.slots[i][j].p > it->second.first) best_use[b] = {s.slots[i][j].p, {i, j}};
+        }
+    for (const auto& [b, u] : best_use) {
+      const Candidate& c = s.slots[u.second.first][u.second.second];
+      Avoided a;
+      a.block = b;
+      a.best_tower = c.items;
+      a.height = opts.heights[u.second.first - 1];
+      a.tower_probability = c.p;
+      auto inf = explain(s, c.bdd, c.p, 1);
+      std::ostringstream o;
+      o.precision(3);
+      o << b << " is not used: the most probable tower with it, " << list_text(c.items) << ", has P=" << c.p;
+      if (!inf.empty()) {
+        a.limiting = inf[0];
+        o << ", limited most by " << inf[0].atom << " (p=" << inf[0].p << ", certain it would give "
+          << inf[0].p_goal_if_true << ")";
+      }
+      a.text = o.str();
+      res.avoided.push_back(std::move(a));
+    }
+    std::stable_sort(res.avoided.begin(), res.avoided.end(),
+                     [](const Avoided& x, const Avoided& y) { return x.tower_probability > y.tower_probability; });
+  }
+  // Stage probabilities.
+  for (const auto& [a, id] : s.stage_atoms) res.stages.atoms.push_back({a, prob(s, s.atom_bdd[id])});
+  for (const auto& [a, id] : s.tower_atoms) res.stages.towers.push_back({a, prob(s, s.atom_bdd[id])});
+  for (const auto& [a, id] : s.site_atoms) res.stages.sites.push_back({a, prob(s, s.atom_bdd[id])});
+  res.stats.explain_ms = ms_since(t0);
+}
+
+Session::Session(std::string program, PlanOptions opts, std::string name) : impl_(std::make_unique<Impl>()) {
+  impl_->program = std::move(program);
+  impl_->name = std::move(name);
+  impl_->opts = std::move(opts);
+  impl_->load_engine();
+}
+Session::Session(Session&&) noexcept = default;
+Session& Session::operator=(Session&&) noexcept = default;
+Session::~Session() = default;
+PlanOptions& Session::options() { return impl_->opts; }
+
+Result Session::plan(const std::vector<logic::WeightedAtom>& atoms, const std::vector<logic::CategoricalGroup>& groups) {
+  auto t0 = Clock::now();
+  Impl& m = *impl_;
+  Result res;
+  std::string sig = Impl::frame_signature(atoms, groups);
+  std::string osig = m.options_key();
+  if (m.st && sig == m.signature && osig == m.opts_signature) {
+    res.stats.reused = true;
+  } else {
+    m.st.reset();
+    m.signature.clear();
+    m.build(atoms, groups, res);
+    m.signature = sig;
+    m.opts_signature = osig;
+    res.stats.generate_ms = m.st->generate_ms;
+    res.stats.ground_ms = m.st->ground_ms;
+    res.stats.compile_ms = m.st->compile_ms;
+  }
+  Structure& s = *m.st;
+  auto tw = Clock::now();
+  m.set_weights(s, atoms, groups);
+  double weights_ms = ms_since(tw);
+  res.stats.ground_atoms = s.gp.atoms.size();
+  res.stats.choices = s.gp.choices.size();
+  res.stats.independent = s.independent;
+  for (size_t i = 1; i < s.slots.size(); ++i) {
+    size_t c = 0;
+    for (const auto& x : s.slots[i]) c += x.p > 0;
+    res.stats.candidates.push_back(c);
+  }
+  for (const auto& x : s.slots[0]) res.stats.site_lists += x.p > 0;
+  m.search(s, res);
+  res.stats.search_ms += weights_ms;
+  res.stats.total_ms = ms_since(t0);
+  return res;
+}
+
+Result plan(const std::string& program, const std::vector<logic::WeightedAtom>& atoms,
+            const std::vector<logic::CategoricalGroup>& groups, const PlanOptions& opts) {
+  Session s(program, opts);
+  return s.plan(atoms, groups);
+}
+
+}  // namespace strata::plan

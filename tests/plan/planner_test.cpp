@@ -1,0 +1,343 @@
+// The probabilistic planner: noise-free scenes, an occluded block, best-first against brute
+// force, the minimum-probability floor, re-evaluation with new weights, stage probabilities.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "strata/logic/engine.hpp"
+#include "strata/plan/plan.hpp"
+#include "strata/prob/problog.hpp"
+
+using strata::logic::CategoricalGroup;
+using strata::logic::WeightedAtom;
+using namespace strata::plan;
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << path;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string rules() {
+  static const std::string text = [] {
+    std::string d = std::string(STRATA_SOURCE_DIR) + "/datasets/block_assembly/";
+    return slurp(d + "bk.pl") + "\n" + slurp(d + "h_gt.pl") + "\n" + slurp(d + "objective.pl") + "\n";
+  }();
+  return text;
+}
+
+struct Scene {
+  std::vector<WeightedAtom> atoms;
+  std::vector<CategoricalGroup> groups;
+  std::map<std::string, std::string> truth;  // block -> material
+};
+
+const std::vector<std::string> kMaterials = {"stone", "brick", "glass", "wood"};
+
+// The default task's twelve blocks (3 stone, 3 brick, 2 glass, 1 wood, and three more:
+// a stone, a brick and a glass one), s12 and s32 blocked.
+Scene scene(double p_block, double p_material, double p_blocked, std::mt19937* rng = nullptr) {
+  const std::vector<std::pair<std::string, std::string>> blocks = {
+      {"b0", "stone"}, {"b4", "stone"},  {"b8", "stone"},  {"b16", "brick"}, {"b20", "brick"}, {"b24", "brick"},
+      {"b31", "glass"}, {"b35", "glass"}, {"b49", "wood"},  {"b7", "stone"},  {"b26", "brick"}, {"b42", "glass"}};
+  Scene s;
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  for (const auto& [b, m] : blocks) {
+    s.truth[b] = m;
+    double pb = std::clamp(p_block + (rng ? u(*rng) : 0.0), 0.0, 1.0);
+    s.atoms.push_back({"block(" + b + ")", pb});
+    CategoricalGroup g{"material(" + b + ")", {}, "block(" + b + ")"};
+    double pm = std::clamp(p_material + (rng ? u(*rng) : 0.0), 0.0, 1.0);
+    g.atoms.push_back({"material(" + b + "," + m + ")", pm});
+    if (pm < 1) {
+      size_t other = (std::find(kMaterials.begin(), kMaterials.end(), m) - kMaterials.begin() + 1) % 4;
+      g.atoms.push_back({"material(" + b + "," + kMaterials[other] + ")", (1 - pm) * 0.8});
+    }
+    s.groups.push_back(g);
+  }
+  for (std::string site : {"s12", "s32"}) s.atoms.push_back({"blocked(" + site + ")", p_blocked});
+  return s;
+}
+
+// The objective checked by the crisp engine in the true world of a noise-free scene.
+bool satisfies(const Plan& p, const Scene& s, const std::vector<int>& heights) {
+  strata::logic::Engine e;
+  e.consult_string(rules(), "rules.pl");
+  std::ostringstream facts;
+  for (const auto& [b, m] : s.truth) facts << "block(" << b << "). material(" << b << "," << m << ").\n";
+  facts << "blocked(s12). blocked(s32).\ngoal_heights([";
+  for (size_t i = 0; i < heights.size(); ++i) facts << (i ? "," : "") << heights[i];
+  facts << "]).\n";
+  e.consult_string(facts.str(), "facts.pl");
+  std::string ts = "[", ss = "[";
+  for (size_t i = 0; i < p.towers.size(); ++i) {
+    ts += (i ? "," : "") + std::string("[");
+    for (size_t j = 0; j < p.towers[i].blocks.size(); ++j) ts += (j ? "," : "") + p.towers[i].blocks[j];
+    ts += "]";
+    ss += (i ? "," : "") + p.towers[i].site;
+  }
+  return e.prove("objective(" + ts + "]," + ss + "])");
+}
+
+std::set<std::string> plan_blocks(const Plan& p) {
+  std::set<std::string> out;
+  for (const auto& t : p.towers) out.insert(t.blocks.begin(), t.blocks.end());
+  return out;
+}
+
+}  // namespace
+
+TEST(Planner, NoiseFreeSceneGivesACertainPlan) {
+  Scene s = scene(1.0, 1.0, 1.0);
+  Result r = plan(rules(), s.atoms, s.groups);
+  ASSERT_TRUE(r.best) << r.reason;
+  EXPECT_NEAR(r.best->probability, 1.0, 0.05);
+  ASSERT_EQ(r.best->towers.size(), 3u);
+  EXPECT_EQ(r.best->towers[0].site, "s22");
+  EXPECT_EQ(r.best->towers[0].blocks.size(), 2u);
+  EXPECT_EQ(r.best->towers[2].blocks.size(), 4u);
+  EXPECT_TRUE(satisfies(*r.best, s, {2, 3, 4}));
+  ASSERT_EQ(r.best->actions.size(), 18u);
+  EXPECT_EQ(r.best->actions[0].to_string(), "pick(" + r.best->towers[0].blocks[0] + ")");
+  EXPECT_EQ(r.best->actions[1].to_string(), "place(" + r.best->towers[0].blocks[0] + ",s22,z1)");
+  EXPECT_EQ(r.best->actions[17].kind, Action::Kind::place);
+  EXPECT_EQ(r.best->actions[17].level, "z4");
+  EXPECT_TRUE(r.best->explanation.empty());  // nothing is uncertain
+  for (const auto& a : r.alternatives) EXPECT_TRUE(satisfies(a, s, {2, 3, 4}));
+}
+
+TEST(Planner, NoisyScenePlanStillSatisfiesTheGoal) {
+  std::mt19937 rng(7);
+  Scene s = scene(0.93, 0.9, 0.95, &rng);
+  Result r = plan(rules(), s.atoms, s.groups);
+  ASSERT_TRUE(r.best) << r.reason;
+  EXPECT_TRUE(satisfies(*r.best, s, {2, 3, 4}));
+  EXPECT_GT(r.best->probability, 0.2);
+  EXPECT_LT(r.best->probability, 1.0);
+  ASSERT_FALSE(r.best->explanation.empty());
+  for (size_t i = 1; i < r.best->explanation.size(); ++i)
+    EXPECT_GE(r.best->explanation[i - 1].gain, r.best->explanation[i].gain);
+  double prev = r.best->probability;
+  for (const auto& a : r.alternatives) {
+    EXPECT_LE(a.probability, prev + 1e-12);
+    prev = a.probability;
+  }
+}
+
+TEST(Planner, AvoidsAnOccludedStoneBlockAndSaysWhy) {
+  Scene s = scene(0.97, 0.95, 0.95);
+  for (auto& a : s.atoms)
+    if (a.atom == "block(b0)") a.p = 0.3;  // b0's tag badly occluded; b7 is a stone block too
+  Result r = plan(rules(), s.atoms, s.groups);
+  ASSERT_TRUE(r.best) << r.reason;
+  EXPECT_FALSE(plan_blocks(*r.best).count("b0"));
+  EXPECT_TRUE(plan_blocks(*r.best).count("b7"));
+  auto it = std::find_if(r.avoided.begin(), r.avoided.end(), [](const Avoided& a) { return a.block == "b0"; });
+  ASSERT_NE(it, r.avoided.end());
+  EXPECT_EQ(it->limiting.atom, "block(b0)");
+  EXPECT_NEAR(it->limiting.p, 0.3, 1e-12);
+  EXPECT_NE(it->text.find("block(b0)"), std::string::npos);
+  EXPECT_LT(it->tower_probability, r.best->probability);
+  // Without an alternative (b7 gone), the plan must use b0, and its explanation names it first.
+  Scene t = s;
+  t.atoms.erase(std::remove_if(t.atoms.begin(), t.atoms.end(), [](const WeightedAtom& a) { return a.atom == "block(b7)"; }),
+                t.atoms.end());
+  t.groups.erase(std::remove_if(t.groups.begin(), t.groups.end(), [](const CategoricalGroup& g) { return g.condition == "block(b7)"; }),
+                 t.groups.end());
+  Result r2 = plan(rules(), t.atoms, t.groups);
+  ASSERT_TRUE(r2.best) << r2.reason;
+  EXPECT_TRUE(plan_blocks(*r2.best).count("b0"));
+  ASSERT_FALSE(r2.best->explanation.empty());
+  EXPECT_EQ(r2.best->explanation[0].atom, "block(b0)");
+  EXPECT_LT(r2.best->probability, 0.3 + 1e-9);
+}
+
+// Five blocks with uncertain materials and presence, heights 1 and 2, uncertain sites:
+// every pair of disjoint towers and every ordered pair of distinct sites, each plan's
+// P(objective(Towers, Sites)) computed by ProbLog on its own. With `shared`, every material
+// also depends on one atom (the light), so the towers are not independent.
+void brute_force(bool shared, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.05, 0.95);
+  std::vector<std::string> blocks = {"b1", "b2", "b3", "b4", "b5"};
+  std::vector<std::string> sites = {"s11", "s12", "s13", "s21", "s22", "s23", "s31", "s32", "s33"};
+  std::vector<WeightedAtom> atoms;
+  std::vector<CategoricalGroup> groups;
+  for (const auto& b : blocks) {
+    atoms.push_back({"block(" + b + ")", u(rng)});
+    double a = u(rng), c = u(rng) * (1 - a);
+    groups.push_back({"material(" + b + ")",
+                      {{"material(" + b + "," + kMaterials[rng() % 2] + ")", a},
+                       {"material(" + b + "," + kMaterials[2 + rng() % 2] + ")", c}},
+                      shared ? "block(" + b + "), light" : "block(" + b + ")"});
+  }
+  if (shared) atoms.push_back({"light", 0.7});
+  // A shared atom: one obstacle in front of two sites' view (both depend on it).
+  atoms.push_back({"blocked(s21)", 0.4});
+  atoms.push_back({"blocked(s23)", 0.2});
+  std::string prog = rules() + "goal_heights([1,2]).\n";
+  PlanOptions opts;
+  opts.heights = {1, 2};
+  opts.k = 12;
+  Result r = plan(prog, atoms, groups, opts);
+  ASSERT_TRUE(r.best) << r.reason;
+
+  std::ostringstream q;
+  std::vector<std::string> plans;
+  for (const auto& t1 : blocks)
+    for (const auto& a : blocks)
+      for (const auto& b : blocks) {
+        if (a == b || a == t1 || b == t1) continue;
+        for (const auto& s1 : sites)
+          for (const auto& s2 : sites) {
+            if (s1 == s2) continue;
+            plans.push_back("objective([[" + t1 + "],[" + a + "," + b + "]],[" + s1 + "," + s2 + "])");
+            q << "query(" << plans.back() << ").\n";
+          }
+      }
+  strata::prob::ProbLog pl = strata::prob::ProbLog::from_string(prog + q.str(), "brute.pl");
+  pl.add_weighted(atoms, groups);
+  std::map<std::string, double> brute;
+  std::vector<double> ps;
+  for (const auto& x : pl.evaluate()) {
+    brute[x.atom] = x.p;
+    if (x.p > 0) ps.push_back(x.p);
+  }
+  std::sort(ps.rbegin(), ps.rend());
+  std::vector<Plan> got{*r.best};
+  got.insert(got.end(), r.alternatives.begin(), r.alternatives.end());
+  ASSERT_EQ(got.size(), std::min<size_t>(13, ps.size()));
+  for (size_t i = 0; i < got.size(); ++i) {
+    EXPECT_NEAR(got[i].probability, ps[i], 1e-9) << i;
+    const auto& t = got[i].towers;
+    std::string key = "objective([[" + t[0].blocks[0] + "],[" + t[1].blocks[0] + "," + t[1].blocks[1] + "]],[" +
+                      t[0].site + "," + t[1].site + "])";
+    ASSERT_TRUE(brute.count(key)) << key;
+    EXPECT_NEAR(got[i].probability, brute[key], 1e-9) << key;
+  }
+  EXPECT_EQ(r.stats.independent, !shared);
+  EXPECT_LT(r.stats.evaluations, plans.size());
+}
+
+TEST(Planner, BestFirstEqualsBruteForce) {
+  for (unsigned seed : {11u, 12u, 13u}) brute_force(false, seed);
+}
+
+TEST(Planner, BestFirstEqualsBruteForceWithSharedAtoms) {
+  for (unsigned seed : {21u, 22u}) brute_force(true, seed);
+}
+
+TEST(Planner, MinimumProbabilityFloor) {
+  std::mt19937 rng(3);
+  Scene s = scene(0.9, 0.85, 0.9, &rng);
+  PlanOptions opts;
+  opts.min_prob = 0.99;
+  Result r = plan(rules(), s.atoms, s.groups, opts);
+  EXPECT_FALSE(r.best);
+  EXPECT_TRUE(r.alternatives.empty());
+  EXPECT_NE(r.reason.find("minimum probability"), std::string::npos) << r.reason;
+  opts.min_prob = 0;
+  Result r0 = plan(rules(), s.atoms, s.groups, opts);
+  ASSERT_TRUE(r0.best);
+  EXPECT_LT(r0.best->probability, 0.99);
+  opts.min_prob = r0.best->probability * 0.999;
+  Result r1 = plan(rules(), s.atoms, s.groups, opts);
+  ASSERT_TRUE(r1.best);
+  EXPECT_NEAR(r1.best->probability, r0.best->probability, 1e-12);
+  for (const auto& a : r1.alternatives) EXPECT_GE(a.probability, opts.min_prob);
+}
+
+TEST(Planner, NoPlanWithoutEnoughBlocks) {
+  Scene s = scene(1.0, 1.0, 1.0);
+  // Only two stone blocks left: three towers need three.
+  for (auto& a : s.atoms)
+    if (a.atom == "block(b0)" || a.atom == "block(b7)") a.p = 0;
+  Result r = plan(rules(), s.atoms, s.groups);
+  EXPECT_FALSE(r.best);
+  EXPECT_FALSE(r.reason.empty());
+}
+
+TEST(Planner, SessionReevaluatesWhenOnlyWeightsChange) {
+  std::mt19937 rng(5);
+  Scene s = scene(0.9, 0.85, 0.9, &rng);
+  Session session(rules());
+  Result a = session.plan(s.atoms, s.groups);
+  EXPECT_FALSE(a.stats.reused);
+  ASSERT_TRUE(a.best);
+  Scene t = s;
+  for (auto& x : t.atoms) x.p = std::min(0.99, x.p * 1.05);
+  for (auto& g : t.groups) g.atoms[0].p = std::min(0.95, g.atoms[0].p + 0.05), g.atoms[1].p = 0.04;
+  Result b = session.plan(t.atoms, t.groups);
+  EXPECT_TRUE(b.stats.reused);
+  ASSERT_TRUE(b.best);
+  Result fresh = plan(rules(), t.atoms, t.groups);
+  ASSERT_TRUE(fresh.best);
+  EXPECT_NEAR(b.best->probability, fresh.best->probability, 1e-12);
+  EXPECT_GT(b.best->probability, a.best->probability);
+  ASSERT_EQ(b.stages.atoms.size(), fresh.stages.atoms.size());
+  for (size_t i = 0; i < b.stages.atoms.size(); ++i) EXPECT_NEAR(b.stages.atoms[i].p, fresh.stages.atoms[i].p, 1e-12);
+  // A new atom changes the structure.
+  t.atoms.push_back({"blocked(s21)", 0.1});
+  Result c = session.plan(t.atoms, t.groups);
+  EXPECT_FALSE(c.stats.reused);
+}
+
+TEST(Planner, StageProbabilitiesMatchProbLog) {
+  std::mt19937 rng(9);
+  Scene s = scene(0.9, 0.8, 0.9, &rng);
+  Result r = plan(rules(), s.atoms, s.groups);
+  ASSERT_TRUE(r.best);
+  strata::prob::ProbLog pl = strata::prob::ProbLog::from_string(
+      rules() + "query(target_z(b16,z2)). query(tower_from([b0,b16],z1)). query(tower_site([s23,s21,s22])).\n", "q.pl");
+  pl.add_weighted(s.atoms, s.groups);
+  std::map<std::string, double> ref;
+  for (const auto& x : pl.evaluate()) ref[x.atom] = x.p;
+  auto find = [](const std::vector<StageProbability>& v, const std::string& a) {
+    for (const auto& x : v)
+      if (x.atom == a) return x.p;
+    return -1.0;
+  };
+  EXPECT_NEAR(find(r.stages.atoms, "target_z(b16,z2)"), ref["target_z(b16,z2)"], 1e-12);
+  EXPECT_NEAR(find(r.stages.towers, "tower_from([b0,b16],z1)"), ref["tower_from([b0,b16],z1)"], 1e-12);
+  EXPECT_NEAR(find(r.stages.sites, "tower_site([s23,s21,s22])"), ref["tower_site([s23,s21,s22])"], 1e-12);
+  // The plan's probability is P(objective(Towers, Sites)) as ProbLog computes it.
+  const Plan& p = *r.best;
+  std::string goal = "objective([";
+  for (size_t i = 0; i < p.towers.size(); ++i) {
+    goal += (i ? ",[" : "[");
+    for (size_t j = 0; j < p.towers[i].blocks.size(); ++j) goal += (j ? "," : "") + p.towers[i].blocks[j];
+    goal += "]";
+  }
+  goal += "],[" + p.towers[0].site + "," + p.towers[1].site + "," + p.towers[2].site + "])";
+  strata::prob::ProbLog pg =
+      strata::prob::ProbLog::from_string(rules() + "goal_heights([2,3,4]).\nquery(" + goal + ").\n", "g.pl");
+  pg.add_weighted(s.atoms, s.groups);
+  EXPECT_NEAR(pg.evaluate()[0].p, p.probability, 1e-9);
+}
+
+TEST(Planner, ParseAtomsAndJson) {
+  AtomsText a = parse_atoms("0.9::block(b1).\n0.8::material(b1,stone); 0.1::material(b1,brick) :- block(b1).\n"
+                            "goal_heights([2]).\n");
+  ASSERT_EQ(a.atoms.size(), 1u);
+  EXPECT_EQ(a.atoms[0].atom, "block(b1)");
+  ASSERT_EQ(a.groups.size(), 1u);
+  EXPECT_EQ(a.groups[0].condition, "block(b1)");
+  ASSERT_EQ(a.groups[0].atoms.size(), 2u);
+  EXPECT_DOUBLE_EQ(a.groups[0].atoms[1].p, 0.1);
+  EXPECT_NE(a.rest.find("goal_heights([2])"), std::string::npos);
+  EXPECT_THROW(parse_atoms("1.5::a."), PlanError);
+  Scene s = scene(1.0, 1.0, 1.0);
+  Result r = plan(rules(), s.atoms, s.groups);
+  std::string j = to_json(r);
+  EXPECT_NE(j.find("\"actions\":[\"pick("), std::string::npos);
+  EXPECT_NE(j.find("\"site\":\"s22\""), std::string::npos);
+}
