@@ -226,6 +226,31 @@ class Search {
     return probe(pos, ids, [](uint32_t, Outcome) { return false; });
   }
 
+  /// Decides with the full step bound the examples of `p` that a quick run (see Tester::run)
+  /// left unknown; with `first`, stops at the first one entailed.
+  void settle(Probe& p, bool pos, bool first = false) {
+    if (!tester_.quick() || p.unk.empty()) return;
+    auto t = Clock::now();
+    IdSet still;
+    bool stopped = false;
+    for (uint32_t i : p.unk) {
+      if (stopped) {
+        still.push_back(i);
+        continue;
+      }
+      Outcome o = tester_.run_full(pos, i);
+      if (o == Outcome::yes) {
+        p.cov.insert(std::lower_bound(p.cov.begin(), p.cov.end(), i), i);
+        stopped = first;
+      } else if (o == Outcome::unknown) {
+        still.push_back(i);
+      }
+    }
+    if (stopped) p.complete = false;
+    p.unk = std::move(still);
+    res_.stats.t_test += seconds_since(t);
+  }
+
   /// Would a clause (or recursive program) of size s be part of a better program?
   bool useful_size(int s) const {
     if (opts_.noisy) return s < best_score_;
@@ -500,6 +525,7 @@ class Search {
     bool ok = true;
     if (!opts_.noisy) {
       Probe np = probe(false, all_ids(nneg_), first_covered);
+      if (np.cov.empty()) settle(np, false, true);
       ok = np.cov.empty();
     }
     tester_.unload();
@@ -728,6 +754,14 @@ class Search {
     Probe pp = consistent || opts_.noisy
                    ? probe(true, st.pu)
                    : probe(true, st.pu, [&](uint32_t i, Outcome o) { return o != Outcome::no && beyond(i); });
+    // Examples cut off by the quick step bound are decided with the full one only for a program
+    // that may be a candidate: one that proves, within the quick bound, a positive its base
+    // clause does not (a program that loops on every example is not retested).
+    if (opts_.noisy || (consistent && std::any_of(pp.cov.begin(), pp.cov.end(), beyond))) {
+      settle(np, false, !opts_.noisy);
+      consistent = np.cov.empty();
+      if (consistent || opts_.noisy) settle(pp, true);
+    }
     tester_.unload();
     IdSet pup = pp.upper();
     bool adds = std::any_of(pp.cov.begin(), pp.cov.end(), beyond);
@@ -806,6 +840,14 @@ class Search {
       return;
     }
     Probe pp = probe(true, all_ids(npos_));
+    if (!pp.cov.empty()) {  // as in check_pair: only a possible candidate is retested
+      settle(np, false, !opts_.noisy);
+      if (!opts_.noisy && !np.cov.empty()) {
+        tester_.unload();
+        return;
+      }
+      settle(pp, true);
+    }
     tester_.unload();
     int size = 0;
     std::vector<Clause> cl;
@@ -843,6 +885,8 @@ class Search {
     tester_.load(ptrs);
     Probe pp = probe(true, all_ids(npos_));
     Probe np = probe(false, all_ids(nneg_));
+    settle(pp, true);
+    settle(np, false);
     tester_.unload();
     res_.train.tp = pp.cov.size();
     res_.train.fn = npos_ - pp.cov.size();

@@ -48,6 +48,8 @@ Tester::Tester(const Task& task, const Lang& lang, const LearnOptions& opts, Lea
   logic::Limits& lim = engine_->options().limits;
   lim.max_steps = opts.max_steps;
   lim.max_depth = opts.max_depth;
+  full_steps_ = opts.max_steps;
+  quick_steps_ = std::min<uint64_t>(full_steps_, std::max<uint64_t>(1000, full_steps_ / 10));
   for (const Example& e : task.examples) (e.positive ? pos_ : neg_).push_back({e.atom, e.weight});
   // Small examples first: cheaper to test, and the first to refute a wrong hypothesis.
   auto by_size = [](const Ex& a, const Ex& b) { return term_size(a.goal) < term_size(b.goal); };
@@ -115,13 +117,31 @@ void Tester::load(const std::vector<const Clause*>& prog) {
   if (loaded_) unload();
   mark_ = engine_->push_layer();
   loaded_ = true;
-  for (const Clause* c : prog) engine_->add_clause(clause_ast(*c, true));
+  quick_ = false;
+  for (const Clause* c : prog) {
+    engine_->add_clause(clause_ast(*c, true));
+    quick_ |= lang_.is_recursive(*c);
+  }
+  quick_ = quick_ && quick_steps_ < full_steps_;
+  engine_->options().limits.max_steps = quick_ ? quick_steps_ : full_steps_;
+}
+
+Outcome Tester::run_full(bool pos, uint32_t i) {
+  if (!quick_) return run(pos, i);
+  engine_->options().limits.max_steps = full_steps_;
+  quick_ = false;
+  Outcome o = run(pos, i);
+  quick_ = true;
+  engine_->options().limits.max_steps = quick_steps_;
+  return o;
 }
 
 void Tester::unload() {
   if (!loaded_) return;
   engine_->pop_layer(mark_);
   loaded_ = false;
+  quick_ = false;
+  engine_->options().limits.max_steps = full_steps_;
 }
 
 Outcome Tester::run(bool pos, uint32_t i) {
@@ -131,7 +151,7 @@ Outcome Tester::run(bool pos, uint32_t i) {
     auto q = engine_->query(x.goal);
     return q.next() ? Outcome::yes : Outcome::no;
   } catch (const logic::LimitExceeded&) {
-    ++stats_.limit_hits;
+    if (!quick_) ++stats_.limit_hits;
     return Outcome::unknown;
   } catch (const logic::PrologError&) {
     ++stats_.errors;

@@ -44,7 +44,14 @@ class Tester {
   /// Removes the loaded hypothesis.
   void unload();
   /// Runs positive (pos) or negative example i against the background and the loaded hypothesis.
+  /// A hypothesis with a recursive clause is first run with a smaller step bound (a tenth of
+  /// LearnOptions::max_steps, at least 1000; most that exceed it never terminate): an example cut
+  /// off by it is unknown, and run_full() decides it with the full bound where it matters.
   Outcome run(bool pos, uint32_t i);
+  /// Like run(), with the full step bound.
+  Outcome run_full(bool pos, uint32_t i);
+  /// True when the loaded hypothesis is run with the smaller bound.
+  bool quick() const { return quick_; }
 
   /// The clause as a term `Head :- Body` with variables named A, B, ... in order of appearance,
   /// body literals in the order to run them (`ground_head`: every head argument is bound).
@@ -65,6 +72,8 @@ class Tester {
   std::vector<std::string> warnings_;
   size_t mark_ = 0;
   bool loaded_ = false;
+  bool quick_ = false;
+  uint64_t full_steps_ = 0, quick_steps_ = 0;
 
   void load_background(const Task& task);
   void check_body_preds(const std::string& bk_name);

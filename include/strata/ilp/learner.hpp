@@ -81,7 +81,11 @@ struct LearnOptions {
   bool noisy = false;          ///< minimise (weighted) false negatives + false positives + size
   double timeout = 0;          ///< seconds for learn(); 0: no limit
   uint64_t max_tested = 0;     ///< hypotheses tested; 0: no limit
-  uint64_t max_steps = 20000;  ///< inference steps of one example test; beyond it the example is not covered
+  /// Inference steps of one example test; beyond it the example is not covered. A program with a
+  /// recursive clause is first tested with a tenth of it (at least 1000); it is a candidate
+  /// solution only if it proves, within that, some positive its base clauses do not, and its
+  /// candidates' examples are then decided with the full bound.
+  uint64_t max_steps = 20000;
   uint64_t max_depth = 2000;   ///< proof depth of one example test, likewise
 };
 
