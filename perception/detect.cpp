@@ -98,6 +98,7 @@ void Detector::locate(Detection& d, const Camera& cam) const {
   if (!have_h) d.H = homography_from_corners(d.corners);
   d.site.clear();
   d.level = 0;
+  d.located = true;
 
   apriltag_detection_t det{};
   det.id = d.id;

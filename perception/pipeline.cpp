@@ -21,8 +21,6 @@ Perceiver::Perceiver(World world, Catalogue cat, Calibration cal, PerceiveOption
 std::vector<SiteObservation> Perceiver::observe_sites(const cv::Mat& image, const Camera& cam,
                                                       const std::vector<Detection>& dets) const {
   std::vector<SiteObservation> out;
-  cv::Mat hsv;
-  if (image.type() == CV_8UC3) cv::cvtColor(image, hsv, cv::COLOR_BGR2HSV);
   cv::Mat rgbm(1, 1, CV_8UC3, cv::Scalar(world_.marker_rgb[2], world_.marker_rgb[1], world_.marker_rgb[0])), mh;
   cv::cvtColor(rgbm, mh, cv::COLOR_BGR2HSV);
   const int marker_hue = mh.at<cv::Vec3b>(0, 0)[0];
@@ -40,13 +38,16 @@ std::vector<SiteObservation> Perceiver::observe_sites(const cv::Mat& image, cons
       inside += u >= 0 && v >= 0 && u < image.cols && v < image.rows;
       poly.emplace_back(int(std::lround(u)), int(std::lround(v)));
     }
-    if (!hsv.empty() && inside >= 16) {
-      cv::Mat mask(image.size(), CV_8UC1, cv::Scalar(0));
+    const cv::Rect bb = poly.empty() ? cv::Rect() : cv::boundingRect(poly) & cv::Rect(0, 0, image.cols, image.rows);
+    if (image.type() == CV_8UC3 && inside >= 16 && bb.area() > 0) {
+      // Only the site's region is converted and masked.
+      cv::Mat hsv, mask(bb.size(), CV_8UC1, cv::Scalar(0));
+      cv::cvtColor(image(bb), hsv, cv::COLOR_BGR2HSV);
+      for (cv::Point& p : poly) p -= bb.tl();
       cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
       int n = 0, hit = 0;
-      cv::Rect bb = cv::boundingRect(poly) & cv::Rect(0, 0, image.cols, image.rows);
-      for (int y = bb.y; y < bb.y + bb.height; ++y)
-        for (int x = bb.x; x < bb.x + bb.width; ++x) {
+      for (int y = 0; y < bb.height; ++y)
+        for (int x = 0; x < bb.width; ++x) {
           if (!mask.at<uint8_t>(y, x)) continue;
           ++n;
           auto p = hsv.at<cv::Vec3b>(y, x);
@@ -73,7 +74,7 @@ SceneResult Perceiver::perceive_detections(const cv::Mat& image, const Camera& c
   for (size_t i = 0; i < dets.size(); ++i) {
     Detection& d = dets[i];
     if (!cat_.find(d.id)) continue;
-    det_->locate(d, cam);
+    if (!d.located) det_->locate(d, cam);
     PerceivedBlock pb;
     pb.det = d;
     pb.p_correct = cal_.p_correct(d);
@@ -86,7 +87,9 @@ SceneResult Perceiver::perceive_detections(const cv::Mat& image, const Camera& c
     r.blocks.push_back(std::move(pb));
   }
   std::vector<Detection> located;
-  for (const PerceivedBlock& b : r.blocks) located.push_back(b.det);
+  // A site with a block standing on it has no marker showing; only likely-correct detections count.
+  for (const PerceivedBlock& b : r.blocks)
+    if (b.p_correct >= 0.5) located.push_back(b.det);
   if (!image.empty()) r.sites = observe_sites(image, cam, located);
   GroundOptions go;
   go.mode = opts_.mode;

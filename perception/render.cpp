@@ -462,9 +462,9 @@ RenderedScene render_scene(const World& world, const Catalogue& cat, const Scene
   else
     img = canvas;
   // Optics, then exposure, then the sensor, then compression.
-  if (nz.defocus > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), 0.7 * nz.defocus);
+  if (nz.defocus > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), 0.5 * nz.defocus);
   if (nz.motion > 0) {
-    int len = 1 + int(std::lround(2.5 * nz.motion));
+    int len = 1 + int(std::lround(1.2 * nz.motion));
     int ks = len | 1;
     cv::Mat k(ks, ks, CV_32F, cv::Scalar(0));
     double a = rng.uniform(0.0, kPi);

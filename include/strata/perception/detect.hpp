@@ -41,6 +41,7 @@ struct Detection {
   double pose_error = 0;  ///< estimate_tag_pose's object-space error
   std::string site;       ///< "" when off the grid
   int level = 0;          ///< 1..levels on a site, 0 when off the grid
+  bool located = false;   ///< pose, site and level filled in (by detect or locate)
 };
 
 class Detector {
@@ -54,7 +55,8 @@ class Detector {
   /// took it (intrinsics and pose, for the pose and the site mapping). Thread-safe. Throws
   /// PerceptionError for an empty image or another type.
   std::vector<Detection> detect(const cv::Mat& image, const Camera& cam) const;
-  /// Fills pose, site and level of `d` from its corners (for detections made elsewhere).
+  /// Fills pose, site and level of `d` from its corners (for detections made elsewhere), and sets
+  /// d.located.
   void locate(Detection& d, const Camera& cam) const;
 
  private:

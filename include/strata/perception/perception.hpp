@@ -46,12 +46,15 @@ class Perceiver {
   /// The whole chain on one image taken by `cam` (default: the world's camera). Thread-safe.
   SceneResult perceive(const cv::Mat& image) const { return perceive(image, world_.camera); }
   SceneResult perceive(const cv::Mat& image, const Camera& cam) const;
-  /// From detections made elsewhere: locates them, classifies attributes from `image` (when not
+  /// From detections made elsewhere: locates those not yet located (Detection::located; clear it
+  /// to locate again with `cam`), classifies attributes from `image` (when not
   /// empty and `dists` is empty), calibrates and grounds. `dists`, when given, has one entry per
   /// detection and replaces the built-in classifier.
   SceneResult perceive_detections(const cv::Mat& image, const Camera& cam, std::vector<Detection> dets,
                                   const std::vector<std::array<Distribution, kAttributes>>& dists = {}) const;
-  /// Obstacle markers: p_blocked per site from the marker colour in the site's image region.
+  /// Obstacle markers: p_blocked per site from the marker colour in the site's image region
+  /// (at most 0.02 where one of `dets` stands; perceive passes those with p_correct >= 0.5).
+  /// Sites out of view get the calibration's blocked_prior.
   std::vector<SiteObservation> observe_sites(const cv::Mat& image, const Camera& cam,
                                              const std::vector<Detection>& dets) const;
 

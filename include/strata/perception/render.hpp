@@ -28,8 +28,8 @@ enum class SceneKind { workspace, state };
 /// Noise knobs, each a level in [0, 3] (0 = off; fractional levels allowed).
 struct Noise {
   double pixel = 0;      ///< additive Gaussian noise, sigma = 4 * level grey values
-  double defocus = 0;    ///< Gaussian blur, sigma = 0.7 * level px
-  double motion = 0;     ///< linear motion blur, length 1 + 2.5 * level px, random direction
+  double defocus = 0;    ///< Gaussian blur, sigma = 0.5 * level px
+  double motion = 0;     ///< linear motion blur, length 1 + round(1.2 * level) px, random direction
   double contrast = 0;   ///< contrast scaled by 1 - 0.22 * level, exposure shifted +-15 * level
   double occlusion = 0;  ///< per tag, probability 0.2 * level of an occluder over up to 12% * level of it
   double jpeg = 0;       ///< JPEG round trip at quality 95 - 25 * level (level > 0)
