@@ -5,6 +5,7 @@
 #include <climits>
 #include <cmath>
 #include <unordered_map>
+#include <cstring>
 #include <unordered_set>
 
 #include "combine.hpp"
@@ -19,6 +20,40 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// A clause's canonical key (Lang::canonical_key), hashed to 128 bits: levels hold hundreds of
+/// thousands of clauses, and string keys cost more than the search. Two different keys collide
+/// with probability about 2^-128 per pair.
+struct Key {
+  uint64_t a = 0, b = 0;
+  bool operator==(const Key& o) const { return a == o.a && b == o.b; }
+};
+struct KeyHash {
+  size_t operator()(const Key& k) const { return size_t(k.a); }
+};
+inline uint64_t mix64(uint64_t x) {
+  x ^= x >> 33;
+  x *= 0xff51afd7ed558ccdULL;
+  x ^= x >> 33;
+  x *= 0xc4ceb9fe1a85ec53ULL;
+  x ^= x >> 33;
+  return x;
+}
+inline Key hash_key(const std::string& s) {
+  uint64_t a = 0x243f6a8885a308d3ULL ^ s.size(), b = 0x13198a2e03707344ULL + s.size() * 0x9e3779b97f4a7c15ULL;
+  size_t i = 0;
+  for (; i + 8 <= s.size(); i += 8) {
+    uint64_t w;
+    std::memcpy(&w, s.data() + i, 8);
+    a = mix64(a ^ w) + 0x9e3779b97f4a7c15ULL;
+    b = (b ^ (w * 0x87c37b91114253d5ULL)) * 0x4cf5ad432745937fULL + (b >> 29);
+  }
+  uint64_t w = 0;
+  std::memcpy(&w, s.data() + i, s.size() - i);
+  a = mix64(a ^ w ^ (uint64_t(s.size() - i) << 56));
+  b = mix64((b ^ (w * 0x87c37b91114253d5ULL)) + 0x52dce729ULL);
+  return {a, b};
+}
 
 struct Probe {
   IdSet cov;  ///< proved
@@ -52,7 +87,7 @@ struct Node {
 /// A breadth-first level: nodes of one clause size, by canonical key.
 struct Level {
   std::vector<Node> nodes;
-  std::unordered_map<std::string, uint32_t> index;
+  std::unordered_map<Key, uint32_t, KeyHash> index;
   int size = 1;  ///< clause size of the nodes (the root, with an empty body, has size 1)
 };
 
@@ -68,7 +103,7 @@ struct PoolClause {
 
 struct Pool {
   std::vector<PoolClause> items;
-  std::unordered_map<std::string, int> ids;
+  std::unordered_map<Key, int, KeyHash> ids;
   Level frontier;
   bool exhausted = false;
   int built = 1;  ///< every pool clause of size <= built is in items
@@ -106,17 +141,19 @@ class Search {
     root.pu = all_ids(npos_);
     root.nu = all_ids(nneg_);
     level_.nodes.push_back(std::move(root));
-    level_.index.emplace(std::string(), 0);
+    level_.index.emplace(hash_key(std::string()), 0);
     ++nodes_in_memory_;
     bool nonrec_open = true;
     int max_rec_size = lang_.rec_pred >= 0 ? std::min(3, task_.bias.max_clauses) * (1 + lang_.max_body) : 0;
     for (int s = 2;; ++s) {
       if (!useful_size(s)) break;
-      // Recursive programs of total size s first: when one of them is a solution, the
-      // non-recursive clauses of size s need not be generated at all.
-      if (lang_.rec_pred >= 0 && s <= max_rec_size) {
+      // Recursive programs of total size s + 1 first: when one of them is a solution, the
+      // non-recursive clauses of size s need only be generated where they may cover every
+      // positive alone (see expand's need_all), and those of size s + 1 not at all.
+      if (lang_.rec_pred >= 0 && s + 1 <= max_rec_size) {
         auto t = Clock::now();
-        recursive_programs(s);
+        if (s == 2) recursive_programs(2);
+        recursive_programs(s + 1);
         res_.stats.t_recursion += seconds_since(t);
         if (stop_) break;
         combine();
@@ -133,7 +170,7 @@ class Search {
       res_.stats.max_clause_size = s;
       // Every program not seen yet has a clause (or is a recursive program) of size > s.
       if (best_score_ <= s + 1) break;
-      if (!nonrec_open && (lang_.rec_pred < 0 || s >= max_rec_size)) break;
+      if (!nonrec_open && (lang_.rec_pred < 0 || s + 1 >= max_rec_size)) break;
     }
     finish(!stop_);
     return std::move(res_);
@@ -311,6 +348,9 @@ class Search {
   bool expand(int s) {
     if (s - 1 > lang_.max_body) return false;
     bool need_all = !opts_.noisy && s > best_score_ - 3;
+    // On the last level worth generating, a clause is only useful as a clause of a program (its
+    // specialisations will not be generated): invalid ones need neither storing nor testing.
+    bool last = !useful_size(s + 1) || s - 1 >= lang_.max_body;
     Level next;
     next.size = s;
     std::string key, gkey;
@@ -324,9 +364,10 @@ class Search {
         if (stop_ || tick()) return;
         Clause ch = extend(n.c, l);
         if (lang_.dead(ch, 0)) return;
+        if (last && !lang_.valid(ch, 0)) return;
         lang_.canonical_key(ch, key);
-        if (next.index.count(key)) return;  // met before, from another generalisation
-        next.index.emplace(key, uint32_t(next.nodes.size()));
+        if (!next.index.try_emplace(hash_key(key), uint32_t(next.nodes.size())).second)
+          return;  // met before, from another generalisation
         ++res_.stats.generated;
         Node m;
         m.c = std::move(ch);
@@ -336,7 +377,7 @@ class Search {
         for (size_t i = 0; i + 1 < m.c.body.size() && !m.closed; ++i) {
           lang_.without(m.c, i, g);
           lang_.canonical_key(g, gkey);
-          auto it = level_.index.find(gkey);
+          auto it = level_.index.find(hash_key(gkey));
           if (it == level_.index.end()) continue;
           if (level_.nodes[it->second].closed) m.closed = true;
           else m.gens.push_back(it->second);
@@ -568,7 +609,7 @@ class Search {
       root.pu = all_ids(npos_);
       root.nu = all_ids(nneg_);
       pool.frontier.nodes.push_back(std::move(root));
-      pool.frontier.index.emplace(std::string(), 0);
+      pool.frontier.index.emplace(hash_key(std::string()), 0);
       ++nodes_in_memory_;
     }
     while (pool.built < upto && !pool.exhausted && !limited()) {
@@ -587,7 +628,7 @@ class Search {
           Clause ch = extend(n.c, l);
           if (lang_.dead(ch, 0)) return;
           std::string key = lang_.canonical_key(ch);
-          auto [it, fresh] = next.index.try_emplace(std::move(key), uint32_t(next.nodes.size()));
+          auto [it, fresh] = next.index.try_emplace(hash_key(key), uint32_t(next.nodes.size()));
           if (!fresh) {
             Node& m = next.nodes[it->second];
             m.nu = intersect(m.nu, n.nu);
@@ -614,7 +655,7 @@ class Search {
         for (size_t i = 0; i < pc.c.body.size(); ++i) {
           if (recursive && lang_.preds[pc.c.body[i].pred].is_head) continue;
           if (pc.c.body.size() < 2) continue;
-          auto g = pool.ids.find(lang_.canonical_key(lang_.without(pc.c, i)));
+          auto g = pool.ids.find(hash_key(lang_.canonical_key(lang_.without(pc.c, i))));
           if (g != pool.ids.end()) pc.gens.push_back(g->second);
         }
       }
@@ -644,7 +685,7 @@ class Search {
     pc.size = m.c.size();
     pc.pc = pp.cov;
     pc.reach = pp.upper();
-    pool.ids.emplace(lang_.canonical_key(pc.c), int(pool.items.size()));
+    pool.ids.emplace(hash_key(lang_.canonical_key(pc.c)), int(pool.items.size()));
     pool.items.push_back(std::move(pc));
   }
 
@@ -673,7 +714,7 @@ class Search {
     }
     pc.reach = it->second;
     if (pc.reach.empty()) return;
-    pool.ids.emplace(lang_.canonical_key(pc.c), int(pool.items.size()));
+    pool.ids.emplace(hash_key(lang_.canonical_key(pc.c)), int(pool.items.size()));
     pool.items.push_back(std::move(pc));
   }
 

@@ -89,7 +89,7 @@ void print_stats(const ilp::LearnResult& r) {
 int cmd_learn(const std::vector<std::string>& argv) {
   Args a(argv, {"noisy", "json", "stats", "quiet", "ignore-unsupported"});
   a.check_known({"noisy", "json", "stats", "quiet", "ignore-unsupported", "timeout", "max-tested", "max-steps",
-                 "max-depth"});
+                 "max-depth", "max-body", "max-vars"});
   if (a.positional().size() != 1) throw UsageError("expected one task directory");
   ilp::LearnOptions lo;
   lo.noisy = a.has("noisy");
@@ -105,6 +105,9 @@ int cmd_learn(const std::vector<std::string>& argv) {
   ilp::LearnResult r;
   try {
     task = ilp::read_task(a.positional()[0], ro);
+    // As Popper's --max-body / --max-vars: override the bias (and its defaults).
+    if (a.has("max-body")) task.bias.max_body = int(a.get_u64("max-body", 0));
+    if (a.has("max-vars")) task.bias.max_vars = int(a.get_u64("max-vars", 0));
     bool weighted = false;
     for (const ilp::Example& e : task.examples) weighted |= e.weight != 1.0;
     if (weighted && !lo.noisy && !quiet)
