@@ -1,0 +1,80 @@
+// strata/domain/experiment.hpp — the paper's experiment (needs the ilp layer).
+//
+// For each repetition (seeded) and each of its 4 training tasks: demonstrations from H_GT,
+// examples per target, stratified subsampling; then, for each fraction of the example budget,
+// (a) each target learned alone (the earlier targets' H_GT in B) and evaluated with H_GT for the
+// others, and (b) the staged learner over every target, evaluated as a whole. Metrics: goal
+// satisfaction on the training task and on the repetition's test task (plan with the rules,
+// judged with H_GT), logical rule match on the test task, syntactic match up to renaming.
+// Everything is deterministic in the options; timings are reported apart (ExperimentResult::timing)
+// and are not part of json()/csv()/svg().
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "strata/domain/world.hpp"
+#include "strata/ilp/learner.hpp"
+
+namespace strata::domain {
+
+struct ExperimentOptions {
+  int reps = 10;
+  uint64_t seed = 1;
+  /// Fraction of each target's negatives kept by the stratified subsampling.
+  std::map<std::string, double> negative_rate = {
+      {"target_z", 1.0}, {"tower_from", 0.3}, {"anchor_neighbour", 1.0}, {"tower_site", 0.5}};
+  /// Fractions of the subsampled examples for the sweep (the last should be 1: the full budget).
+  std::vector<double> fractions = {0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0};
+  std::string export_dir;  ///< when set: DIR/rep<R>/task<T>/<target>/ for the full budget
+  ilp::LearnOptions learn = [] {
+    ilp::LearnOptions o;
+    o.timeout = 20;
+    return o;
+  }();
+  int jobs = 1;  ///< training tasks evaluated in parallel (results do not depend on it)
+  std::function<void(const std::string&)> progress;  ///< one line per finished training task
+};
+
+struct Scores {
+  double goal_train = 0, goal_test = 0, rule_match = 0, syntactic = 0;
+  double examples = 0;  ///< mean number of pos/neg lines (for "all": summed over targets)
+  size_t evaluations = 0;
+};
+
+struct SweepPoint {
+  double fraction = 0;
+  std::map<std::string, Scores> scores;  ///< per target and "all"
+};
+
+struct ExperimentResult {
+  std::vector<std::string> keys;  ///< the targets in stage order, then "all"
+  std::vector<SweepPoint> sweep;  ///< one per fraction; the last is the full budget
+  std::map<std::string, std::optional<double>> demos_needed;  ///< nullopt: 100% never reached
+  std::vector<std::string> example_rules;  ///< the learned rule set H of rep 0, task 0 (full budget)
+  std::string example_task;
+  int reps = 0;
+  uint64_t seed = 0;
+  struct Timing {
+    std::vector<double> task_seconds;  ///< per training task: staged learning + planning the test task
+    double total_seconds = 0;
+  } timing;
+
+  const std::map<std::string, Scores>& full() const { return sweep.back().scores; }
+  std::string json() const;
+  std::string csv() const;
+  std::string svg() const;  ///< goal satisfaction (test) and rule match against demonstrations
+};
+
+/// Runs the experiment. Throws WorldError / ilp::TaskError / logic errors on unusable input.
+ExperimentResult run_paper_experiment(const World& world, const ExperimentOptions& opts = {});
+
+/// The paper's reported demonstrations needed (random sampling): target_z 40, tower_from 166,
+/// tower_site 37, all 243; hand-picked: 77 in all.
+const std::map<std::string, double>& paper_demos_needed();
+
+}  // namespace strata::domain

@@ -1,0 +1,43 @@
+// strata/domain/metrics.hpp — the paper's metrics: goal satisfaction, logical rule match (on
+// every ground query over a task's objects, sites and levels) and syntactic match up to renaming.
+#pragma once
+
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "strata/domain/world.hpp"
+
+namespace strata::domain {
+
+/// The clauses of `program` whose head is `pred` (any arity), written in standard syntax, each
+/// ending in '.'. Throws logic::ParseError.
+std::vector<std::string> clauses_of(std::string_view program, const std::string& pred);
+
+/// A rule set for evaluation: for each stage of `world.stages` in order, the learned clauses of
+/// its target when `learned` has them (followed by the stage's injected clauses), else H_GT's
+/// clauses for it.
+std::string combine_rules(const World& world, const std::map<std::string, std::vector<std::string>>& learned);
+
+/// Plans with `rules` and judges the plan's final state with H_GT. False when there is no plan.
+bool goal_satisfaction(const World& world, const BlockTask& task, std::string_view rules);
+
+struct RuleMatch {
+  bool equal = true;
+  size_t queries = 0;      ///< ground queries compared
+  size_t mismatches = 0;
+  std::string example;     ///< one query on which they differ (empty when equal)
+};
+
+/// `rules` against H_GT on every ground query of the task: target_z(B,Z) for each block and
+/// level, tower_from(T,Z) for each list of 1..4 distinct blocks and each level, anchor_neighbour(S)
+/// for each site, tower_site(L) for each list of 1..3 distinct sites (the targets of world.stages;
+/// any other target: no queries).
+RuleMatch rule_match(const World& world, const BlockTask& task, std::string_view rules);
+
+/// True when the clauses of `preds` in `learned` and in `reference` are the same sets up to
+/// variable renaming and the order of body literals.
+bool syntactic_match(std::string_view learned, std::string_view reference, const std::vector<std::string>& preds);
+
+}  // namespace strata::domain

@@ -1,0 +1,123 @@
+// strata/domain/world.hpp — the block-assembly world: its data files, catalogue and tasks.
+//
+// The world's data (datasets/block_assembly: bk.pl, h_gt.pl, objective.pl, catalogue.json,
+// stages.txt and the biases) is compiled into the library (embedded_world()), and can be read from
+// a directory instead (load_world()). A repetition of the paper's protocol deals the catalogue's
+// 60 blocks, disjointly, to 4 training tasks and 1 test task (generate_repetition()).
+//
+// Example:
+//   using namespace strata::domain;
+//   World w = embedded_world();
+//   Repetition r = generate_repetition(w.catalogue, /*seed=*/1, /*rep=*/0);
+//   std::string facts = task_facts(r.train[0], w.catalogue);   // block/1, material/2, ... blocked/1
+//   // program of the task under the ground truth: w.bk + facts + w.h_gt + w.objective
+//
+// Errors: load_world / parse_catalogue / parse_stages throw WorldError (file and reason).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace strata::domain {
+
+class WorldError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Block {
+  int id = 0;            ///< also the block's AprilTag id
+  std::string constant;  ///< b<id>
+  std::string material, color, shape;
+};
+
+struct Catalogue {
+  std::vector<std::string> materials, colors, shapes;
+  std::vector<Block> blocks;  ///< indexed by id
+  const Block& at(int id) const;
+};
+
+Catalogue parse_catalogue(std::string_view json, const std::string& file = "catalogue.json");
+
+/// One target of the staged learner: its name, its bias (Popper syntax) and the clauses injected
+/// into the background knowledge after it is learned.
+struct Stage {
+  std::string target;
+  std::string bias_file;  ///< as written in stages.txt (relative to the world's directory)
+  std::string bias;       ///< the bias text
+  std::vector<std::string> inject;
+};
+
+/// Parses stages.txt; `read_bias(path)` returns the text of a bias file named there.
+std::vector<Stage> parse_stages(std::string_view text, const std::string& file,
+                                const std::function<std::string(const std::string&)>& read_bias);
+
+struct World {
+  std::string bk, h_gt, objective;  ///< Prolog texts
+  Catalogue catalogue;
+  std::vector<Stage> stages;
+  std::vector<std::string> levels = {"z1", "z2", "z3", "z4"};
+  std::vector<std::string> sites = {"s11", "s12", "s13", "s21", "s22", "s23", "s31", "s32", "s33"};
+  std::string anchor = "s22";
+};
+
+/// The world compiled into the library (the repository's datasets/block_assembly).
+const World& embedded_world();
+/// Reads DIR/bk.pl, h_gt.pl, objective.pl, catalogue.json, stages.txt and the biases it names.
+World load_world(const std::string& dir);
+
+/// One task: its blocks (ids, ascending), which of them are distractors (no material/2 fact),
+/// its blocked sites and its goal heights.
+struct BlockTask {
+  std::string name;  ///< "rep<R>/task<T>" or "rep<R>/test"
+  bool test = false;
+  std::vector<int> blocks;
+  std::vector<int> distractors;
+  std::vector<std::string> blocked;
+  std::vector<int> heights;
+  bool is_distractor(int id) const;
+};
+
+struct Repetition {
+  int index = 0;
+  std::vector<BlockTask> train;  ///< 4 training tasks
+  BlockTask test;
+  std::string train_h, train_v;  ///< the horizontal and vertical anchor neighbours training uses
+};
+
+/// The paper's protocol, deterministic in (seed, rep): each material's blocks shuffled, training
+/// tasks of 3 stone, 3 brick, 2 glass and 4 distractors (heights 2,3,3), a test task of 3 stone,
+/// 3 brick, 2 glass, 1 wood and 3 distractors (heights 2,3,4), the distractors the blocks left
+/// over; training uses one horizontal and one vertical neighbour of the anchor and blocks the
+/// other two, the test task the reverse. Needs a catalogue of 15 blocks per material.
+Repetition generate_repetition(const Catalogue& cat, uint64_t seed, int rep);
+
+/// The task's facts: block/1, color/2, shape/2, material/2 (not for distractors), blocked/1,
+/// goal_heights/1, one clause a line, in a fixed order.
+std::string task_facts(const BlockTask& task, const Catalogue& cat);
+
+/// Deterministic pseudo-random numbers (splitmix64), the same on every platform.
+class Rng {
+ public:
+  explicit Rng(uint64_t seed) : s_(seed) {}
+  uint64_t next();
+  /// Uniform in [0, n), n > 0.
+  uint64_t below(uint64_t n);
+  double uniform();  ///< in [0, 1)
+  template <class T>
+  void shuffle(std::vector<T>& v) {
+    for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[below(i)]);
+  }
+
+ private:
+  uint64_t s_;
+};
+
+/// A seed derived from a seed and a few integers (stable).
+uint64_t derive_seed(uint64_t seed, uint64_t a, uint64_t b = 0, uint64_t c = 0);
+
+}  // namespace strata::domain

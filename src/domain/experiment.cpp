@@ -1,0 +1,363 @@
+// The paper's experiment.
+#include "strata/domain/experiment.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <sstream>
+#include <thread>
+#include <unordered_map>
+
+#include "strata/domain/demos.hpp"
+#include "strata/domain/metrics.hpp"
+#include "strata/domain/planner.hpp"
+#include "strata/domain/staged.hpp"
+
+namespace strata::domain {
+
+const std::map<std::string, double>& paper_demos_needed() {
+  static const std::map<std::string, double> m = {
+      {"target_z", 40}, {"tower_from", 166}, {"tower_site", 37}, {"all", 243}, {"all_hand_picked", 77}};
+  return m;
+}
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Memo of metric evaluations keyed by task and rule text (learned programs repeat a lot).
+class MetricCache {
+ public:
+  bool goal(const World& w, const BlockTask& t, const std::string& rules) {
+    return get(goal_, t.name + "\n" + rules, [&] { return goal_satisfaction(w, t, rules); });
+  }
+  bool match(const World& w, const BlockTask& t, const std::string& rules) {
+    return get(match_, t.name + "\n" + rules, [&] { return rule_match(w, t, rules).equal; });
+  }
+
+ private:
+  template <class F>
+  bool get(std::unordered_map<std::string, bool>& m, const std::string& key, F f) {
+    {
+      std::lock_guard<std::mutex> l(mu_);
+      auto it = m.find(key);
+      if (it != m.end()) return it->second;
+    }
+    bool v = f();
+    std::lock_guard<std::mutex> l(mu_);
+    m.emplace(key, v);
+    return v;
+  }
+  std::mutex mu_;
+  std::unordered_map<std::string, bool> goal_, match_;
+};
+
+struct Eval {
+  bool goal_train = false, goal_test = false, match = false, syntactic = false;
+  double examples = 0;
+};
+
+// Results of one training task: [fraction][key].
+struct TaskOutcome {
+  std::vector<std::map<std::string, Eval>> by_fraction;
+  std::vector<std::string> full_rules;
+  double task_seconds = 0;
+};
+
+std::string join_lines(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += x + "\n";
+  return s;
+}
+
+TaskOutcome run_task(const World& world, const Repetition& rep, size_t k, const ExperimentOptions& opts,
+                     MetricCache& cache) {
+  const BlockTask& task = rep.train[k];
+  const BlockTask& test = rep.test;
+  std::vector<std::string> targets = stage_targets(world);
+  auto demos = make_demonstrations(world, task);
+  auto pools = extract_examples(world, task, demos, targets);
+  uint64_t task_key = uint64_t(rep.index) * 16 + k;
+  std::map<std::string, std::vector<LabelledExample>> sampled;
+  for (const auto& t : targets) {
+    auto it = opts.negative_rate.find(t);
+    double rate = it == opts.negative_rate.end() ? 1.0 : it->second;
+    sampled[t] = subsample(pools[t], rate, opts.seed, t, task_key);
+  }
+  TaskOutcome out;
+  for (size_t fi = 0; fi < opts.fractions.size(); ++fi) {
+    double f = opts.fractions[fi];
+    bool full = fi + 1 == opts.fractions.size();
+    std::map<std::string, std::vector<LabelledExample>> exs;
+    for (const auto& t : targets) {
+      size_t n = size_t(std::ceil(f * double(sampled[t].size()) - 1e-9));
+      exs[t] = budget(sampled[t], n, derive_seed(opts.seed, stable_hash(t), task_key, 4));
+    }
+    std::map<std::string, Eval> ev;
+    StagedOptions so;
+    so.learn = opts.learn;
+    // (a) Each target alone, the earlier targets' H_GT in B; evaluated with H_GT for the others.
+    std::string joined;
+    for (const Stage& st : world.stages) {
+      StageResult r = learn_stage(world, task, st, joined, exs[st.target], so);
+      std::string rules = combine_rules(world, {{st.target, r.clauses}});
+      Eval e;
+      e.examples = double(exs[st.target].size());
+      e.goal_train = cache.goal(world, task, rules);
+      e.goal_test = cache.goal(world, test, rules);
+      e.match = cache.match(world, test, rules);
+      std::string mine = join_lines(r.clauses) + join_lines(st.inject);
+      e.syntactic = syntactic_match(mine, world.h_gt, {st.target});
+      ev[st.target] = e;
+      joined += join_lines(clauses_of(world.h_gt, st.target));
+    }
+    // (b) The staged learner over every target.
+    auto t0 = std::chrono::steady_clock::now();
+    if (full && !opts.export_dir.empty())
+      so.export_dir = opts.export_dir + "/rep" + std::to_string(rep.index) + "/task" + std::to_string(k);
+    StagedResult s = learn_staged(world, task, exs, so);
+    Eval e;
+    for (const auto& t : targets) e.examples += double(exs[t].size());
+    e.goal_test = cache.goal(world, test, s.rules);
+    if (full) out.task_seconds = seconds_since(t0);  // learning every target and planning the test task
+    e.goal_train = cache.goal(world, task, s.rules);
+    e.match = cache.match(world, test, s.rules);
+    e.syntactic = syntactic_match(s.rules, world.h_gt, targets);
+    ev["all"] = e;
+    if (full) {
+      for (const auto& line : std::vector<std::string>{s.rules}) {
+        std::istringstream in(line);
+        std::string l;
+        while (std::getline(in, l))
+          if (!l.empty()) out.full_rules.push_back(l);
+      }
+    }
+    out.by_fraction.push_back(std::move(ev));
+  }
+  return out;
+}
+
+std::string num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4f", x);
+  std::string s = buf;
+  while (s.size() > 1 && s.back() == '0') s.pop_back();
+  if (s.back() == '.') s.pop_back();
+  return s;
+}
+
+std::string jstr(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+
+}  // namespace
+
+ExperimentResult run_paper_experiment(const World& world, const ExperimentOptions& opts) {
+  if (opts.fractions.empty() || opts.fractions.back() != 1.0)
+    throw WorldError("experiment: the fractions must end with 1 (the full budget)");
+  auto t0 = std::chrono::steady_clock::now();
+  ExperimentResult res;
+  res.reps = opts.reps;
+  res.seed = opts.seed;
+  res.keys = stage_targets(world);
+  res.keys.push_back("all");
+  std::vector<Repetition> reps;
+  for (int r = 0; r < opts.reps; ++r) reps.push_back(generate_repetition(world.catalogue, opts.seed, r));
+  struct Unit {
+    size_t rep, task;
+  };
+  std::vector<Unit> units;
+  for (size_t r = 0; r < reps.size(); ++r)
+    for (size_t k = 0; k < reps[r].train.size(); ++k) units.push_back({r, k});
+  std::vector<TaskOutcome> outcomes(units.size());
+  MetricCache cache;
+  std::mutex mu;
+  size_t next = 0, done = 0;
+  std::exception_ptr error;
+  auto worker = [&] {
+    for (;;) {
+      size_t i;
+      {
+        std::lock_guard<std::mutex> l(mu);
+        if (next >= units.size() || error) return;
+        i = next++;
+      }
+      try {
+        outcomes[i] = run_task(world, reps[units[i].rep], units[i].task, opts, cache);
+      } catch (...) {
+        std::lock_guard<std::mutex> l(mu);
+        if (!error) error = std::current_exception();
+        return;
+      }
+      std::lock_guard<std::mutex> l(mu);
+      ++done;
+      if (opts.progress) {
+        const auto& full = outcomes[i].by_fraction.back().at("all");
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "[%zu/%zu] rep%zu/task%zu: all targets at the full budget: goal %s/%s, rule match %s (%.2f s)",
+                      done, units.size(), units[i].rep, units[i].task, full.goal_train ? "yes" : "no",
+                      full.goal_test ? "yes" : "no", full.match ? "yes" : "no", seconds_since(t0));
+        opts.progress(buf);
+      }
+    }
+  };
+  int jobs = std::max(1, opts.jobs);
+  if (jobs == 1) {
+    worker();
+  } else {
+    std::vector<std::thread> ts;
+    for (int j = 0; j < jobs; ++j) ts.emplace_back(worker);
+    for (auto& t : ts) t.join();
+  }
+  if (error) std::rethrow_exception(error);
+
+  for (size_t fi = 0; fi < opts.fractions.size(); ++fi) {
+    SweepPoint p;
+    p.fraction = opts.fractions[fi];
+    for (const auto& key : res.keys) {
+      Scores s;
+      for (const auto& o : outcomes) {
+        const Eval& e = o.by_fraction[fi].at(key);
+        s.goal_train += e.goal_train;
+        s.goal_test += e.goal_test;
+        s.rule_match += e.match;
+        s.syntactic += e.syntactic;
+        s.examples += e.examples;
+        ++s.evaluations;
+      }
+      double n = double(std::max<size_t>(1, s.evaluations));
+      s.goal_train /= n;
+      s.goal_test /= n;
+      s.rule_match /= n;
+      s.syntactic /= n;
+      s.examples /= n;
+      p.scores[key] = s;
+    }
+    res.sweep.push_back(std::move(p));
+  }
+  // Demonstrations needed: the examples at the smallest fraction from which on goal satisfaction
+  // (training and test) and rule match are all 100%.
+  for (const auto& key : res.keys) {
+    std::optional<double> need;
+    for (size_t fi = res.sweep.size(); fi-- > 0;) {
+      const Scores& s = res.sweep[fi].scores.at(key);
+      if (s.goal_train == 1 && s.goal_test == 1 && s.rule_match == 1)
+        need = s.examples;
+      else
+        break;
+    }
+    res.demos_needed[key] = need;
+  }
+  if (!outcomes.empty()) {
+    res.example_rules = outcomes.front().full_rules;
+    res.example_task = reps.front().train.front().name;
+  }
+  for (const auto& o : outcomes) res.timing.task_seconds.push_back(o.task_seconds);
+  res.timing.total_seconds = seconds_since(t0);
+  return res;
+}
+
+std::string ExperimentResult::json() const {
+  std::ostringstream o;
+  o << "{\n";
+  const auto& f = full();
+  for (const auto& key : keys) {
+    const Scores& s = f.at(key);
+    o << "  " << jstr(key) << ": {\"goal_satisfaction_train\": " << num(s.goal_train)
+      << ", \"goal_satisfaction_test\": " << num(s.goal_test) << ", \"rule_match\": " << num(s.rule_match)
+      << ", \"syntactic_match\": " << num(s.syntactic) << ", \"demos_needed\": "
+      << (demos_needed.at(key) ? num(*demos_needed.at(key)) : std::string("null"))
+      << ", \"demos_full_budget\": " << num(s.examples) << ", \"evaluations\": " << s.evaluations << "},\n";
+  }
+  o << "  \"paper_demos_needed\": {";
+  bool first = true;
+  for (const auto& [k, v] : paper_demos_needed()) {
+    o << (first ? "" : ", ") << jstr(k) << ": " << num(v);
+    first = false;
+  }
+  o << "},\n  \"reps\": " << reps << ",\n  \"seed\": " << seed << ",\n  \"sweep\": [\n";
+  for (size_t i = 0; i < sweep.size(); ++i) {
+    o << "    {\"fraction\": " << num(sweep[i].fraction);
+    for (const auto& key : keys) {
+      const Scores& s = sweep[i].scores.at(key);
+      o << ", " << jstr(key) << ": {\"demos\": " << num(s.examples) << ", \"goal_satisfaction_train\": " << num(s.goal_train)
+        << ", \"goal_satisfaction_test\": " << num(s.goal_test) << ", \"rule_match\": " << num(s.rule_match)
+        << ", \"syntactic_match\": " << num(s.syntactic) << "}";
+    }
+    o << "}" << (i + 1 < sweep.size() ? "," : "") << "\n";
+  }
+  o << "  ],\n  \"learned_rules\": {\"task\": " << jstr(example_task) << ", \"clauses\": [";
+  for (size_t i = 0; i < example_rules.size(); ++i) o << (i ? ", " : "") << jstr(example_rules[i]);
+  o << "]}\n}\n";
+  return o.str();
+}
+
+std::string ExperimentResult::csv() const {
+  std::ostringstream o;
+  o << "key,fraction,demos,goal_satisfaction_train,goal_satisfaction_test,rule_match,syntactic_match\n";
+  for (const auto& p : sweep)
+    for (const auto& key : keys) {
+      const Scores& s = p.scores.at(key);
+      o << key << "," << num(p.fraction) << "," << num(s.examples) << "," << num(s.goal_train) << ","
+        << num(s.goal_test) << "," << num(s.rule_match) << "," << num(s.syntactic) << "\n";
+    }
+  return o.str();
+}
+
+std::string ExperimentResult::svg() const {
+  // Two panels side by side: goal satisfaction on the test tasks, and rule match, each against
+  // the number of demonstrations (log-free linear axis up to the largest count).
+  const int W = 1020, H = 380, pw = 380, ph = 260, top = 50, left0 = 70, gap = 70;
+  const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#d62728", "#8c564b"};
+  double xmax = 1;
+  for (const auto& p : sweep)
+    for (const auto& key : keys) xmax = std::max(xmax, p.scores.at(key).examples);
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
+    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  const char* titles[] = {"Goal satisfaction (test tasks)", "Logical rule match (test tasks)"};
+  for (int panel = 0; panel < 2; ++panel) {
+    int x0 = left0 + panel * (pw + gap), y0 = top;
+    o << "<text x=\"" << x0 + pw / 2 << "\" y=\"" << y0 - 15 << "\" text-anchor=\"middle\" font-size=\"14\">"
+      << titles[panel] << "</text>\n";
+    o << "<rect x=\"" << x0 << "\" y=\"" << y0 << "\" width=\"" << pw << "\" height=\"" << ph
+      << "\" fill=\"none\" stroke=\"black\"/>\n";
+    for (int t = 0; t <= 4; ++t) {
+      double v = t / 4.0;
+      int y = y0 + ph - int(v * ph);
+      o << "<line x1=\"" << x0 - 4 << "\" y1=\"" << y << "\" x2=\"" << x0 << "\" y2=\"" << y << "\" stroke=\"black\"/>"
+        << "<text x=\"" << x0 - 8 << "\" y=\"" << y + 4 << "\" text-anchor=\"end\">" << int(v * 100) << "%</text>\n";
+      int x = x0 + int(v * pw);
+      o << "<line x1=\"" << x << "\" y1=\"" << y0 + ph << "\" x2=\"" << x << "\" y2=\"" << y0 + ph + 4
+        << "\" stroke=\"black\"/><text x=\"" << x << "\" y=\"" << y0 + ph + 18 << "\" text-anchor=\"middle\">"
+        << num(std::round(v * xmax)) << "</text>\n";
+    }
+    o << "<text x=\"" << x0 + pw / 2 << "\" y=\"" << y0 + ph + 36
+      << "\" text-anchor=\"middle\">demonstrations (pos/neg examples per task)</text>\n";
+    for (size_t k = 0; k < keys.size(); ++k) {
+      o << "<polyline fill=\"none\" stroke-width=\"2\" stroke=\"" << colours[k % 6] << "\" points=\"";
+      for (const auto& p : sweep) {
+        const Scores& s = p.scores.at(keys[k]);
+        double v = panel == 0 ? s.goal_test : s.rule_match;
+        o << num(x0 + s.examples / xmax * pw) << "," << num(y0 + ph - v * ph) << " ";
+      }
+      o << "\"/>\n";
+      if (panel == 1)
+        o << "<text x=\"" << x0 + pw + 8 << "\" y=\"" << y0 + 14 + int(k) * 16 << "\" fill=\"" << colours[k % 6]
+          << "\">" << keys[k] << "</text>\n";
+    }
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
+}  // namespace strata::domain

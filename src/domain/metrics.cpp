@@ -1,0 +1,240 @@
+// The paper's metrics.
+#include "strata/domain/metrics.hpp"
+
+#include <algorithm>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <unordered_map>
+
+#include "strata/domain/planner.hpp"
+#include "strata/domain/program.hpp"
+#include "strata/logic/parser.hpp"
+#include "strata/logic/writer.hpp"
+
+namespace strata::domain {
+
+namespace {
+
+const logic::Ast& head_of(const logic::Ast& clause) {
+  return clause.is_compound(":-", 2) ? clause.args[0] : clause;
+}
+
+void flatten_body(const logic::Ast& b, std::vector<logic::Ast>& out) {
+  if (b.is_compound(",", 2)) {
+    flatten_body(b.args[0], out);
+    flatten_body(b.args[1], out);
+  } else {
+    out.push_back(b);
+  }
+}
+
+// A variable bijection between two clauses, extended as terms are matched.
+struct Bijection {
+  std::map<std::string, std::string> ab, ba;
+};
+
+bool match_term(const logic::Ast& a, const logic::Ast& b, Bijection& m) {
+  using K = logic::Ast::Kind;
+  if (a.kind != b.kind) return false;
+  switch (a.kind) {
+    case K::Var: {
+      auto ia = m.ab.find(a.name);
+      auto ib = m.ba.find(b.name);
+      if (ia == m.ab.end() && ib == m.ba.end()) {
+        m.ab[a.name] = b.name;
+        m.ba[b.name] = a.name;
+        return true;
+      }
+      return ia != m.ab.end() && ib != m.ba.end() && ia->second == b.name && ib->second == a.name;
+    }
+    case K::Int:
+      return a.ival == b.ival;
+    case K::Float:
+      return a.fval == b.fval;
+    default:
+      break;
+  }
+  if (a.name != b.name || a.args.size() != b.args.size() || bool(a.tail) != bool(b.tail)) return false;
+  for (size_t i = 0; i < a.args.size(); ++i)
+    if (!match_term(a.args[i], b.args[i], m)) return false;
+  return !a.tail || match_term(*a.tail, *b.tail, m);
+}
+
+bool match_body(const std::vector<logic::Ast>& a, const std::vector<logic::Ast>& b, size_t i,
+                std::vector<bool>& used, const Bijection& m) {
+  if (i == a.size()) return true;
+  for (size_t j = 0; j < b.size(); ++j) {
+    if (used[j]) continue;
+    Bijection m2 = m;
+    if (!match_term(a[i], b[j], m2)) continue;
+    used[j] = true;
+    if (match_body(a, b, i + 1, used, m2)) return true;
+    used[j] = false;
+  }
+  return false;
+}
+
+// Equal up to variable renaming and the order of body literals.
+bool same_clause(const logic::Ast& a, const logic::Ast& b) {
+  std::vector<logic::Ast> ba, bb;
+  if (a.is_compound(":-", 2)) flatten_body(a.args[1], ba);
+  if (b.is_compound(":-", 2)) flatten_body(b.args[1], bb);
+  if (ba.size() != bb.size()) return false;
+  Bijection m;
+  if (!match_term(head_of(a), head_of(b), m)) return false;
+  std::vector<bool> used(bb.size(), false);
+  return match_body(ba, bb, 0, used, m);
+}
+
+const std::string& pred_name(const logic::Ast& clause) { return head_of(clause).name; }
+
+}  // namespace
+
+std::vector<std::string> clauses_of(std::string_view program, const std::string& pred) {
+  logic::OpTable ops;
+  std::vector<std::string> out;
+  for (const auto& rc : logic::parse_program(program, "rules.pl", ops)) {
+    if (rc.term.is_compound(":-", 1)) continue;  // directive
+    if (pred_name(rc.term) == pred) out.push_back(logic::format_term(rc.term, ops) + ".");
+  }
+  return out;
+}
+
+std::string combine_rules(const World& world, const std::map<std::string, std::vector<std::string>>& learned) {
+  std::string s;
+  for (const Stage& st : world.stages) {
+    auto it = learned.find(st.target);
+    if (it != learned.end()) {
+      for (const auto& c : it->second) s += c + "\n";
+      for (const auto& c : st.inject) s += c + "\n";
+    } else {
+      for (const auto& c : clauses_of(world.h_gt, st.target)) s += c + "\n";
+    }
+  }
+  return s;
+}
+
+bool goal_satisfaction(const World& world, const BlockTask& task, std::string_view rules) {
+  Planner p(world, task, rules);
+  auto plan = p.first();
+  if (!plan) return false;
+  Simulator sim(world, task);
+  return sim.execute(plan->actions).goal;
+}
+
+namespace {
+
+struct QuerySet {
+  std::vector<std::string> queries;
+};
+
+// Every ground query of the task, for the targets of the stage list.
+std::vector<std::string> ground_queries(const World& world, const BlockTask& task) {
+  std::vector<std::string> q;
+  std::vector<std::string> blocks;
+  for (int id : task.blocks) blocks.push_back(world.catalogue.at(id).constant);
+  auto has = [&](const char* t) {
+    for (const auto& s : world.stages)
+      if (s.target == t) return true;
+    return false;
+  };
+  if (has("target_z"))
+    for (const auto& b : blocks)
+      for (const auto& z : world.levels) q.push_back("target_z(" + b + "," + z + ")");
+  if (has("anchor_neighbour"))
+    for (const auto& s : world.sites) q.push_back("anchor_neighbour(" + s + ")");
+  std::function<void(const std::vector<std::string>&, size_t, std::vector<std::string>&, std::vector<bool>&,
+                     const std::function<void(const std::vector<std::string>&)>&)>
+      tuples = [&](const std::vector<std::string>& pool, size_t max, std::vector<std::string>& cur,
+                   std::vector<bool>& used, const std::function<void(const std::vector<std::string>&)>& f) {
+        if (!cur.empty()) f(cur);
+        if (cur.size() == max) return;
+        for (size_t i = 0; i < pool.size(); ++i) {
+          if (used[i]) continue;
+          used[i] = true;
+          cur.push_back(pool[i]);
+          tuples(pool, max, cur, used, f);
+          cur.pop_back();
+          used[i] = false;
+        }
+      };
+  if (has("tower_site")) {
+    std::vector<std::string> cur;
+    std::vector<bool> used(world.sites.size(), false);
+    tuples(world.sites, 3, cur, used, [&](const std::vector<std::string>& l) { q.push_back("tower_site(" + prolog_list(l) + ")"); });
+  }
+  if (has("tower_from")) {
+    std::vector<std::string> cur;
+    std::vector<bool> used(blocks.size(), false);
+    tuples(blocks, world.levels.size(), cur, used, [&](const std::vector<std::string>& l) {
+      for (const auto& z : world.levels) q.push_back("tower_from(" + prolog_list(l) + "," + z + ")");
+    });
+  }
+  return q;
+}
+
+std::vector<bool> truth(const World& world, const BlockTask& task, std::string_view rules,
+                        const std::vector<std::string>& queries) {
+  TaskProgram p(world, task, rules, 200'000);
+  std::vector<bool> out;
+  out.reserve(queries.size());
+  for (const auto& q : queries) out.push_back(p.holds(q));
+  return out;
+}
+
+}  // namespace
+
+RuleMatch rule_match(const World& world, const BlockTask& task, std::string_view rules) {
+  static std::mutex mu;
+  static std::unordered_map<std::string, std::shared_ptr<std::pair<std::vector<std::string>, std::vector<bool>>>> gt_cache;
+  std::string key = task_facts(task, world.catalogue) + "\n" + world.h_gt + world.bk;
+  std::shared_ptr<std::pair<std::vector<std::string>, std::vector<bool>>> ref;
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    auto it = gt_cache.find(key);
+    if (it != gt_cache.end()) ref = it->second;
+  }
+  if (!ref) {
+    auto qs = ground_queries(world, task);
+    auto t = truth(world, task, world.h_gt, qs);
+    ref = std::make_shared<std::pair<std::vector<std::string>, std::vector<bool>>>(std::move(qs), std::move(t));
+    std::lock_guard<std::mutex> lock(mu);
+    gt_cache.emplace(key, ref);
+  }
+  RuleMatch m;
+  auto mine = truth(world, task, rules, ref->first);
+  m.queries = mine.size();
+  for (size_t i = 0; i < mine.size(); ++i)
+    if (mine[i] != ref->second[i]) {
+      if (m.mismatches++ == 0) m.example = ref->first[i] + (ref->second[i] ? " (true under H_GT)" : " (false under H_GT)");
+    }
+  m.equal = m.mismatches == 0;
+  return m;
+}
+
+bool syntactic_match(std::string_view learned, std::string_view reference, const std::vector<std::string>& preds) {
+  logic::OpTable ops;
+  auto read = [&](std::string_view text) {
+    std::vector<logic::Ast> v;
+    for (auto& rc : logic::parse_program(text, "rules.pl", ops)) {
+      if (rc.term.is_compound(":-", 1)) continue;
+      if (std::find(preds.begin(), preds.end(), pred_name(rc.term)) == preds.end()) continue;
+      v.push_back(std::move(rc.term));
+    }
+    return v;
+  };
+  std::vector<logic::Ast> a = read(learned), b = read(reference);
+  if (a.size() != b.size()) return false;
+  std::vector<bool> used(b.size(), false);
+  for (const auto& c : a) {
+    bool found = false;
+    for (size_t j = 0; j < b.size() && !found; ++j)
+      if (!used[j] && same_clause(c, b[j])) used[j] = found = true;
+    if (!found) return false;
+  }
+  return true;
+}
+
+}  // namespace strata::domain

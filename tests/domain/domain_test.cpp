@@ -1,0 +1,272 @@
+// Tests of the block-assembly world: generator, planner, simulator, demonstrations, metrics,
+// Popper export, and (with the ilp layer) the staged learner.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "strata/domain/demos.hpp"
+#include "strata/domain/metrics.hpp"
+#include "strata/domain/planner.hpp"
+#include "strata/domain/program.hpp"
+#include "strata/domain/world.hpp"
+#ifdef STRATA_DOMAIN_HAVE_ILP
+#include "strata/domain/staged.hpp"
+#endif
+
+using namespace strata::domain;
+
+namespace {
+
+const World& W() { return embedded_world(); }
+
+int count_material(const BlockTask& t, const std::string& m) {
+  int n = 0;
+  for (int id : t.blocks)
+    if (!t.is_distractor(id) && W().catalogue.at(id).material == m) ++n;
+  return n;
+}
+
+std::string read(const std::string& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+TEST(DomainWorld, EmbeddedMatchesTheRepositoryFiles) {
+  World disk = load_world(std::string(STRATA_SOURCE_DIR) + "/datasets/block_assembly");
+  EXPECT_EQ(disk.bk, W().bk);
+  EXPECT_EQ(disk.h_gt, W().h_gt);
+  EXPECT_EQ(disk.objective, W().objective);
+  ASSERT_EQ(W().catalogue.blocks.size(), 60u);
+  EXPECT_EQ(W().catalogue.at(17).constant, "b17");
+  EXPECT_EQ(W().catalogue.at(17).material, "brick");  // 17 = 1*15 + 0*3 + 2
+  EXPECT_EQ(W().catalogue.at(17).shape, "prism");
+  ASSERT_GE(W().stages.size(), 3u);
+  EXPECT_EQ(W().stages.front().target, "target_z");
+  EXPECT_EQ(W().stages.back().target, "tower_site");
+  EXPECT_EQ(W().stages.front().inject.size(), 1u);
+}
+
+TEST(DomainGenerator, CountsHeightsBlockedSitesAndDisjointIdentities) {
+  for (int rep = 0; rep < 10; ++rep) {
+    Repetition r = generate_repetition(W().catalogue, 7, rep);
+    ASSERT_EQ(r.train.size(), 4u);
+    std::set<int> all;
+    std::vector<const BlockTask*> tasks;
+    for (const auto& t : r.train) tasks.push_back(&t);
+    tasks.push_back(&r.test);
+    for (const BlockTask* t : tasks) {
+      EXPECT_EQ(t->blocks.size(), 12u) << t->name;
+      for (int id : t->blocks) EXPECT_TRUE(all.insert(id).second) << "block " << id << " dealt twice";
+      EXPECT_EQ(count_material(*t, "stone"), 3);
+      EXPECT_EQ(count_material(*t, "brick"), 3);
+      EXPECT_EQ(count_material(*t, "glass"), 2);
+      EXPECT_EQ(count_material(*t, "wood"), t->test ? 1 : 0);
+      EXPECT_EQ(t->distractors.size(), t->test ? 3u : 4u);
+      EXPECT_EQ(t->heights, t->test ? (std::vector<int>{2, 3, 4}) : (std::vector<int>{2, 3, 3}));
+      ASSERT_EQ(t->blocked.size(), 2u);
+      for (const auto& s : t->blocked) {
+        bool training_site = s == r.train_h || s == r.train_v;
+        EXPECT_EQ(training_site, t->test) << t->name << " blocks " << s;
+      }
+    }
+    EXPECT_EQ(all.size(), 60u);
+    EXPECT_TRUE(r.train_h == "s21" || r.train_h == "s23");
+    EXPECT_TRUE(r.train_v == "s12" || r.train_v == "s32");
+  }
+}
+
+TEST(DomainGenerator, Deterministic) {
+  Repetition a = generate_repetition(W().catalogue, 3, 2), b = generate_repetition(W().catalogue, 3, 2);
+  Repetition c = generate_repetition(W().catalogue, 4, 2);
+  EXPECT_EQ(task_facts(a.train[1], W().catalogue), task_facts(b.train[1], W().catalogue));
+  EXPECT_EQ(task_facts(a.test, W().catalogue), task_facts(b.test, W().catalogue));
+  EXPECT_NE(task_facts(a.test, W().catalogue), task_facts(c.test, W().catalogue));
+  // Distractors have no material fact.
+  std::string f = task_facts(a.test, W().catalogue);
+  for (int id : a.test.distractors) {
+    std::string b0 = W().catalogue.at(id).constant;
+    EXPECT_EQ(f.find("material(" + b0 + ","), std::string::npos);
+    EXPECT_NE(f.find("color(" + b0 + ","), std::string::npos);
+  }
+}
+
+TEST(DomainPlanner, GroundTruthPlanOnTheTestTask) {
+  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  Planner p(W(), r.test, W().h_gt);
+  auto plan = p.first();
+  ASSERT_TRUE(plan.has_value());
+  ASSERT_EQ(plan->towers.size(), 3u);
+  EXPECT_EQ(plan->sites[0], "s22");
+  std::set<std::string> others(plan->sites.begin() + 1, plan->sites.end());
+  EXPECT_EQ(others, (std::set<std::string>{r.test.blocked[0] == "s21" || r.test.blocked[1] == "s21" ? "s23" : "s21",
+                                           r.test.blocked[0] == "s12" || r.test.blocked[1] == "s12" ? "s32" : "s12"}));
+  ASSERT_EQ(plan->actions.size(), 18u);  // 9 blocks, a pick and a place each
+  const std::vector<std::string> order = {"stone", "brick", "glass", "wood"};
+  size_t i = 0;
+  for (size_t t = 0; t < plan->towers.size(); ++t) {
+    EXPECT_EQ(plan->towers[t].size(), size_t(r.test.heights[t]));
+    for (size_t k = 0; k < plan->towers[t].size(); ++k) {
+      const Action& pick = plan->actions[i++];
+      const Action& place = plan->actions[i++];
+      EXPECT_EQ(pick.text(), "pick(" + plan->towers[t][k] + ")");
+      EXPECT_EQ(place.text(), "place(" + plan->towers[t][k] + "," + plan->sites[t] + ",z" + std::to_string(k + 1) + ")");
+      int id = std::stoi(plan->towers[t][k].substr(1));
+      EXPECT_EQ(W().catalogue.at(id).material, order[k]);
+      EXPECT_FALSE(r.test.is_distractor(id));
+    }
+  }
+  Simulator sim(W(), r.test);
+  Execution e = sim.execute(plan->actions);
+  EXPECT_TRUE(e.valid) << e.error;
+  EXPECT_TRUE(e.goal);
+  EXPECT_EQ(e.states.size(), 19u);
+}
+
+TEST(DomainSimulator, TransitionFunction) {
+  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  Simulator sim(W(), r.train[0]);
+  State s = sim.initial();
+  std::string a = W().catalogue.at(r.train[0].blocks[0]).constant, b = W().catalogue.at(r.train[0].blocks[1]).constant;
+  std::string why;
+  EXPECT_FALSE(sim.apply(s, {Action::Kind::place, a, "s22", "z1"}, &why));  // not held
+  ASSERT_TRUE(sim.apply(s, {Action::Kind::pick, a, "", ""}, &why)) << why;
+  EXPECT_FALSE(sim.apply(s, {Action::Kind::pick, b, "", ""}, &why));         // hand full
+  EXPECT_FALSE(sim.apply(s, {Action::Kind::place, a, "s22", "z2"}, &why));   // floating
+  ASSERT_TRUE(sim.apply(s, {Action::Kind::place, a, "s22", "z1"}, &why)) << why;
+  ASSERT_TRUE(sim.apply(s, {Action::Kind::pick, b, "", ""}, &why));
+  ASSERT_TRUE(sim.apply(s, {Action::Kind::place, b, "s22", "z2"}, &why)) << why;
+  EXPECT_FALSE(sim.apply(s, {Action::Kind::pick, a, "", ""}, &why));         // not clear
+  EXPECT_EQ(s.at[b].level, 2);
+  EXPECT_FALSE(sim.goal_satisfied(s));
+  EXPECT_FALSE(sim.goal_satisfied(sim.initial()));
+}
+
+TEST(DomainDemonstrations, PositivesAreEveryGroundTruthPlanNegativesFail) {
+  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  const BlockTask& t = r.train[0];
+  auto demos = make_demonstrations(W(), t);
+  size_t pos = 0;
+  std::set<std::string> kinds;
+  for (const auto& d : demos) {
+    pos += d.positive;
+    kinds.insert(d.kind);
+  }
+  // 3! stone orders x 3! brick orders x 2 glass orders x 2 orders of the two neighbour sites.
+  EXPECT_EQ(pos, 144u);
+  EXPECT_EQ(kinds, (std::set<std::string>{"plan", "swap", "distractor", "site"}));
+  Simulator sim(W(), t);
+  for (size_t i = 0; i < demos.size(); i += 97) EXPECT_EQ(sim.execute(demos[i].actions).goal, demos[i].positive) << i;
+  auto exs = extract_examples(W(), t, demos, {"target_z", "tower_from", "anchor_neighbour", "tower_site"});
+  size_t zpos = 0;
+  for (const auto& e : exs["target_z"]) zpos += e.positive;
+  EXPECT_EQ(zpos, 8u);  // the 8 labelled blocks at their levels
+  TaskProgram gt(W(), t, W().h_gt);
+  for (const auto& [target, v] : exs)
+    for (size_t i = 0; i < v.size(); i += 7) EXPECT_EQ(gt.holds(v[i].atom), v[i].positive) << v[i].atom;
+  // Subsampling keeps every positive; the same seed gives the same examples.
+  auto a = subsample(exs["tower_from"], 0.2, 5, "tower_from", 0), b = subsample(exs["tower_from"], 0.2, 5, "tower_from", 0);
+  EXPECT_EQ(exs_text(a), exs_text(b));
+  size_t apos = 0;
+  for (const auto& e : a) apos += e.positive;
+  size_t allpos = 0;
+  for (const auto& e : exs["tower_from"]) allpos += e.positive;
+  EXPECT_EQ(apos, allpos);
+  EXPECT_LT(a.size(), exs["tower_from"].size());
+  auto c = budget(a, 10, 5);
+  EXPECT_EQ(c.size(), 10u);
+  size_t cpos = 0;
+  for (const auto& e : c) cpos += e.positive;
+  EXPECT_GE(cpos, 1u);
+  EXPECT_LE(cpos, 9u);
+}
+
+TEST(DomainMetrics, GroundTruthScoresFullAWrongProgramDoesNot) {
+  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  EXPECT_TRUE(goal_satisfaction(W(), r.test, W().h_gt));
+  RuleMatch gt = rule_match(W(), r.test, W().h_gt);
+  EXPECT_TRUE(gt.equal);
+  EXPECT_GT(gt.queries, 50000u);
+  EXPECT_TRUE(syntactic_match(W().h_gt, W().h_gt, {"target_z", "tower_from", "tower_site"}));
+
+  // A hand-made wrong program: a non-recursive tower_from (towers of height 2 and 3 only) and
+  // glass at z3 learned as "any block at z3 that is not brick or stone" missing.
+  std::map<std::string, std::vector<std::string>> wrong = {
+      {"tower_from",
+       {"tower_from(L,Z):-head(L,H),target_z(H,Z),tail(L,R),empty(R).",
+        "tower_from(L,Z):-head(L,H),target_z(H,Z),tail(L,R),succ_z(Z,Z2),head(R,H2),target_z(H2,Z2),tail(R,R2),empty(R2).",
+        "tower_from(L,Z):-head(L,H),target_z(H,Z),tail(L,R),succ_z(Z,Z2),head(R,H2),target_z(H2,Z2),tail(R,R2),succ_z(Z2,Z3),head(R2,H3),target_z(H3,Z3),tail(R2,R3),empty(R3)."}}};
+  std::string rules = combine_rules(W(), wrong);
+  EXPECT_TRUE(goal_satisfaction(W(), r.train[0], rules));   // enough for training's heights
+  EXPECT_FALSE(goal_satisfaction(W(), r.test, rules));      // not for a tower of 4
+  RuleMatch m = rule_match(W(), r.test, rules);
+  EXPECT_FALSE(m.equal);
+  EXPECT_GT(m.mismatches, 0u);
+  EXPECT_FALSE(syntactic_match(rules, W().h_gt, {"tower_from"}));
+  EXPECT_TRUE(syntactic_match(rules, W().h_gt, {"target_z", "tower_site"}));
+
+  // Renaming and body order do not matter to the syntactic match; a missing clause does.
+  EXPECT_TRUE(syntactic_match("tower_site(A):-tail(A,C),goal_anchor(B),head(A,B),empty(C).\n"
+                              "tower_site(X):-head(X,Y),free(Y),anchor_neighbour(Y),tail(X,W),tower_site(W).",
+                              W().h_gt, {"tower_site"}));
+  EXPECT_FALSE(syntactic_match("tower_site(A):-head(A,B),goal_anchor(B),tail(A,C),empty(C).", W().h_gt,
+                               {"tower_site"}));
+  // A target_z that sends glass to z2 fails every metric.
+  std::map<std::string, std::vector<std::string>> wrong_z = {
+      {"target_z",
+       {"target_z(B,Z):-material(B,M),stone(M),z1(Z).", "target_z(B,Z):-material(B,M),brick(M),z2(Z).",
+        "target_z(B,Z):-material(B,M),glass(M),z2(Z)."}}};
+  std::string rz = combine_rules(W(), wrong_z);
+  EXPECT_FALSE(goal_satisfaction(W(), r.test, rz));
+  EXPECT_FALSE(rule_match(W(), r.test, rz).equal);
+}
+
+TEST(DomainPopper, ExportedTaskDirectory) {
+  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  std::string dir = (std::filesystem::temp_directory_path() / "strata_domain_test_export").string();
+  std::filesystem::remove_all(dir);
+  std::vector<LabelledExample> ex = {{"tower_site([s22])", true}, {"tower_site([s11,s22])", false}};
+  write_popper_task(dir, W().bk + task_facts(r.train[0], W().catalogue), exs_text(ex), W().stages.back().bias);
+  EXPECT_EQ(read(dir + "/exs.pl"), "pos(tower_site([s22])).\nneg(tower_site([s11,s22])).\n");
+  EXPECT_NE(read(dir + "/bk.pl").find("goal_heights([2,3,3])."), std::string::npos);
+  EXPECT_NE(read(dir + "/bias.pl").find("head_pred(tower_site,1)."), std::string::npos);
+#ifdef STRATA_DOMAIN_HAVE_ILP
+  strata::ilp::Task t = strata::ilp::read_task(dir);
+  EXPECT_EQ(t.bias.head.name, "tower_site");
+  EXPECT_EQ(t.examples.size(), 2u);
+#endif
+  std::filesystem::remove_all(dir);
+}
+
+#ifdef STRATA_DOMAIN_HAVE_ILP
+TEST(DomainStaged, LearnsTheGroundTruthFromOneTrainingTask) {
+  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  const BlockTask& t = r.train[0];
+  auto demos = make_demonstrations(W(), t);
+  auto pools = extract_examples(W(), t, demos, stage_targets(W()));
+  std::map<std::string, std::vector<LabelledExample>> exs;
+  for (auto& [k, v] : pools) exs[k] = subsample(v, 0.5, 1, k, 0);
+  std::string dir = (std::filesystem::temp_directory_path() / "strata_domain_test_staged").string();
+  std::filesystem::remove_all(dir);
+  StagedOptions o;
+  o.export_dir = dir;
+  StagedResult s = learn_staged(W(), t, exs, o);
+  for (const auto& st : s.stages) EXPECT_TRUE(st.found) << st.target;
+  EXPECT_TRUE(rule_match(W(), r.test, s.rules).equal);
+  EXPECT_TRUE(goal_satisfaction(W(), r.test, s.rules));
+  // Each exported stage is a Popper task whose bk holds the earlier stages' clauses.
+  std::string bk = read(dir + "/tower_from/bk.pl");
+  EXPECT_NE(bk.find("target_z(B,Z) :- material(B,M), wood(M), z4(Z)."), std::string::npos);
+  EXPECT_EQ(read(dir + "/target_z/bk.pl").find("target_z("), std::string::npos);
+  strata::ilp::Task pt = strata::ilp::read_task(dir + "/tower_site");
+  strata::ilp::LearnResult again = strata::ilp::learn(pt);
+  EXPECT_EQ(again.program, s.learned["tower_site"]);
+  std::filesystem::remove_all(dir);
+}
+#endif
