@@ -42,6 +42,19 @@ static const Command kCommands[] = {
     {"perception-report", "perception-report [--calibration C.json] [--scenes N] [--levels 0,1,2,3] [--knobs K,...] [--out DIR]",
      "recall, wrong ids, attribute accuracy and calibration per noise knob and level, and timings", cmd_perception_report},
 #endif
+#ifdef STRATA_HAVE_domain
+    {"block-plan", "block-plan [--rules H.pl] [--seed S] [--rep R] [--task T|test] [--world DIR]",
+     "the block world's crisp plan for a generated task under a rule set (default H_GT), as pick/place actions",
+     cmd_block_plan},
+#ifdef STRATA_HAVE_ilp
+    {"train", "train [--seed S] [--rep R] [--task T] [--export DIR] [--timeout S] [--world DIR] --out H.pl",
+     "learn the block world's rule set H (every stage of stages.txt) from generated demonstrations", cmd_train},
+    {"experiment", "experiment paper [--reps N] [--seed S] [--out DIR] [--export DIR] [--jobs J] "
+                   "[--fractions F,...] [--timeout S] [--world DIR] [--quiet]",
+     "the paper's experiment: goal satisfaction, rule match and demonstrations needed; results.json/csv/svg",
+     cmd_experiment},
+#endif
+#endif
 #ifdef STRATA_HAVE_plan
     {"plan", "plan --rules H.pl --atoms ATOMS.pl|IMAGE [--heights 2,3,4] [--k N] [--min-prob P] [--json] [--stages] "
              "[--bk FILE|none] [--objective FILE|none] [--calibration C.json] [--timeout S] [--max-expansions N] "

@@ -1,0 +1,209 @@
+// strata train / experiment / block-plan: the block-assembly world (the domain layer).
+#ifdef STRATA_HAVE_domain
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cli.hpp"
+#include "strata/domain/demos.hpp"
+#include "strata/domain/metrics.hpp"
+#include "strata/domain/planner.hpp"
+#include "strata/domain/world.hpp"
+#ifdef STRATA_HAVE_ilp
+#include "strata/domain/experiment.hpp"
+#include "strata/domain/staged.hpp"
+#endif
+
+namespace strata::cli {
+
+namespace {
+
+using namespace strata::domain;
+
+const World& world_of(const Args& a, World& storage) {
+  if (auto d = a.get("world")) {
+    storage = load_world(*d);
+    return storage;
+  }
+  return embedded_world();
+}
+
+const BlockTask& pick_task(const Repetition& r, const std::string& which) {
+  if (which == "test") return r.test;
+  char* end = nullptr;
+  long k = std::strtol(which.c_str(), &end, 10);
+  if (which.empty() || *end || k < 0 || size_t(k) >= r.train.size())
+    throw UsageError("--task needs 0.." + std::to_string(r.train.size() - 1) + " or 'test', got '" + which + "'");
+  return r.train[size_t(k)];
+}
+
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream o(path, std::ios::binary);
+  o << text;
+  if (!o) throw std::runtime_error(path + ": cannot write");
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string pct(double x) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%.0f%%", x * 100);
+  return b;
+}
+
+}  // namespace
+
+int cmd_block_plan(const std::vector<std::string>& argv) {
+  Args a(argv, {});
+  a.check_known({"rules", "seed", "rep", "task", "world"});
+  World storage;
+  const World& w = world_of(a, storage);
+  Repetition r = generate_repetition(w.catalogue, a.get_u64("seed", 1), int(a.get_u64("rep", 0)));
+  const BlockTask& t = pick_task(r, a.get_or("task", "test"));
+  std::string rules = a.has("rules") ? read_file(*a.get("rules")) : w.h_gt;
+  Planner p(w, t, rules);
+  auto plan = p.first();
+  std::fprintf(stderr, "task %s: heights", t.name.c_str());
+  for (int h : t.heights) std::fprintf(stderr, " %d", h);
+  std::fprintf(stderr, ", blocked");
+  for (const auto& s : t.blocked) std::fprintf(stderr, " %s", s.c_str());
+  std::fprintf(stderr, "\n");
+  if (!plan) {
+    std::printf("no plan\n");
+    return 1;
+  }
+  for (size_t i = 0; i < plan->towers.size(); ++i) {
+    std::string line = "% tower at " + plan->sites[i] + ":";
+    for (const auto& b : plan->towers[i]) {
+      const Block& blk = w.catalogue.at(std::stoi(b.substr(1)));
+      line += " " + b + "(" + (t.is_distractor(blk.id) ? std::string("?") : blk.material) + ")";
+    }
+    std::printf("%s\n", line.c_str());
+  }
+  for (const Action& act : plan->actions) std::printf("%s\n", act.text().c_str());
+  Simulator sim(w, t);
+  Execution e = sim.execute(plan->actions);
+  std::printf("%% goal satisfied under H_GT: %s\n", e.goal ? "yes" : "no");
+  return e.goal ? 0 : 1;
+}
+
+#ifdef STRATA_HAVE_ilp
+
+int cmd_train(const std::vector<std::string>& argv) {
+  Args a(argv, {});
+  a.check_known({"seed", "rep", "task", "out", "export", "world", "timeout"});
+  if (!a.has("out")) throw UsageError("--out H.pl is required");
+  World storage;
+  const World& w = world_of(a, storage);
+  uint64_t seed = a.get_u64("seed", 1);
+  int rep = int(a.get_u64("rep", 0));
+  Repetition r = generate_repetition(w.catalogue, seed, rep);
+  std::string which = a.get_or("task", "0");
+  if (which == "test") throw UsageError("--task: the test task has no demonstrations to learn from");
+  size_t k = &pick_task(r, which) - &r.train[0];
+  const BlockTask& t = r.train[k];
+  ExperimentOptions defaults;
+  auto demos = make_demonstrations(w, t);
+  auto pools = extract_examples(w, t, demos, stage_targets(w));
+  std::map<std::string, std::vector<LabelledExample>> exs;
+  for (const auto& st : w.stages) {
+    auto it = defaults.negative_rate.find(st.target);
+    exs[st.target] = subsample(pools[st.target], it == defaults.negative_rate.end() ? 1.0 : it->second, seed,
+                               st.target, uint64_t(rep) * 16 + k);
+  }
+  StagedOptions so;
+  so.learn = defaults.learn;
+  so.learn.timeout = a.get_double("timeout", defaults.learn.timeout);
+  if (auto d = a.get("export")) so.export_dir = *d;
+  std::fprintf(stderr, "task %s: %zu demonstrations\n", t.name.c_str(), demos.size());
+  StagedResult s = learn_staged(w, t, exs, so);
+  for (const auto& st : s.stages)
+    std::fprintf(stderr, "  %-17s %3zu pos %3zu neg  %s  %.3f s\n", st.target.c_str(), st.positives, st.negatives,
+                 st.found ? (st.complete ? "optimal" : "found") : "NOT FOUND", st.seconds);
+  std::ostringstream o;
+  o << "% The rule set H learned by `strata train --seed " << seed << " --rep " << rep << " --task " << k
+    << "` from the block world's demonstrations of " << t.name << ":\n"
+    << "% the learned clauses of each target, in stage order, and the injected prior knowledge.\n"
+    << "% Load after datasets/block_assembly/bk.pl and a task's facts.\n"
+    << s.rules;
+  write_file(*a.get("out"), o.str());
+  bool ok = true;
+  for (const auto& st : s.stages) ok = ok && st.found;
+  return ok ? 0 : 1;
+}
+
+int cmd_experiment(const std::vector<std::string>& argv) {
+  Args a(argv, {"quiet"});
+  a.check_known({"reps", "seed", "out", "export", "jobs", "fractions", "world", "timeout", "quiet"});
+  if (a.positional().size() != 1 || a.positional()[0] != "paper")
+    throw UsageError("expected the experiment's name: paper");
+  World storage;
+  const World& w = world_of(a, storage);
+  ExperimentOptions o;
+  o.reps = int(a.get_u64("reps", 10));
+  o.seed = a.get_u64("seed", 1);
+  o.jobs = int(a.get_u64("jobs", 1));
+  o.learn.timeout = a.get_double("timeout", o.learn.timeout);
+  if (auto e = a.get("export")) o.export_dir = *e;
+  if (auto f = a.get("fractions")) {
+    o.fractions.clear();
+    std::stringstream ss(*f);
+    std::string x;
+    while (std::getline(ss, x, ',')) {
+      char* end = nullptr;
+      double v = std::strtod(x.c_str(), &end);
+      if (x.empty() || *end || !(v > 0 && v <= 1)) throw UsageError("--fractions needs numbers in (0,1], got '" + x + "'");
+      o.fractions.push_back(v);
+    }
+    if (o.fractions.empty() || o.fractions.back() != 1.0) o.fractions.push_back(1.0);
+  }
+  if (!a.has("quiet")) o.progress = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
+  std::string out = a.get_or("out", "results");
+  ExperimentResult r = run_paper_experiment(w, o);
+  {
+    std::error_code ec;
+    std::filesystem::create_directories(out, ec);
+    if (ec) throw std::runtime_error(out + ": cannot create: " + ec.message());
+  }
+  write_file(out + "/results.json", r.json());
+  write_file(out + "/results.csv", r.csv());
+  write_file(out + "/results.svg", r.svg());
+  std::string rules;
+  for (const auto& c : r.example_rules) rules += c + "\n";
+  write_file(out + "/learned_rules.pl", "% The rule set H learned from " + r.example_task + " (full budget).\n" + rules);
+
+  const auto& paper = paper_demos_needed();
+  std::printf("%-17s %8s %8s %8s %8s %8s %8s\n", "target", "goal-tr", "goal-te", "match", "syntax", "demos", "paper");
+  for (const auto& key : r.keys) {
+    const Scores& s = r.full().at(key);
+    auto need = r.demos_needed.at(key);
+    char nb[32], pb[32];
+    if (need) std::snprintf(nb, sizeof nb, "%.1f", *need); else std::snprintf(nb, sizeof nb, "never");
+    auto p = paper.find(key);
+    if (p != paper.end()) std::snprintf(pb, sizeof pb, "%.0f", p->second); else std::snprintf(pb, sizeof pb, "-");
+    std::printf("%-17s %8s %8s %8s %8s %8s %8s\n", key.c_str(), pct(s.goal_train).c_str(), pct(s.goal_test).c_str(),
+                pct(s.rule_match).c_str(), pct(s.syntactic).c_str(), nb, pb);
+  }
+  std::vector<double> ts = r.timing.task_seconds;
+  std::sort(ts.begin(), ts.end());
+  double med = ts.empty() ? 0 : (ts.size() % 2 ? ts[ts.size() / 2] : (ts[ts.size() / 2 - 1] + ts[ts.size() / 2]) / 2);
+  std::fprintf(stderr, "%zu evaluations; learning every target and planning the test task: median %.3f s per task; total %.1f s\n",
+               ts.size(), med, r.timing.total_seconds);
+  std::fprintf(stderr, "wrote %s/results.json, results.csv, results.svg, learned_rules.pl\n", out.c_str());
+  return 0;
+}
+
+#endif  // STRATA_HAVE_ilp
+
+}  // namespace strata::cli
+#endif  // STRATA_HAVE_domain
