@@ -189,10 +189,14 @@ class Search {
 
   bool stop_ = false;
   std::string limit_;
-  // Clauses held by the breadth-first levels and pools; beyond this the search stops (limit
-  // "memory") rather than exhaust the machine.
-  static constexpr size_t kMaxNodes = 6'000'000;
+  // Clauses held by the breadth-first levels and pools, and the example ids of their coverage
+  // bounds; beyond LearnOptions::max_memory_mb (estimated) the search stops (limit "memory")
+  // rather than exhaust the machine.
   size_t nodes_in_memory_ = 0;
+  size_t ids_in_memory_ = 0;
+  size_t memory_estimate() const {
+    return nodes_in_memory_ * (sizeof(Node) + 8 * sizeof(Lit) + 64) + ids_in_memory_ * sizeof(uint32_t);
+  }
   uint64_t gen_tick_ = 0;
   bool tick() { return (++gen_tick_ & 4095) == 0 && limited(); }
 
@@ -214,7 +218,7 @@ class Search {
 
   bool limited() {
     if (stop_) return true;
-    if (nodes_in_memory_ > kMaxNodes) {
+    if (opts_.max_memory_mb > 0 && memory_estimate() > opts_.max_memory_mb * (size_t(1) << 20)) {
       stop_ = true;
       limit_ = "memory";
       return true;
@@ -394,11 +398,16 @@ class Search {
     lv.size = s;
     lv.generated = next.nodes.size();
     uint64_t cands0 = res_.stats.candidates;
+    size_t ids_before = ids_in_memory_;
     for (size_t k = 0; k < next.nodes.size(); ++k) {
       Node& m = next.nodes[k];
       if (!m.closed) bounds(m);
+      ids_in_memory_ += m.pu.size() + m.nu.size();
       if ((k & 1023) == 1023 && limited()) return false;
     }
+    // The previous level's coverage is dropped with it below.
+    size_t ids_level = ids_in_memory_ - ids_before;
+    ids_in_memory_ = ids_level;
     // Promising clauses first (those that may cover every positive and few negatives): a
     // solution of this size found early ends the level.
     std::vector<uint32_t> order(next.nodes.size());

@@ -411,6 +411,11 @@ TEST(Limits, MaxTestedStopsAndSaysSo) {
   LearnResult r = learn(t, o);
   EXPECT_FALSE(r.complete_search);
   EXPECT_EQ(r.limit, "max-tested");
+  LearnOptions quick;
+  quick.timeout = 1e-9;
+  LearnResult q = learn(t, quick);
+  EXPECT_FALSE(q.complete_search);
+  EXPECT_EQ(q.limit, "timeout");
 }
 
 TEST(Limits, StepBoundCountsAsNotCovered) {

@@ -89,7 +89,7 @@ void print_stats(const ilp::LearnResult& r) {
 int cmd_learn(const std::vector<std::string>& argv) {
   Args a(argv, {"noisy", "json", "stats", "quiet", "ignore-unsupported"});
   a.check_known({"noisy", "json", "stats", "quiet", "ignore-unsupported", "timeout", "max-tested", "max-steps",
-                 "max-depth", "max-body", "max-vars"});
+                 "max-depth", "max-body", "max-vars", "max-memory"});
   if (a.positional().size() != 1) throw UsageError("expected one task directory");
   ilp::LearnOptions lo;
   lo.noisy = a.has("noisy");
@@ -97,6 +97,7 @@ int cmd_learn(const std::vector<std::string>& argv) {
   lo.max_tested = a.get_u64("max-tested", 0);
   lo.max_steps = a.get_u64("max-steps", lo.max_steps);
   lo.max_depth = a.get_u64("max-depth", lo.max_depth);
+  lo.max_memory_mb = a.get_u64("max-memory", lo.max_memory_mb);
   if (lo.max_steps == 0 || lo.max_depth == 0) throw UsageError("--max-steps and --max-depth must be at least 1");
   bool quiet = a.has("quiet");
   ilp::TaskReadOptions ro;

@@ -87,6 +87,9 @@ struct LearnOptions {
   /// candidates' examples are then decided with the full bound.
   uint64_t max_steps = 20000;
   uint64_t max_depth = 2000;   ///< proof depth of one example test, likewise
+  /// Memory for the clauses the search holds and their coverage bounds, estimated, in MiB
+  /// (the engine's own limits are separate); beyond it the search stops (limit "memory"). 0: none.
+  uint64_t max_memory_mb = 4096;
 };
 
 struct Confusion {
@@ -117,7 +120,7 @@ struct LearnStats {
 struct LearnResult {
   bool found = false;           ///< a program was found (for noisy learning: a non-empty one)
   bool complete_search = false; ///< no limit was hit: the program is optimal / no program exists
-  std::string limit;            ///< the limit that stopped the search ("timeout", "max-tested"), or empty
+  std::string limit;            ///< the limit that stopped the search ("timeout", "max-tested", "memory"), or empty
   std::vector<logic::Ast> clauses;   ///< the program, body literals in execution order
   std::vector<std::string> program;  ///< the same, one clause per element, standard syntax ending in '.'
   int size = 0;                 ///< sum over clauses of 1 + body literals
