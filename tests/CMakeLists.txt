@@ -11,7 +11,7 @@ foreach(layer logic ilp prob perception domain plan)
     target_compile_definitions(${layer}_tests PRIVATE
       STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STRATA_CLI="$<TARGET_FILE:strata>")
     add_dependencies(${layer}_tests strata)
-    gtest_discover_tests(${layer}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    gtest_discover_tests(${layer}_tests TEST_PREFIX "${layer}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endforeach()
 
