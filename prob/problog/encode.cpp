@@ -5,8 +5,9 @@
 
 namespace strata::prob::detail {
 
-ChoiceEncoding encode_choices(const GroundProgram& g, BddManager& mgr, bool one_hot) {
+ChoiceEncoding encode_choices(const GroundProgram& g, BddManager& mgr, bool one_hot, bool simplify) {
   ChoiceEncoding e;
+  e.eliminated.assign(g.choices.size(), false);
   e.constraint = mgr.bdd_true();
   e.choice.resize(g.choices.size());
   e.choice_var.assign(g.choices.size(), 0);
@@ -24,8 +25,14 @@ ChoiceEncoding encode_choices(const GroundProgram& g, BddManager& mgr, bool one_
         e.pos.push_back(q);
         e.neg.push_back(1 - q);
         e.choice_var[i + h] = v;
-        e.choice[i + h] = prefix & mgr.var(v);
-        prefix &= ~mgr.var(v);
+        if (simplify && (q >= 1.0 || q <= 0.0)) {
+          e.eliminated[i + h] = true;
+          e.choice[i + h] = q >= 1.0 ? prefix : mgr.bdd_false();
+          if (q >= 1.0) prefix = mgr.bdd_false();
+        } else {
+          e.choice[i + h] = prefix & mgr.var(v);
+          prefix &= ~mgr.var(v);
+        }
         before += ch.p;
       }
     } else {

@@ -20,8 +20,12 @@ struct ChoiceEncoding {
   std::vector<Var> choice_var;   ///< per choice: its variable
   std::vector<double> pos, neg;  ///< literal weights per BDD variable
   Bdd constraint;
+  std::vector<bool> eliminated;  ///< per choice: its variable was replaced by a constant (simplify)
 };
-ChoiceEncoding encode_choices(const GroundProgram& g, BddManager& mgr, bool one_hot);
+/// With `simplify` (sequential encoding only), a variable whose weight is 0 or 1 (a head that
+/// takes all the remaining mass of its disjunction, as in 0.6::a; 0.4::b, or a 0/1 fact) is
+/// replaced by its constant: smaller BDDs, but new weights for it need a new compilation.
+ChoiceEncoding encode_choices(const GroundProgram& g, BddManager& mgr, bool one_hot, bool simplify = false);
 
 /// Strongly connected components of the atom dependency graph, children before parents, and
 /// for each atom its component's index. Throws ProbLogError (prefixed with `name`) for a cycle

@@ -267,10 +267,12 @@ struct ProbLog::Impl {
     Bdd evidence, constraint;
     std::vector<double> pos, neg;     // literal weights per BDD variable
     std::vector<Var> choice_var;      // per choice
+    std::vector<bool> eliminated;     // per choice: replaced by a constant (see encode.hpp)
   };
-  Compiled compile(bool one_hot);
+  Compiled compile(bool one_hot, bool simplify = false);
   void sequential_weights(std::vector<double>& pos, std::vector<double>& neg) const;
   std::vector<QueryResult> evaluate();
+  std::vector<std::pair<std::string, WmcCircuit>> build_circuits(const Compiled& c) const;
   std::unique_ptr<Compiled> compiled;                      // probabilities: compiled once
   std::vector<std::pair<std::string, WmcCircuit>> circuits;  // evidence first, then the queries
 };
@@ -489,7 +491,7 @@ std::string GroundProgram::to_string() const {
 // Compiles every ground atom into a BDD over the probabilistic choices (see encode.hpp for the
 // encodings of annotated disjunctions): components bottom-up, a positive cycle iterated from
 // false to its least fixpoint.
-ProbLog::Impl::Compiled ProbLog::Impl::compile(bool one_hot) {
+ProbLog::Impl::Compiled ProbLog::Impl::compile(bool one_hot, bool simplify) {
   const GroundProgram& g = gp;
   size_t n = g.atoms.size();
   Compiled c;
@@ -497,8 +499,9 @@ ProbLog::Impl::Compiled ProbLog::Impl::compile(bool one_hot) {
   bo.node_limit = opts.bdd_node_limit;
   c.mgr = std::make_unique<BddManager>(0, bo);
   BddManager& mgr = *c.mgr;
-  detail::ChoiceEncoding enc = detail::encode_choices(g, mgr, one_hot);
+  detail::ChoiceEncoding enc = detail::encode_choices(g, mgr, one_hot, simplify);
   c.constraint = enc.constraint;
+  c.eliminated = enc.eliminated;
   c.pos = std::move(enc.pos);
   c.neg = std::move(enc.neg);
   c.choice_var = std::move(enc.choice_var);
@@ -553,12 +556,28 @@ void ProbLog::Impl::sequential_weights(std::vector<double>& pos, std::vector<dou
   }
 }
 
+// The evidence's circuit, then one per query answer, in evaluate()'s order.
+std::vector<std::pair<std::string, WmcCircuit>> ProbLog::Impl::build_circuits(const Compiled& c) const {
+  const GroundProgram& g = gp;
+  std::vector<std::pair<std::string, WmcCircuit>> out;
+  out.emplace_back("", WmcCircuit(c.evidence));
+  for (uint32_t qa : g.queries) {
+    // an answer of a non-ground query that holds in no world is not an answer (as in ProbLog,
+    // whose grounding drops it): findall/3 over probabilistic goals enumerates such lists
+    bool open = std::find(open_answers.begin(), open_answers.end(), qa) != open_answers.end();
+    if (open && c.value[qa].is_false()) continue;
+    out.emplace_back(g.atoms[qa], WmcCircuit(c.value[qa] & c.evidence));
+  }
+  for (uint32_t qa : g.negated_queries) out.emplace_back("\\+" + g.atoms[qa], WmcCircuit(~c.value[qa] & c.evidence));
+  return out;
+}
+
 std::vector<QueryResult> ProbLog::Impl::evaluate() {
   const GroundProgram& g = gp;
   if (!compiled) {
     auto c = std::make_unique<Compiled>();
     try {
-      *c = compile(false);
+      *c = compile(false, /*simplify=*/true);
     } catch (const LimitExceeded& e) {
       throw ProbLogError(name + ": error: BDD compilation stopped: " + e.what());
     }
@@ -566,17 +585,7 @@ std::vector<QueryResult> ProbLog::Impl::evaluate() {
       if (!c->value[qa].is_constant())
         throw ProbLogError(name + ": error: the query answer " + g.atoms[qa] +
                            " is not ground and its probability depends on probabilistic choices");
-    circuits.clear();
-    circuits.emplace_back("", WmcCircuit(c->evidence));
-    for (uint32_t qa : g.queries) {
-      // an answer of a non-ground query that holds in no world is not an answer (as in ProbLog,
-      // whose grounding drops it): findall/3 over probabilistic goals enumerates such lists
-      bool open = std::find(open_answers.begin(), open_answers.end(), qa) != open_answers.end();
-      if (open && c->value[qa].is_false()) continue;
-      circuits.emplace_back(g.atoms[qa], WmcCircuit(c->value[qa] & c->evidence));
-    }
-    for (uint32_t qa : g.negated_queries)
-      circuits.emplace_back("\\+" + g.atoms[qa], WmcCircuit(~c->value[qa] & c->evidence));
+    circuits = build_circuits(*c);
     compiled = std::move(c);
   }
   // Evaluation only: the circuits stay; new probabilities are new weights.
@@ -616,6 +625,14 @@ void ProbLog::set_probability(const std::string& atom, double p) {
     if (sum > 1 + 1e-9) throw ProbLogError("set_probability: the annotated disjunction of " + atom + " would sum to " +
                                            std::to_string(sum) + " > 1");
     ch[i].p = p;
+    // a variable of this disjunction compiled as a constant: the circuits must be rebuilt
+    if (impl_->compiled)
+      for (size_t j = i - ch[i].head; j < ch.size() && ch[j].group == ch[i].group; ++j)
+        if (impl_->compiled->eliminated[j]) {
+          impl_->compiled.reset();
+          impl_->circuits.clear();
+          break;
+        }
   }
   if (!found) throw ProbLogError("set_probability: " + atom + " is not a probabilistic atom the queries depend on");
 }
@@ -749,7 +766,19 @@ std::vector<AtomGradient> ProbLog::gradient(size_t index) {
   const GroundProgram& g = m.gp;
   if (index + 1 >= m.circuits.size())
     throw ProbLogError("gradient: there is no query number " + std::to_string(index));
-  const Impl::Compiled& c = *m.compiled;
+  // Derivatives need every choice's variable: when evaluate()'s compilation replaced some by
+  // constants, compile again without that simplification.
+  const Impl::Compiled* cp = m.compiled.get();
+  Impl::Compiled full;
+  const std::vector<std::pair<std::string, WmcCircuit>>* circuits = &m.circuits;
+  std::vector<std::pair<std::string, WmcCircuit>> full_circuits;
+  if (std::find(cp->eliminated.begin(), cp->eliminated.end(), true) != cp->eliminated.end()) {
+    full = m.compile(false, false);
+    full_circuits = m.build_circuits(full);
+    cp = &full;
+    circuits = &full_circuits;
+  }
+  const Impl::Compiled& c = *cp;
   std::vector<double> pos, neg;
   m.sequential_weights(pos, neg);
   // The circuits' variables are the choices' (sequential encoding, one variable per choice).
@@ -759,8 +788,8 @@ std::vector<AtomGradient> ProbLog::gradient(size_t index) {
     vneg[c.choice_var[i]] = neg[i];
   }
   LiteralWeights<ProbabilitySemiring> w(vpos, vneg);
-  WmcGradient gq = m.circuits[index + 1].second.gradient(w);
-  WmcGradient ge = m.circuits[0].second.gradient(w);
+  WmcGradient gq = (*circuits)[index + 1].second.gradient(w);
+  WmcGradient ge = (*circuits)[0].second.gradient(w);
   auto dq_of = [&](const WmcGradient& gr, Var v) {
     return v < gr.d_pos.size() ? gr.d_pos[v] - gr.d_neg[v] : 0.0;
   };
