@@ -378,3 +378,26 @@ TEST(ProbLog, FindallOverProbabilisticGoalsIsPerWorld) {
   EXPECT_EQ(u["undefined"], 0.0);
   EXPECT_NEAR(u["q"], 0.4, 1e-12);
 }
+
+TEST(ProbLog, NewWeightsForADisjunctionCompiledWithConstants) {
+  // 0.4 is all the mass left after 0.6: b's variable compiles as a constant, so new weights for
+  // the disjunction must recompile rather than re-evaluate
+  ProbLog pl = ProbLog::from_string("0.6::a; 0.4::b.\nc :- b.\nquery(c). query(a).\n", "t.pl");
+  EXPECT_NEAR(pl.evaluate()[0].p, 0.4, 1e-12);
+  pl.set_probability("b", 0.2);
+  auto r = pl.evaluate();
+  EXPECT_NEAR(r[0].p, 0.2, 1e-12);
+  EXPECT_NEAR(r[1].p, 0.6, 1e-12);
+  pl.set_probability("a", 0.3);
+  r = pl.evaluate();
+  EXPECT_NEAR(r[0].p, 0.2, 1e-12);
+  EXPECT_NEAR(r[1].p, 0.3, 1e-12);
+  auto g = pl.gradient(0);  // dP(c)/dp(b) = 1
+  bool seen = false;
+  for (const auto& x : g)
+    if (x.atom == "b") {
+      seen = true;
+      EXPECT_NEAR(x.d, 1.0, 1e-9);
+    }
+  EXPECT_TRUE(seen);
+}
