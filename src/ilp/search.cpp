@@ -680,6 +680,23 @@ class Search {
     if (!lang_.valid(m.c, 0)) return;
     ++res_.stats.tested;
     tester_.load({&m.c});
+    if (opts_.noisy) {
+      // With noise a base clause may entail some negatives: it is kept while it entails more
+      // positive weight than negative.
+      Probe np = probe(false, m.nu);
+      Probe pp = probe(true, all_ids(npos_));
+      tester_.unload();
+      m.nu = np.upper();
+      if (weight(pp.cov, pos_w_) <= weight(np.cov, neg_w_)) return;
+      PoolClause pc;
+      pc.c = m.c;
+      pc.size = m.c.size();
+      pc.pc = pp.cov;
+      pc.reach = pp.upper();
+      pool.ids.emplace(hash_key(lang_.canonical_key(pc.c)), int(pool.items.size()));
+      pool.items.push_back(std::move(pc));
+      return;
+    }
     Probe np = probe(false, m.nu, first_covered);
     if (!np.cov.empty()) {
       tester_.unload();
@@ -807,7 +824,8 @@ class Search {
     // Examples cut off by the quick step bound are decided with the full one only for a program
     // that may be a candidate: one that proves, within the quick bound, a positive its base
     // clause does not (a program that loops on every example is not retested).
-    if (opts_.noisy || (consistent && std::any_of(pp.cov.begin(), pp.cov.end(), beyond))) {
+    bool quick_adds = std::any_of(pp.cov.begin(), pp.cov.end(), beyond);
+    if (opts_.noisy ? quick_adds && weight(pp.cov, pos_w_) > B.size + R.size : consistent && quick_adds) {
       settle(np, false, !opts_.noisy);
       consistent = np.cov.empty();
       if (consistent || opts_.noisy) settle(pp, true);
