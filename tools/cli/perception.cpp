@@ -311,8 +311,8 @@ int cmd_perception_report(const std::vector<std::string>& argv) {
     std::string t;
     while (std::getline(ss, t, ',')) knobs.push_back(t);
   }
-  std::printf("%-9s %5s %4s %6s %6s %6s %6s %6s %6s %7s %7s %7s %7s\n", "knob", "level", "tags", "recall", "wrong",
-              "place", "color", "matl", "shape", "det NLL", "det ECE", "att NLL", "att ECE");
+  std::printf("%-9s %5s %4s %6s %6s %6s %6s %6s %6s %7s %7s %7s %6s %6s %6s\n", "knob", "level", "tags", "recall", "wrong",
+              "place", "color", "matl", "shape", "det NLL", "det ECE", "att NLL", "ECE c", "ECE m", "ECE s");
   std::vector<std::vector<double>> recall_curve(knobs.size());
   double t_render = 0, t_detect = 0, t_rest = 0;
   int timed = 0;
@@ -370,28 +370,31 @@ int cmd_perception_report(const std::vector<std::string>& argv) {
       double recall = set.true_tags ? double(ncorrect) / set.true_tags : 0;
       recall_curve[k].push_back(recall);
       auto rel = sp::reliability(perc.calibration(), set);
-      double acc[3] = {0, 0, 0};
+      double acc[3] = {0, 0, 0}, ece[3] = {0, 0, 0};
       std::vector<double> ap;
       std::vector<int> ay;
       for (int at = 0; at < 3; ++at) {
         const auto& r = rel[size_t(at + 1)];
         for (size_t j = 0; j < r.y.size(); ++j) acc[at] += r.y[j];
         if (!r.y.empty()) acc[at] /= double(r.y.size());
+        ece[at] = sp::ece_equal_mass(r.p_cal, r.y);
         ap.insert(ap.end(), r.p_cal.begin(), r.p_cal.end());
         ay.insert(ay.end(), r.y.begin(), r.y.end());
       }
-      std::printf("%-9s %5.1f %4d %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %7.4f %7.4f %7.4f %7.4f\n", knobs[k].c_str(), lv,
+      std::printf("%-9s %5.1f %4d %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %7.4f %7.4f %7.4f %6.3f %6.3f %6.3f\n", knobs[k].c_str(), lv,
                   set.true_tags, recall, set.detections.empty() ? 0.0 : double(nwrong) / double(set.detections.size()),
                   placed_n ? double(placed_ok) / placed_n : 0.0, acc[0], acc[1], acc[2], sp::nll(rel[0].p_cal, rel[0].y),
-                  sp::ece_equal_mass(rel[0].p_cal, rel[0].y), sp::nll(ap, ay), sp::ece_equal_mass(ap, ay));
+                  sp::ece_equal_mass(rel[0].p_cal, rel[0].y), sp::nll(ap, ay), ece[0], ece[1], ece[2]);
       std::fflush(stdout);
     }
   }
   std::printf("(recall: true blocks detected with their id; wrong: share of detections that are not a true block there;\n"
               " place: site and level right among correct detections; color/matl/shape: top-label accuracy;\n"
-              " att NLL/ECE: top-label confidence of the three attributes pooled, equal-mass bins)\n");
-  std::printf("time per 640x480 image: render %.1f ms, detect %.1f ms, classify+calibrate+ground %.1f ms "
-              "(strata's own stages = %.0f%% of the detector's time)\n",
+              " det NLL/ECE: calibrated p_correct; att NLL: top-label confidence of the three attributes pooled;\n"
+              " ECE c/m/s: equal-mass ECE (10 bins) of the colour, material and shape top-label confidence;\n"
+              " few scenes per row: figures of small samples, see strata calibrate for the held-out set)\n");
+  std::printf("wall time per 640x480 image: render %.1f ms, detect (with pose) %.1f ms, classify+calibrate+ground "
+              "%.1f ms (= %.0f%% of detect; bench/perception_bench has the stages in CPU time)\n",
               1e3 * t_render / timed, 1e3 * t_detect / timed, 1e3 * t_rest / timed, 100 * t_rest / std::max(1e-9, t_detect));
   if (a.has("out")) {
     // Recall against level, one line per knob.
@@ -402,6 +405,19 @@ int cmd_perception_report(const std::vector<std::string>& argv) {
       return cv::Point(M + int(x / std::max(1e-9, lmax) * (W - 2 * M - 90)), H - M - int(y * (H - 2 * M)));
     };
     cv::rectangle(img, pt(0, 0), pt(lmax, 1), cv::Scalar(0, 0, 0));
+    for (double lv : levels) {
+      cv::line(img, pt(lv, 0), pt(lv, 0) + cv::Point(0, 4), cv::Scalar(0, 0, 0));
+      char buf[16];
+      std::snprintf(buf, sizeof buf, "%g", lv);
+      cv::putText(img, buf, pt(lv, 0) + cv::Point(-4, 18), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    }
+    for (double y : {0.0, 0.5, 1.0}) {
+      char buf[16];
+      std::snprintf(buf, sizeof buf, "%.1f", y);
+      cv::putText(img, buf, pt(0, y) + cv::Point(-30, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    }
+    cv::putText(img, "noise level", pt(lmax / 2, 0) + cv::Point(-40, 36), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     for (size_t k = 0; k < knobs.size(); ++k) {
       cv::Scalar col((k * 97) % 200, (k * 53 + 80) % 200, (k * 151 + 40) % 220);
       for (size_t j = 0; j < levels.size(); ++j) {
