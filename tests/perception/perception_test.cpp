@@ -232,19 +232,35 @@ TEST(Cli, PerceiveSurvivesBadFiles) {
     }
     std::ofstream((dir / "f_huge.png").string(), std::ios::binary).write(reinterpret_cast<const char*>(h.data()), long(h.size()));
   }
+  {
+    // A valid image of several MB (more than the header that is read first).
+    cv::Mat big(1500, 2000, CV_8UC3);
+    cv::randu(big, cv::Scalar::all(0), cv::Scalar::all(255));
+    ASSERT_TRUE(cv::imwrite((dir / "g_big.jpg").string(), big, {cv::IMWRITE_JPEG_QUALITY, 95}));
+    ASSERT_GT(fs::file_size(dir / "g_big.jpg"), size_t(1) << 20);
+  }
   fs::path out = dir / "atoms.jsonl";
   std::string cmd = std::string(STRATA_CLI) + " perceive " + dir.string() + " --out " + out.string() + " 2>/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::ifstream in(out);
   std::vector<nlohmann::json> lines;
   for (std::string l; std::getline(in, l);) lines.push_back(nlohmann::json::parse(l));
-  ASSERT_EQ(lines.size(), 6u);
+  ASSERT_EQ(lines.size(), 7u);
   EXPECT_TRUE(lines[0].contains("detections"));
   EXPECT_GE(lines[0]["detections"].size(), 12u);
   for (size_t i = 1; i < 4; ++i) EXPECT_TRUE(lines[i].contains("error")) << lines[i].dump();
   EXPECT_TRUE(lines[4].contains("detections")) << lines[4].dump();  // 1x1 is a valid, empty image
   ASSERT_TRUE(lines[5].contains("error"));
   EXPECT_NE(lines[5]["error"].get<std::string>().find("max-pixels"), std::string::npos);
+  EXPECT_TRUE(lines[6].contains("detections")) << lines[6].dump();
+  // Over a lower limit the big one is refused too.
+  cmd = std::string(STRATA_CLI) + " perceive " + (dir / "g_big.jpg").string() + " --max-pixels 1000000 --out " +
+        out.string() + " 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in2(out);
+  std::string l2;
+  ASSERT_TRUE(std::getline(in2, l2));
+  EXPECT_NE(nlohmann::json::parse(l2).value("error", "").find("max-pixels"), std::string::npos) << l2;
   fs::remove_all(dir);
 }
 

@@ -87,14 +87,30 @@ bool header_dims(const std::vector<uint8_t>& b, uint64_t& w, uint64_t& h) {
 cv::Mat read_image(const std::string& path, uint64_t max_pixels) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw sp::PerceptionError(path, "cannot open file");
-  std::vector<uint8_t> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The header first (the dimensions of a JPEG may follow up to a few hundred KB of metadata);
+  // the rest of the file is read only when the image is within the pixel limit.
+  const size_t head = 1 << 20;
+  std::vector<uint8_t> buf(head);
+  in.read(reinterpret_cast<char*>(buf.data()), std::streamsize(head));
+  buf.resize(size_t(in.gcount()));
+  bool more = buf.size() == head && in.peek() != std::char_traits<char>::eof();
+  auto read_rest = [&] {
+    buf.insert(buf.end(), std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    more = false;
+  };
   if (buf.empty()) throw sp::PerceptionError(path, "empty file");
   uint64_t w = 0, h = 0;
-  if (!header_dims(buf, w, h)) throw sp::PerceptionError(path, "not a PNG, JPEG, BMP, PGM or PPM image (unreadable header)");
+  bool dims = header_dims(buf, w, h);
+  if (!dims && more) {
+    read_rest();
+    dims = header_dims(buf, w, h);
+  }
+  if (!dims) throw sp::PerceptionError(path, "not a PNG, JPEG, BMP, PGM or PPM image (unreadable header)");
   if (w == 0 || h == 0) throw sp::PerceptionError(path, "image header gives zero width or height");
   if (w * h > max_pixels)
     throw sp::PerceptionError(path, "image is " + std::to_string(w) + "x" + std::to_string(h) + ", over --max-pixels " +
                                         std::to_string(max_pixels));
+  if (more) read_rest();
   cv::Mat img;
   try {
     img = cv::imdecode(buf, cv::IMREAD_COLOR);
