@@ -190,12 +190,20 @@ int cmd_render(const std::vector<std::string>& argv) {
 
 int cmd_perceive(const std::vector<std::string>& argv) {
   Args a(argv, {});
-  a.check_known({"calibration", "out", "max-pixels", "mode", "camera", "data", "emit"});
+  a.check_known({"calibration", "out", "max-pixels", "mode", "camera", "data", "emit", "decimate", "sigma", "refine",
+                 "detector-threads"});
   if (a.positional().size() != 1) throw UsageError("expected one IMAGE or DIR");
   sp::PerceiveOptions po;
   std::string mode = a.get_or("mode", "perceived");
   if (mode == "catalogue") po.mode = sp::GroundingMode::catalogue;
   else if (mode != "perceived") throw UsageError("--mode must be perceived or catalogue");
+  // libapriltag's parameters (quad_decimate, quad_sigma, refine_edges, nthreads).
+  po.detector.decimate = float(a.get_double("decimate", po.detector.decimate));
+  po.detector.sigma = float(a.get_double("sigma", po.detector.sigma));
+  po.detector.refine = a.get_u64("refine", po.detector.refine ? 1 : 0) != 0;
+  po.detector.threads = int(a.get_u64("detector-threads", uint64_t(po.detector.threads)));
+  if (!(po.detector.decimate >= 1) || !(po.detector.sigma >= 0) || po.detector.threads < 1)
+    throw UsageError("--decimate must be >= 1, --sigma >= 0, --detector-threads >= 1");
   std::string emit = a.get_or("emit", "");
   if (!emit.empty() && emit != "problog") throw UsageError("--emit takes 'problog'");
   const uint64_t max_pixels = a.get_u64("max-pixels", 40000000);
