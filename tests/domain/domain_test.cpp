@@ -270,3 +270,27 @@ TEST(DomainStaged, LearnsTheGroundTruthFromOneTrainingTask) {
   std::filesystem::remove_all(dir);
 }
 #endif
+
+#ifdef STRATA_DOMAIN_HAVE_ILP
+#include "strata/domain/experiment.hpp"
+
+TEST(DomainExperiment, SameSeedSameBytesWhateverTheJobs) {
+  ExperimentOptions o;
+  o.reps = 1;
+  o.seed = 3;
+  o.fractions = {1.0};
+  ExperimentResult a = run_paper_experiment(W(), o);
+  o.jobs = 2;
+  ExperimentResult b = run_paper_experiment(W(), o);
+  EXPECT_EQ(a.json(), b.json());
+  EXPECT_EQ(a.csv(), b.csv());
+  EXPECT_EQ(a.svg(), b.svg());
+  ASSERT_EQ(a.keys.back(), "all");
+  const Scores& all = a.full().at("all");
+  EXPECT_EQ(all.evaluations, 4u);
+  EXPECT_EQ(all.goal_test, 1.0);
+  EXPECT_EQ(all.rule_match, 1.0);
+  EXPECT_NE(a.json().find("\"tower_site\": {\"goal_satisfaction_train\""), std::string::npos);
+  EXPECT_FALSE(a.example_rules.empty());
+}
+#endif
