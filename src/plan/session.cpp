@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <queue>
 #include <set>
@@ -59,12 +60,81 @@ std::string normalise(const std::string& atom, const std::string& what) {
   return logic::format_term(parse_ast(atom, what), default_ops());
 }
 
+bool is_ground(const logic::Ast& a) {
+  if (a.kind == logic::Ast::Kind::Var) return false;
+  for (const auto& x : a.args)
+    if (!is_ground(x)) return false;
+  return !a.tail || is_ground(*a.tail);
+}
+
 std::vector<std::string> list_items(const logic::Ast& a) {
   std::vector<std::string> out;
   if (a.kind != logic::Ast::Kind::List || a.tail) return out;
   for (const auto& e : a.args) out.push_back(logic::format_term(e, default_ops()));
   return out;
 }
+
+// A program or goal the lineage interpreter does not take (then the ProbLog layer grounds).
+struct Unsupported : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// '$li'(Goal, L0, L): a proof of Goal in the union world, L the probabilistic choices it uses
+// (choice ids, and n(Proofs) for a negated ground goal: none of its proofs' choice lists).
+const char* const kLineageInterpreter = R"PL(
+'$li'(G, _, _) :- var(G), !, throw('$plan_unsupported'('a variable goal')).
+'$li'(true, L, L) :- !.
+'$li'((A, B), L0, L) :- !, '$li'(A, L0, L1), '$li'(B, L1, L).
+'$li'((_ -> _ ; _), _, _) :- !, throw('$plan_unsupported'('if-then-else')).
+'$li'((_ -> _), _, _) :- !, throw('$plan_unsupported'('if-then-else')).
+'$li'((A ; B), L0, L) :- !, ( '$li'(A, L0, L) ; '$li'(B, L0, L) ).
+'$li'('$ch'(I), L, [I|L]) :- !.
+'$li'(\+ G, L, [n(Fs)|L]) :- !, '$li_neg'(G, Fs).
+'$li'(not(G), L, [n(Fs)|L]) :- !, '$li_neg'(G, Fs).
+'$li'(G, L0, L) :- '$udef'(G, _, _), !,
+    (   '$li_flat'(G)
+    ->  '$li_all'(G, Fs), '$li_mem'(F, Fs), '$li_app'(F, L0, L)
+    ;   '$udef'(G, C, B), call(C), '$li'(B, L0, L)
+    ).
+'$li'(G, _, _) :- functor(G, N, A), '$li_ctl'(N, A), !, throw('$plan_unsupported'(N/A)).
+'$li'(G, L, L) :- call(G).
+:- table('$li_all'/2).
+'$li_all'(G, Fs) :- findall(F, ('$udef'(G, C, B), call(C), '$li'(B, [], F)), Fs).
+% Memoised (tabled): ground calls with atomic arguments, the subgoals that recur (target_z(b4,z1)).
+'$li_flat'(G) :- G =.. [_|As], '$li_atomics'(As).
+'$li_atomics'([]).
+'$li_atomics'([A|As]) :- atomic(A), '$li_atomics'(As).
+'$li_mem'(X, [X|_]).
+'$li_mem'(X, [_|T]) :- '$li_mem'(X, T).
+'$li_app'([], L, L).
+'$li_app'([X|T], L, [X|R]) :- '$li_app'(T, L, R).
+'$li_neg'(G, Fs) :- ground(G), !, findall(F, '$li'(G, [], F), Fs).
+'$li_neg'(_, _) :- throw('$plan_unsupported'('negation of a non-ground goal')).
+'$li_ctl'(call, _). '$li_ctl'(findall, 3). '$li_ctl'(findall, 4). '$li_ctl'(forall, 2).
+'$li_ctl'(aggregate_all, 3). '$li_ctl'(aggregate_all, 4). '$li_ctl'(bagof, 3). '$li_ctl'(setof, 3).
+'$li_ctl'(once, 1). '$li_ctl'(ignore, 1). '$li_ctl'(catch, 3). '$li_ctl'('*->', 2). '$li_ctl'(maplist, _).
+'$li_ctl'(include, 3). '$li_ctl'(exclude, 3). '$li_ctl'(foldl, _). '$li_ctl'(not, 1).
+)PL";
+
+// The lineage interpreter's form of a clause H :- B: '$c:p'(A1, ..., An, B) for H = p(A1..An)
+// (first-argument indexing on H's own first argument), and '$udef'(p(X1..Xn), '$c:p'(X1..Xn, B), B)
+// once per predicate.
+logic::Ast clause_fact(const logic::Ast& h, const logic::Ast& body) {
+  std::vector<logic::Ast> args = h.args;
+  args.push_back(body);
+  return logic::Ast::compound("$c:" + h.name, std::move(args));
+}
+logic::Ast udef_fact(const std::string& name, size_t arity) {
+  std::vector<logic::Ast> xs;
+  for (size_t i = 0; i < arity; ++i) xs.push_back(logic::Ast::var("X" + std::to_string(i)));
+  logic::Ast head = arity ? logic::Ast::compound(name, xs) : logic::Ast::atom(name);
+  std::vector<logic::Ast> ys = xs;
+  ys.push_back(logic::Ast::var("B"));
+  return logic::Ast::compound("$udef", {head, logic::Ast::compound("$c:" + name, std::move(ys)), logic::Ast::var("B")});
+}
+
+struct Structure;
+Bdd proof_bdd(Structure& s, const logic::Ast& l);
 
 struct Candidate {
   std::vector<std::string> items;  // blocks (towers) or sites
@@ -90,9 +160,13 @@ struct Structure {
   std::vector<std::vector<Candidate>> slots;  // 0: site lists; 1..n: towers per height
   std::vector<std::string> blocks;            // block table for masks
   std::vector<std::string> levels;
-  std::vector<std::pair<std::string, uint32_t>> stage_atoms;
-  std::vector<std::pair<std::string, uint32_t>> tower_atoms, site_atoms;  // stage atoms found
+  std::vector<std::pair<std::string, Bdd>> stage_atoms, tower_atoms, site_atoms;
   std::vector<ChoiceSource> source;
+  std::vector<uint32_t> choice_head;    // head index within its annotated disjunction
+  std::vector<double> choice_fixed_p;   // the program's own probability (fixed choices)
+  size_t ground_atoms = 0;
+  std::string grounding;                // "lineage" or "problog"
+  std::string fallback;                 // why the lineage interpreter was not used
   std::vector<std::string> choice_name;
   std::vector<double> choice_p;
   prob::LiteralWeights<prob::ProbabilitySemiring> w;
@@ -102,7 +176,27 @@ struct Structure {
   // is the product of theirs, and products of the remaining slots' best candidates bound it.
   bool independent = false;
   double generate_ms = 0, ground_ms = 0, compile_ms = 0;
+  std::map<std::string, Bdd> lazy_towers;  // lineage mode: tower stage atoms ground so far
 };
+
+// A proof's choice list (choice ids, and n(Proofs) for a negated goal) as a BDD.
+Bdd proof_bdd(Structure& s, const logic::Ast& l) {
+  BddManager& m = *s.mgr;
+  Bdd c = m.bdd_true();
+  for (const auto& x : l.args) {
+    if (x.kind == logic::Ast::Kind::Int) {
+      c &= s.choice_bdd.at(size_t(x.ival));
+    } else if (x.is_compound("n", 1)) {
+      Bdd d = m.bdd_false();
+      for (const auto& f : x.args[0].args) d |= proof_bdd(s, f);
+      c &= ~d;
+    } else {
+      throw PlanError("lineage: unexpected proof element " + logic::format_term(x, default_ops()));
+    }
+    if (c.is_false()) break;
+  }
+  return c;
+}
 
 // Compiles every ground atom into a BDD over the choices (bottom-up over strongly connected
 // components; a positive cycle is iterated to its least fixpoint; negation inside a cycle is
@@ -232,14 +326,18 @@ struct Session::Impl {
     for (int h : opts.heights) o << h << ",";
     o << "|" << opts.tower_goal << "|" << opts.sites_goal << "|" << opts.distinct_goal << "|" << opts.tower_generator
       << "|" << opts.tower_atom << "|" << opts.site_atom << "|" << opts.base_level << "|" << opts.level_successor
-      << "|" << opts.max_candidates << "|" << opts.max_steps;
+      << "|" << opts.max_candidates << "|" << opts.max_steps << "|" << opts.grounding;
     for (const auto& q : opts.stage_queries) o << "|" << q;
     return o.str();
   }
 
+  std::string lineage_unsupported;  // why the program cannot be ground by lineage ("" if it can)
+  std::set<std::pair<std::string, size_t>> udefined;  // predicates of the program
+
   void load_engine() {
     logic::EngineOptions eo;
     eo.limits.max_steps = opts.max_steps;
+    eo.limits.max_depth = 200'000;
     eo.unknown_fails = true;
     engine = std::make_unique<logic::Engine>(eo);
     try {
@@ -248,6 +346,36 @@ struct Session::Impl {
       throw PlanError(e.what());
     }
     layered = false;
+    // The program once more as '$cl'(Head, Body) facts for the lineage interpreter.
+    lineage_unsupported.clear();
+    logic::OpTable ops;
+    std::vector<logic::ReadClause> clauses;
+    try {
+      clauses = logic::parse_program(program, name, ops);
+    } catch (const logic::ParseError& e) {
+      throw PlanError(e.what());
+    }
+    std::set<std::pair<std::string, size_t>> defined;
+    for (const auto& rc : clauses) {
+      const logic::Ast& t = rc.term;
+      if (t.is_compound(":-", 1) || t.is_compound("?-", 1)) continue;  // directives
+      bool rule = t.is_compound(":-", 2) || t.is_compound("<-", 2);
+      const logic::Ast& h = rule ? t.args[0] : t;
+      if (h.is_compound("::", 2) || h.is_compound(";", 2)) {
+        lineage_unsupported = "the program has probabilistic clauses";
+        continue;
+      }
+      if (h.is_compound("query", 1) || h.is_compound("evidence", 1) || h.is_compound("evidence", 2)) {
+        lineage_unsupported = "the program has query/evidence";
+        continue;
+      }
+      if (h.kind != logic::Ast::Kind::Atom && h.kind != logic::Ast::Kind::Compound) continue;
+      defined.insert({h.name, h.arity()});
+      engine->add_clause(clause_fact(h, rule ? t.args[1] : logic::Ast::atom("true")));
+    }
+    for (const auto& [nm, ar] : defined) engine->add_clause(udef_fact(nm, ar));
+    udefined = defined;
+    engine->consult_string(kLineageInterpreter, "<lineage interpreter>");
   }
 
   static std::string frame_signature(const std::vector<logic::WeightedAtom>& atoms,
@@ -266,6 +394,23 @@ struct Session::Impl {
 
   void build(const std::vector<logic::WeightedAtom>& atoms, const std::vector<logic::CategoricalGroup>& groups,
              Result& res);
+  void ground_problog(Structure& s, const std::vector<logic::WeightedAtom>& atoms,
+                      const std::vector<logic::CategoricalGroup>& groups,
+                      const std::vector<std::vector<std::vector<std::string>>>& towers);
+  void ground_lineage(Structure& s, const std::vector<logic::WeightedAtom>& atoms,
+                      const std::vector<logic::CategoricalGroup>& groups,
+                      const std::vector<std::vector<std::vector<std::string>>>& towers);
+  /// Lineage mode: the BDD of a ground goal in the current frame (all its proofs).
+  Bdd lineage_of(Structure& s, const std::string& goal) {
+    Bdd f = s.mgr->bdd_false();
+    try {
+      auto q = engine->query("'$li'((" + goal + "), [], L)");
+      while (q.next()) f |= proof_bdd(s, q.binding("L"));
+    } catch (const std::exception& e) {
+      throw PlanError("lineage of " + goal + ": " + e.what());
+    }
+    return f;
+  }
   void set_weights(Structure& s, const std::vector<logic::WeightedAtom>& atoms,
                    const std::vector<logic::CategoricalGroup>& groups);
   double prob(const Structure& s, const Bdd& f) const {
@@ -278,20 +423,20 @@ struct Session::Impl {
 
 void Session::Impl::set_weights(Structure& s, const std::vector<logic::WeightedAtom>& atoms,
                                 const std::vector<logic::CategoricalGroup>& groups) {
-  const auto& ch = s.gp.choices;
-  s.choice_p.resize(ch.size());
-  for (size_t i = 0; i < ch.size(); ++i) {
+  const size_t nch = s.choice_head.size();
+  s.choice_p.resize(nch);
+  for (size_t i = 0; i < nch; ++i) {
     const ChoiceSource& src = s.source[i];
-    double p = ch[i].p;
+    double p = s.choice_fixed_p[i];
     if (src.kind == ChoiceSource::weighted) p = atoms.at(src.index).p;
     else if (src.kind == ChoiceSource::group) p = groups.at(src.index).atoms.at(src.head).p;
     if (!(p >= 0 && p <= 1)) throw PlanError("probability " + std::to_string(p) + " outside [0,1] for " + s.choice_name[i]);
     s.choice_p[i] = p;
   }
-  std::vector<double> q(ch.size());
+  std::vector<double> q(nch);
   double before = 0;
-  for (size_t i = 0; i < ch.size(); ++i) {
-    if (ch[i].head == 0) before = 0;
+  for (size_t i = 0; i < nch; ++i) {
+    if (s.choice_head[i] == 0) before = 0;
     double rest = 1 - before;
     q[i] = rest <= 1e-15 ? 0.0 : std::min(1.0, s.choice_p[i] / rest);
     before += s.choice_p[i];
@@ -329,7 +474,8 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
     for (const auto& a : g.atoms)
       if (a.p > 0) add_fact(a.atom, g.condition);
   std::vector<std::vector<std::vector<std::string>>> towers(n);
-  try {
+  auto generate = [&] {
+   try {
     for (size_t i = 0; i < n; ++i) {
       std::string h = std::to_string(opts.heights[i]);
       std::string goal = replace_all(replace_all(opts.tower_generator, "%T", "T"), "%H", h) + ", " +
@@ -346,6 +492,13 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
         towers[i].push_back(std::move(items));
       }
     }
+   } catch (const logic::LimitExceeded& e) {
+    throw PlanError("limit max_steps hit while generating candidate towers: " + std::string(e.what()));
+   } catch (const logic::PrologError& e) {
+    throw PlanError(std::string("candidate generation: ") + e.what());
+   }
+  };
+  try {
     // Levels for the actions.
     s.levels.push_back(opts.base_level);
     int maxh = *std::max_element(opts.heights.begin(), opts.heights.end());
@@ -355,12 +508,247 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
       s.levels.push_back(logic::format_term(q.binding("Next"), default_ops()));
     }
   } catch (const logic::LimitExceeded& e) {
-    throw PlanError("limit max_steps hit while generating candidate towers: " + std::string(e.what()));
+    throw PlanError("limit max_steps hit while finding the levels: " + std::string(e.what()));
   } catch (const logic::PrologError& e) {
-    throw PlanError(std::string("candidate generation: ") + e.what());
+    throw PlanError(std::string("levels: ") + e.what());
   }
-  s.generate_ms = ms_since(t0);
 
+  // 2. Ground and compile: the lineage of each candidate from the crisp engine, or (for programs
+  // the lineage interpreter does not take) the ProbLog layer's grounding.
+  bool grounded = false;
+  if (opts.grounding != "problog") {
+    try {
+      Structure tmp;
+      tmp.levels = s.levels;
+      ground_lineage(tmp, atoms, groups, towers);
+      s = std::move(tmp);  // s holds no BDDs yet
+      grounded = true;
+    } catch (const Unsupported& u) {
+      if (opts.grounding == "lineage") throw PlanError(std::string("lineage grounding: ") + u.what());
+      s.fallback = u.what();
+    }
+  }
+  if (!grounded) {
+    t0 = Clock::now();
+    generate();
+    s.generate_ms = ms_since(t0);
+    ground_problog(s, atoms, groups, towers);
+  }
+  t0 = Clock::now();
+  std::map<std::string, size_t> block_index;
+  for (size_t i = 1; i <= n; ++i)
+    for (auto& c : s.slots[i])
+      for (const auto& b : c.items) block_index.emplace(b, 0);
+  for (auto& [b, i] : block_index) {
+    i = s.blocks.size();
+    s.blocks.push_back(b);
+  }
+  const size_t words = (s.blocks.size() + 63) / 64;
+  for (size_t i = 1; i <= n; ++i)
+    for (auto& c : s.slots[i]) {
+      c.mask.assign(words, 0);
+      for (const auto& b : c.items) {
+        size_t bi = block_index.at(b);
+        c.mask[bi / 64] |= uint64_t(1) << (bi % 64);
+      }
+    }
+  for (auto& slot : s.slots)
+    for (auto& c : slot) c.circuit = std::make_shared<prob::WmcCircuit>(c.bdd & s.evidence);
+  // Independence of the parts of any plan (see Structure::independent).
+  s.independent = s.evidence.is_true();
+  {
+    std::unordered_map<Var, std::vector<std::pair<size_t, size_t>>> occ;
+    for (size_t i = 0; i <= n && s.independent; ++i)
+      for (size_t j = 0; j < s.slots[i].size(); ++j)
+        for (Var v : s.slots[i][j].bdd.support()) occ[v].push_back({i, j});
+    for (const auto& [v, list] : occ) {
+      if (!s.independent) break;
+      bool several = false;
+      for (const auto& x : list) several |= x.first != list[0].first;
+      if (!several) continue;
+      std::vector<uint64_t> common(words, ~uint64_t(0));
+      for (const auto& [i, j] : list)
+        for (size_t w = 0; w < words; ++w) common[w] &= i == 0 ? 0 : s.slots[i][j].mask[w];
+      bool shared_block = false;
+      for (uint64_t w : common) shared_block |= w != 0;
+      if (!shared_block) s.independent = false;  // (conservative: pairs might still all overlap)
+    }
+  }
+  s.compile_ms += ms_since(t0);
+  st = std::move(st_new);
+  (void)res;
+}
+
+void Session::Impl::ground_lineage(Structure& s, const std::vector<logic::WeightedAtom>& atoms,
+                                   const std::vector<logic::CategoricalGroup>& groups,
+                                   const std::vector<std::vector<std::vector<std::string>>>& towers) {
+  if (!lineage_unsupported.empty()) throw Unsupported(lineage_unsupported);
+  engine->prove("abolish_all_tables");  // memoised lineages of the previous frame
+  const size_t n = opts.heights.size();
+  auto t0 = Clock::now();
+  // Choices: one per weighted atom, one per head of each group (sequential encoding).
+  s.mgr = std::make_unique<BddManager>(0);
+  BddManager& m = *s.mgr;
+  s.evidence = m.bdd_true();
+  std::set<std::pair<std::string, size_t>> preds;
+  auto add_choice = [&](const std::string& atom, const std::string& cond, double p, ChoiceSource src, uint32_t head) {
+    uint32_t id = uint32_t(s.choice_head.size());
+    s.choice_head.push_back(head);
+    s.choice_fixed_p.push_back(p);
+    s.source.push_back(src);
+    s.choice_name.push_back(normalise(atom, "weighted atom"));
+    if (p > 0) {
+      logic::Ast h = parse_ast(atom, "weighted atom " + atom);
+      if (h.kind != logic::Ast::Kind::Atom && h.kind != logic::Ast::Kind::Compound)
+        throw PlanError("weighted atom " + atom + " is not an atom");
+      preds.insert({h.name, h.arity()});
+      logic::Ast ch = logic::Ast::compound("$ch", {logic::Ast::integer(id)});
+      logic::Ast body = cond.empty() ? ch : logic::Ast::compound(",", {parse_ast(cond, "condition " + cond), ch});
+      engine->add_clause(clause_fact(h, body));
+    }
+  };
+  for (size_t i = 0; i < atoms.size(); ++i) add_choice(atoms[i].atom, "", atoms[i].p, {ChoiceSource::weighted, i, 0}, 0);
+  for (size_t gi = 0; gi < groups.size(); ++gi)
+    for (size_t h = 0; h < groups[gi].atoms.size(); ++h)
+      add_choice(groups[gi].atoms[h].atom, groups[gi].condition, groups[gi].atoms[h].p, {ChoiceSource::group, gi, h},
+                 uint32_t(h));
+  for (const auto& pa : preds)
+    if (!udefined.count(pa)) engine->add_clause(udef_fact(pa.first, pa.second));
+  s.choice_bdd.resize(s.choice_head.size());
+  {
+    Bdd prefix = m.bdd_true();
+    for (size_t i = 0; i < s.choice_head.size(); ++i) {
+      if (s.choice_head[i] == 0) prefix = m.bdd_true();
+      Var v = m.new_var();
+      s.choice_bdd[i] = prefix & m.var(v);
+      prefix &= ~m.var(v);
+    }
+  }
+  auto conj = [&](const logic::Ast& l) { return proof_bdd(s, l); };
+  size_t proofs = 0;
+  // Every answer of '$li'(Goal, [], L) for the goal text (Q names the instantiated goal).
+  // `crisp` (may be empty) runs first, natively in the union world (a generator).
+  auto lineage = [&](const std::string& crisp, const std::string& goal, const std::string& var,
+                     const std::function<void(const logic::Ast&, Bdd)>& each) {
+    try {
+      auto q = engine->query((crisp.empty() ? "" : crisp + ", ") + "Q = (" + goal + "), '$li'(Q, [], L)");
+      while (q.next()) {
+        ++proofs;
+        each(q.binding(var), conj(q.binding("L")));
+      }
+    } catch (const logic::LimitExceeded& e) {
+      throw Unsupported(std::string("a limit of the lineage interpreter was hit (") + e.what() + ")");
+    } catch (const logic::PrologError& e) {
+      throw Unsupported(std::string("the lineage interpreter stopped: ") + e.what());
+    }
+  };
+  auto ground_goal = [&](const std::string& goal) {
+    Bdd f = m.bdd_false();
+    lineage("", goal, "Q", [&](const logic::Ast&, Bdd c) { f |= c; });
+    return f;
+  };
+  // Site lists.
+  s.slots.assign(n + 1, {});
+  {
+    std::vector<std::string> order;
+    std::map<std::string, std::pair<std::vector<std::string>, Bdd>> by;
+    std::string goal = "length(S, " + std::to_string(n) + "), " + replace_all(opts.sites_goal, "%S", "S") + ", " +
+                       replace_all(opts.distinct_goal, "%S", "S");
+    lineage("", goal, "S", [&](const logic::Ast& a, Bdd c) {
+      std::vector<std::string> items = list_items(a);
+      std::string key = list_text(items);
+      auto it = by.find(key);
+      if (it == by.end()) {
+        order.push_back(key);
+        by.emplace(key, std::make_pair(items, c));
+      } else {
+        it->second.second |= c;
+      }
+    });
+    for (const auto& key : order) {
+      auto& [items, f] = by.at(key);
+      if (f.is_false() || items.size() != n) continue;
+      Candidate c;
+      c.items = items;
+      c.bdd = f;
+      s.slots[0].push_back(std::move(c));
+    }
+  }
+  // Towers: one query per height generates them (crisp, union world) and collects each one's
+  // lineage; likewise for the towers' stage atom.
+  (void)towers;
+  auto per_tower = [&](int height, const std::string& templ, std::vector<std::string>& order,
+                       std::map<std::string, std::pair<std::vector<std::string>, Bdd>>& by) {
+    std::string h = std::to_string(height);
+    lineage(replace_all(replace_all(opts.tower_generator, "%T", "T"), "%H", h),
+            replace_all(replace_all(templ, "%T", "T"), "%H", h), "T", [&](const logic::Ast& a, Bdd c) {
+      std::vector<std::string> items = list_items(a);
+      if (items.size() != size_t(height)) return;
+      std::string key = list_text(items);
+      auto it = by.find(key);
+      if (it == by.end()) {
+        if (by.size() >= opts.max_candidates)
+          throw PlanError("limit max_candidates (" + std::to_string(opts.max_candidates) +
+                          ") hit: too many candidate towers of height " + h);
+        order.push_back(key);
+        by.emplace(key, std::make_pair(std::move(items), c));
+      } else {
+        it->second.second |= c;
+      }
+    });
+  };
+  std::map<int, std::pair<std::vector<std::string>, std::map<std::string, std::pair<std::vector<std::string>, Bdd>>>> made;
+  for (size_t i = 0; i < n; ++i) {
+    auto it = made.find(opts.heights[i]);
+    if (it == made.end()) {
+      it = made.emplace(opts.heights[i], std::make_pair(std::vector<std::string>{},
+                                                        std::map<std::string, std::pair<std::vector<std::string>, Bdd>>{}))
+               .first;
+      per_tower(opts.heights[i], opts.tower_goal, it->second.first, it->second.second);
+    }
+    for (const auto& key : it->second.first) {
+      const auto& [items, f] = it->second.second.at(key);
+      if (f.is_false()) continue;
+      Candidate c;
+      c.items = items;
+      c.bdd = f;
+      s.slots[i + 1].push_back(std::move(c));
+    }
+  }
+  // Stage atoms.
+  for (const auto& sq : opts.stage_queries) {
+    std::vector<std::string> order;
+    std::map<std::string, Bdd> by;
+    lineage("", sq, "Q", [&](const logic::Ast& a, Bdd c) {
+      if (!is_ground(a)) return;  // (a non-ground answer is deterministic or an error in ProbLog)
+      std::string key = logic::format_term(a, default_ops());
+      auto it = by.find(key);
+      if (it == by.end()) {
+        order.push_back(key);
+        by.emplace(key, c);
+      } else {
+        it->second |= c;
+      }
+    });
+    for (const auto& key : order) s.stage_atoms.push_back({key, by.at(key)});
+  }
+  // (The towers' stage atoms are ground on demand: those of the plans returned, see search().)
+  for (const auto& c : s.slots[0]) {
+    std::vector<std::string> r(c.items.rbegin(), c.items.rend());
+    std::string t = normalise(replace_all(replace_all(opts.site_atom, "%S", list_text(c.items)), "%R", list_text(r)),
+                              "site atom");
+    s.site_atoms.push_back({t, ground_goal(t)});
+  }
+  s.ground_atoms = proofs;
+  s.grounding = "lineage";
+  s.ground_ms = ms_since(t0);
+}
+
+void Session::Impl::ground_problog(Structure& s, const std::vector<logic::WeightedAtom>& atoms,
+                                   const std::vector<logic::CategoricalGroup>& groups,
+                                   const std::vector<std::vector<std::vector<std::string>>>& towers) {
+  const size_t n = opts.heights.size();
+  auto t0 = Clock::now();
   // 2. Ground the candidates' queries with the ProbLog layer.
   t0 = Clock::now();
   std::ostringstream extra;
@@ -456,8 +844,6 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
 
   // Candidates per slot, from the queries.
   s.slots.assign(n + 1, {});
-  std::map<std::string, size_t> block_index;
-  std::vector<std::map<std::string, size_t>> slot_of_height;
   for (uint32_t qa : g.queries) {
     logic::Ast a = parse_ast(g.atoms[qa], "query answer");
     if (a.is_compound("$plan_sites", 1)) {
@@ -476,45 +862,7 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
       for (size_t i = 0; i < n; ++i)
         if (opts.heights[i] == h) s.slots[i + 1].push_back(c);
     } else {
-      s.stage_atoms.push_back({g.atoms[qa], qa});
-    }
-  }
-  for (size_t i = 1; i <= n; ++i)
-    for (auto& c : s.slots[i])
-      for (const auto& b : c.items) block_index.emplace(b, 0);
-  for (auto& [b, i] : block_index) {
-    i = s.blocks.size();
-    s.blocks.push_back(b);
-  }
-  const size_t words = (s.blocks.size() + 63) / 64;
-  for (size_t i = 1; i <= n; ++i)
-    for (auto& c : s.slots[i]) {
-      c.mask.assign(words, 0);
-      for (const auto& b : c.items) {
-        size_t bi = block_index.at(b);
-        c.mask[bi / 64] |= uint64_t(1) << (bi % 64);
-      }
-    }
-  for (auto& slot : s.slots)
-    for (auto& c : slot) c.circuit = std::make_shared<prob::WmcCircuit>(c.bdd & s.evidence);
-  // Independence of the parts of any plan (see Structure::independent).
-  s.independent = g.evidence.empty();
-  {
-    std::unordered_map<Var, std::vector<std::pair<size_t, size_t>>> occ;
-    for (size_t i = 0; i <= n && s.independent; ++i)
-      for (size_t j = 0; j < s.slots[i].size(); ++j)
-        for (Var v : s.slots[i][j].bdd.support()) occ[v].push_back({i, j});
-    for (const auto& [v, list] : occ) {
-      if (!s.independent) break;
-      bool several = false;
-      for (const auto& x : list) several |= x.first != list[0].first;
-      if (!several) continue;
-      std::vector<uint64_t> common(words, ~uint64_t(0));
-      for (const auto& [i, j] : list)
-        for (size_t w = 0; w < words; ++w) common[w] &= i == 0 ? 0 : s.slots[i][j].mask[w];
-      bool shared_block = false;
-      for (uint64_t w : common) shared_block |= w != 0;
-      if (!shared_block) s.independent = false;  // (conservative: pairs might still all overlap)
+      s.stage_atoms.push_back({g.atoms[qa], s.atom_bdd[qa]});
     }
   }
   // Stage atoms of towers and site lists (when the rules have them).
@@ -524,18 +872,22 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
       std::string t = normalise(replace_all(replace_all(opts.tower_atom, "%T", list_text(c.items)), "%H",
                                             std::to_string(c.items.size())), "tower atom");
       auto it = atom_id.find(t);
-      if (it != atom_id.end() && seen_tower.insert(t).second) s.tower_atoms.push_back({t, it->second});
+      if (it != atom_id.end() && seen_tower.insert(t).second) s.tower_atoms.push_back({t, s.atom_bdd[it->second]});
     }
   for (const auto& c : s.slots[0]) {
     std::vector<std::string> r(c.items.rbegin(), c.items.rend());
     std::string t = normalise(replace_all(replace_all(opts.site_atom, "%S", list_text(c.items)), "%R", list_text(r)),
                               "site atom");
     auto it = atom_id.find(t);
-    if (it != atom_id.end()) s.site_atoms.push_back({t, it->second});
+    if (it != atom_id.end()) s.site_atoms.push_back({t, s.atom_bdd[it->second]});
   }
+  const size_t nch = g.choices.size();
+  s.choice_head.resize(nch);
+  s.choice_fixed_p.resize(nch);
+  for (size_t i = 0; i < nch; ++i) s.choice_head[i] = g.choices[i].head, s.choice_fixed_p[i] = g.choices[i].p;
+  s.ground_atoms = g.atoms.size();
+  s.grounding = "problog";
   s.compile_ms = ms_since(t0);
-  st = std::move(st_new);
-  (void)res;
 }
 
 std::vector<Influence> Session::Impl::explain(const Structure& s, const Bdd& f, double pf, size_t max) const {
@@ -744,9 +1096,27 @@ void Session::Impl::search(Structure& s, Result& res) {
                      [](const Avoided& x, const Avoided& y) { return x.tower_probability > y.tower_probability; });
   }
   // Stage probabilities.
-  for (const auto& [a, id] : s.stage_atoms) res.stages.atoms.push_back({a, prob(s, s.atom_bdd[id])});
-  for (const auto& [a, id] : s.tower_atoms) res.stages.towers.push_back({a, prob(s, s.atom_bdd[id])});
-  for (const auto& [a, id] : s.site_atoms) res.stages.sites.push_back({a, prob(s, s.atom_bdd[id])});
+  for (const auto& [a, f] : s.stage_atoms) res.stages.atoms.push_back({a, prob(s, f)});
+  if (s.grounding == "lineage") {
+    // The towers of the plans returned and of the avoided blocks' best towers.
+    std::vector<std::vector<std::string>> ts;
+    if (res.best)
+      for (const auto& t : res.best->towers) ts.push_back(t.blocks);
+    for (const auto& p : res.alternatives)
+      for (const auto& t : p.towers) ts.push_back(t.blocks);
+    for (const auto& a : res.avoided) ts.push_back(a.best_tower);
+    std::set<std::string> seen;
+    for (const auto& t : ts) {
+      std::string atom = normalise(replace_all(replace_all(opts.tower_atom, "%T", list_text(t)), "%H",
+                                               std::to_string(t.size())), "tower atom");
+      if (!seen.insert(atom).second) continue;
+      auto it = s.lazy_towers.find(atom);
+      if (it == s.lazy_towers.end()) it = s.lazy_towers.emplace(atom, lineage_of(s, atom)).first;
+      res.stages.towers.push_back({atom, prob(s, it->second)});
+    }
+  }
+  for (const auto& [a, f] : s.tower_atoms) res.stages.towers.push_back({a, prob(s, f)});
+  for (const auto& [a, f] : s.site_atoms) res.stages.sites.push_back({a, prob(s, f)});
   res.stats.explain_ms = ms_since(t0);
 }
 
@@ -783,8 +1153,10 @@ Result Session::plan(const std::vector<logic::WeightedAtom>& atoms, const std::v
   auto tw = Clock::now();
   m.set_weights(s, atoms, groups);
   double weights_ms = ms_since(tw);
-  res.stats.ground_atoms = s.gp.atoms.size();
-  res.stats.choices = s.gp.choices.size();
+  res.stats.ground_atoms = s.ground_atoms;
+  res.stats.choices = s.choice_head.size();
+  res.stats.grounding = s.grounding;
+  res.stats.fallback = s.fallback;
   res.stats.independent = s.independent;
   for (size_t i = 1; i < s.slots.size(); ++i) {
     size_t c = 0;

@@ -296,8 +296,11 @@ TEST(Planner, StageProbabilitiesMatchProbLog) {
   Scene s = scene(0.9, 0.8, 0.9, &rng);
   Result r = plan(rules(), s.atoms, s.groups);
   ASSERT_TRUE(r.best);
+  std::string t0 = "[";
+  for (size_t j = 0; j < r.best->towers[0].blocks.size(); ++j) t0 += (j ? "," : "") + r.best->towers[0].blocks[j];
+  std::string tower = "tower_from(" + t0 + "],z1)";
   strata::prob::ProbLog pl = strata::prob::ProbLog::from_string(
-      rules() + "query(target_z(b16,z2)). query(tower_from([b0,b16],z1)). query(tower_site([s23,s21,s22])).\n", "q.pl");
+      rules() + "query(target_z(b16,z2)). query(" + tower + "). query(tower_site([s23,s21,s22])).\n", "q.pl");
   pl.add_weighted(s.atoms, s.groups);
   std::map<std::string, double> ref;
   for (const auto& x : pl.evaluate()) ref[x.atom] = x.p;
@@ -307,7 +310,7 @@ TEST(Planner, StageProbabilitiesMatchProbLog) {
     return -1.0;
   };
   EXPECT_NEAR(find(r.stages.atoms, "target_z(b16,z2)"), ref["target_z(b16,z2)"], 1e-12);
-  EXPECT_NEAR(find(r.stages.towers, "tower_from([b0,b16],z1)"), ref["tower_from([b0,b16],z1)"], 1e-12);
+  EXPECT_NEAR(find(r.stages.towers, tower), ref[tower], 1e-12);
   EXPECT_NEAR(find(r.stages.sites, "tower_site([s23,s21,s22])"), ref["tower_site([s23,s21,s22])"], 1e-12);
   // The plan's probability is P(objective(Towers, Sites)) as ProbLog computes it.
   const Plan& p = *r.best;
@@ -340,4 +343,35 @@ TEST(Planner, ParseAtomsAndJson) {
   std::string j = to_json(r);
   EXPECT_NE(j.find("\"actions\":[\"pick("), std::string::npos);
   EXPECT_NE(j.find("\"site\":\"s22\""), std::string::npos);
+}
+
+TEST(Planner, LineageAndProbLogGroundingAgree) {
+  std::mt19937 rng(17);
+  Scene s = scene(0.9, 0.8, 0.9, &rng);
+  PlanOptions lo, po;
+  lo.grounding = "lineage";
+  po.grounding = "problog";
+  Result a = plan(rules(), s.atoms, s.groups, lo);
+  Result b = plan(rules(), s.atoms, s.groups, po);
+  EXPECT_EQ(a.stats.grounding, "lineage");
+  EXPECT_EQ(b.stats.grounding, "problog");
+  ASSERT_TRUE(a.best && b.best);
+  EXPECT_NEAR(a.best->probability, b.best->probability, 1e-12);
+  ASSERT_EQ(a.alternatives.size(), b.alternatives.size());
+  for (size_t i = 0; i < a.alternatives.size(); ++i)
+    EXPECT_NEAR(a.alternatives[i].probability, b.alternatives[i].probability, 1e-12);
+  EXPECT_EQ(a.stats.candidates, b.stats.candidates);
+  EXPECT_EQ(a.stats.site_lists, b.stats.site_lists);
+  std::map<std::string, double> sb;
+  for (const auto& x : b.stages.atoms) sb[x.atom] = x.p;
+  ASSERT_EQ(a.stages.atoms.size(), sb.size());
+  for (const auto& x : a.stages.atoms) EXPECT_NEAR(x.p, sb[x.atom], 1e-12) << x.atom;
+  // A program with its own probabilistic clause: auto falls back to ProbLog's grounder.
+  Result c = plan(rules() + "0.9::lit.\n", s.atoms, s.groups);
+  EXPECT_EQ(c.stats.grounding, "problog");
+  EXPECT_FALSE(c.stats.fallback.empty());
+  ASSERT_TRUE(c.best);
+  EXPECT_NEAR(c.best->probability, a.best->probability, 1e-12);
+  lo.grounding = "lineage";
+  EXPECT_THROW(plan(rules() + "0.9::lit.\n", s.atoms, s.groups, lo), PlanError);
 }

@@ -50,7 +50,7 @@ static const Command kCommands[] = {
     {"train", "train [--seed S] [--rep R] [--task T] [--export DIR] [--timeout S] [--world DIR] --out H.pl",
      "learn the block world's rule set H (every stage of stages.txt) from generated demonstrations", cmd_train},
     {"experiment", "experiment paper [--reps N] [--seed S] [--out DIR] [--export DIR] [--jobs J] "
-                   "[--fractions F,...] [--timeout S] [--world DIR] [--quiet]",
+                   "[--fractions F,...] [--select random|informative] [--timeout S] [--world DIR] [--quiet]",
      "the paper's experiment: goal satisfaction, rule match and demonstrations needed; results.json/csv/svg",
      cmd_experiment},
 #endif
@@ -58,7 +58,7 @@ static const Command kCommands[] = {
 #ifdef STRATA_HAVE_plan
     {"plan", "plan --rules H.pl --atoms ATOMS.pl|IMAGE [--heights 2,3,4] [--k N] [--min-prob P] [--json] [--stages] "
              "[--bk FILE|none] [--objective FILE|none] [--calibration C.json] [--timeout S] [--max-expansions N] "
-             "[--max-candidates N] [--max-steps N] [--explain N]",
+             "[--max-candidates N] [--max-steps N] [--explain N] [--grounding auto|lineage|problog]",
      "the most probable plan whose towers satisfy the objective, its pick/place actions and why", cmd_plan},
 #endif
 };

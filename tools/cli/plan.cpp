@@ -83,7 +83,7 @@ void print_towers(const plan::Plan& p) {
 int cmd_plan(const std::vector<std::string>& argv) {
   Args a(argv, {"json", "stages"});
   a.check_known({"rules", "atoms", "bk", "objective", "heights", "k", "min-prob", "json", "stages", "timeout",
-                 "max-expansions", "max-candidates", "max-steps", "data", "calibration", "explain"});
+                 "max-expansions", "max-candidates", "max-steps", "data", "calibration", "explain", "grounding"});
   if (!a.positional().empty()) throw UsageError("unexpected argument " + a.positional()[0]);
   if (!a.has("rules")) throw UsageError("--rules H.pl is required");
   if (!a.has("atoms")) throw UsageError("--atoms ATOMS.pl|IMAGE is required");
@@ -98,6 +98,9 @@ int cmd_plan(const std::vector<std::string>& argv) {
   o.max_expansions = a.get_u64("max-expansions", o.max_expansions);
   o.max_candidates = a.get_u64("max-candidates", o.max_candidates);
   o.max_steps = a.get_u64("max-steps", o.max_steps);
+  o.grounding = a.get_or("grounding", "auto");
+  if (o.grounding != "auto" && o.grounding != "lineage" && o.grounding != "problog")
+    throw UsageError("--grounding takes auto, lineage or problog");
 
   std::string program;
   for (const std::string& f : {companion(a, "bk", "bk.pl", rules_path), rules_path,
@@ -161,7 +164,8 @@ int cmd_plan(const std::vector<std::string>& argv) {
     for (const auto* v : {&r.stages.atoms, &r.stages.towers, &r.stages.sites})
       for (const auto& x : *v) std::printf("  %s: %.10g\n", x.atom.c_str(), x.p);
   }
-  std::fprintf(stderr, "strata plan: %zu site lists, candidate towers", r.stats.site_lists);
+  std::fprintf(stderr, "strata plan: %s grounding, %zu site lists, candidate towers", r.stats.grounding.c_str(),
+               r.stats.site_lists);
   for (size_t c : r.stats.candidates) std::fprintf(stderr, " %zu", c);
   std::fprintf(stderr, "; %zu expansions; %.2f ms (generate %.2f, ground %.2f, compile %.2f, search %.2f, explain %.2f)\n",
                r.stats.expansions, r.stats.total_ms, r.stats.generate_ms, r.stats.ground_ms, r.stats.compile_ms,

@@ -120,6 +120,8 @@ struct SearchStats {
   /// The parts of every plan depend on disjoint choices (then the search multiplies their
   /// probabilities and bounds by products; otherwise it conjoins BDDs and bounds by minima).
   bool independent = false;
+  std::string grounding;           ///< "lineage" or "problog" (see PlanOptions::grounding)
+  std::string fallback;            ///< why the lineage interpreter was not used, when it was not
   std::string limit_hit;           ///< "max_expansions" or "timeout" when the search stopped early
   double generate_ms = 0, ground_ms = 0, compile_ms = 0, search_ms = 0, explain_ms = 0, total_ms = 0;
 };
@@ -144,6 +146,13 @@ struct PlanOptions {
   double timeout_s = 60;                 ///< wall time of one search
   size_t max_candidates = 200'000;       ///< candidate towers per height (PlanError "max_candidates")
   uint64_t max_steps = 200'000'000;      ///< inference steps of candidate generation and grounding
+  /// How candidates are ground: "lineage" (the crisp engine runs a meta-interpreter that
+  /// collects each proof's probabilistic choices, with negation of ground goals as the negated
+  /// disjunction of their proofs; no tabling, so programs with cycles hit max_steps), "problog"
+  /// (the ProbLog layer's tabled grounder: any ProbLog program, slower), or "auto": lineage,
+  /// and problog when the program has what lineage does not take (probabilistic clauses,
+  /// query/evidence, if-then-else, call/N, findall over uncertain goals, a step limit).
+  std::string grounding = "auto";
   // The objective's vocabulary (objective.pl) and the stage atoms reported. In the templates,
   // %T is a tower (list text), %H its height, %S the site list, %R the site list reversed.
   std::string tower_goal = "objective_tower(%T,%H)";
