@@ -343,6 +343,45 @@ TEST(Recursion, TowerFromAsInTheBlockWorld) {
                            "tower_from(A,B):-head(A,C),target_z(C,B),tail(A,D),succ_z(B,E),tower_from(D,E)."}));
 }
 
+TEST(Staged, LearnedClausesJoinTheNextTasksBackground) {
+  // Stage 1 learns level/2 from materials; stage 2 learns a recursive predicate over it, with
+  // stage 1's clauses (LearnResult::clauses) as background clauses, all in memory.
+  std::string bk1 =
+      "stone(s1). stone(s2). brick(r1). brick(r2). glass(g1).\n"
+      "z1(z1). z2(z2). z3(z3).\n";
+  Task t1 = make_task(bk1,
+                      "head_pred(level,2). body_pred(stone,1). body_pred(brick,1). body_pred(glass,1).\n"
+                      "body_pred(z1,1). body_pred(z2,1). body_pred(z3,1).\n"
+                      "type(level,(block,zone)). type(stone,(block,)). type(brick,(block,)). type(glass,(block,)).\n"
+                      "type(z1,(zone,)). type(z2,(zone,)). type(z3,(zone,)).\n",
+                      "pos(level(s1,z1)). pos(level(s2,z1)). pos(level(r1,z2)). pos(level(r2,z2)). pos(level(g1,z3)).\n"
+                      "neg(level(s1,z2)). neg(level(r1,z1)). neg(level(g1,z1)). neg(level(g1,z2)). neg(level(s2,z3)).\n"
+                      "neg(level(r2,z3)).\n");
+  LearnResult r1 = learn(t1);
+  ASSERT_TRUE(r1.found);
+  EXPECT_EQ(r1.size, 9) << join(r1.program);
+  Task t2 = make_task(bk1 + "head([H|_],H). tail([_|T],T). empty([]). next_z(z1,z2). next_z(z2,z3).\n",
+                      "head_pred(ok,2). body_pred(head,2). body_pred(tail,2). body_pred(empty,1).\n"
+                      "body_pred(level,2). body_pred(next_z,2). enable_recursion. max_vars(5). max_body(5).\n"
+                      "type(ok,(list,zone)). type(head,(list,block)). type(tail,(list,list)). type(empty,(list,)).\n"
+                      "type(level,(block,zone)). type(next_z,(zone,zone)).\n"
+                      "direction(ok,(in,in)). direction(head,(in,out)). direction(tail,(in,out)).\n"
+                      "direction(empty,(in,)). direction(level,(in,in)). direction(next_z,(in,out)).\n",
+                      "pos(ok([s1],z1)). pos(ok([s1,r1],z1)). pos(ok([s2,r2,g1],z1)). pos(ok([r1,g1],z2)).\n"
+                      "pos(ok([g1],z3)).\n"
+                      "neg(ok([r1],z1)). neg(ok([s1,s2],z1)). neg(ok([s1,g1],z1)). neg(ok([r1,r2],z1)).\n"
+                      "neg(ok([],z1)). neg(ok([s1,r1],z2)). neg(ok([g1,s1],z3)).\n");
+  t2.background_clauses = r1.clauses;
+  LearnResult r2 = learn(t2);
+  ASSERT_TRUE(r2.found) << join(r2.program);
+  EXPECT_EQ(r2.train.fn + r2.train.fp, 0u) << join(r2.program);
+  EXPECT_TRUE(r2.complete_search);
+  // Without stage 1's clauses, level/2 is not defined: an error naming it.
+  Task t3 = t2;
+  t3.background_clauses.clear();
+  EXPECT_THROW(learn(t3), TaskError);
+}
+
 // ---- noise and weights ----
 
 namespace {
