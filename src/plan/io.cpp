@@ -152,7 +152,7 @@ std::string to_json(const Result& r) {
     << ",\"limit_hit\":" << (r.stats.limit_hit.empty() ? "null" : "\"" + esc(r.stats.limit_hit) + "\"")
     << ",\"generate_ms\":" << num(r.stats.generate_ms) << ",\"ground_ms\":" << num(r.stats.ground_ms)
     << ",\"compile_ms\":" << num(r.stats.compile_ms) << ",\"search_ms\":" << num(r.stats.search_ms)
-    << ",\"explain_ms\":" << num(r.stats.explain_ms) << ",\"total_ms\":" << num(r.stats.total_ms) << "}}";
+    << ",\"explain_ms\":" << num(r.stats.explain_ms) << ",\"total_ms\":" << num(r.stats.total_ms) << ",\"cpu_ms\":" << num(r.stats.cpu_ms) << "}}";
   return o.str();
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <functional>
 #include <map>
 #include <queue>
@@ -1131,8 +1132,17 @@ Session& Session::operator=(Session&&) noexcept = default;
 Session::~Session() = default;
 PlanOptions& Session::options() { return impl_->opts; }
 
+namespace {
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+}  // namespace
+
 Result Session::plan(const std::vector<logic::WeightedAtom>& atoms, const std::vector<logic::CategoricalGroup>& groups) {
   auto t0 = Clock::now();
+  const double c0 = thread_cpu_ms();
   Impl& m = *impl_;
   Result res;
   std::string sig = Impl::frame_signature(atoms, groups);
@@ -1167,6 +1177,7 @@ Result Session::plan(const std::vector<logic::WeightedAtom>& atoms, const std::v
   m.search(s, res);
   res.stats.search_ms += weights_ms;
   res.stats.total_ms = ms_since(t0);
+  res.stats.cpu_ms = thread_cpu_ms() - c0;
   return res;
 }
 

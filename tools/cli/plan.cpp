@@ -167,8 +167,8 @@ int cmd_plan(const std::vector<std::string>& argv) {
   std::fprintf(stderr, "strata plan: %s grounding, %zu site lists, candidate towers", r.stats.grounding.c_str(),
                r.stats.site_lists);
   for (size_t c : r.stats.candidates) std::fprintf(stderr, " %zu", c);
-  std::fprintf(stderr, "; %zu expansions; %.2f ms (generate %.2f, ground %.2f, compile %.2f, search %.2f, explain %.2f)\n",
-               r.stats.expansions, r.stats.total_ms, r.stats.generate_ms, r.stats.ground_ms, r.stats.compile_ms,
+  std::fprintf(stderr, "; %zu expansions; %.2f ms CPU, %.2f ms wall (generate %.2f, ground %.2f, compile %.2f, search %.2f, explain %.2f)\n",
+               r.stats.expansions, r.stats.cpu_ms, r.stats.total_ms, r.stats.generate_ms, r.stats.ground_ms, r.stats.compile_ms,
                r.stats.search_ms, r.stats.explain_ms);
   if (!r.stats.limit_hit.empty()) std::fprintf(stderr, "strata plan: limit %s hit\n", r.stats.limit_hit.c_str());
   return r.best ? 0 : 1;

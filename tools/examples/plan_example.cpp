@@ -65,8 +65,8 @@ int main(int argc, char** argv) {
     for (int f = 0; f < 3; ++f) {
       frame(f, atoms, groups);
       strata::plan::Result r = session.plan(atoms, groups);
-      std::printf("frame %d: %s, %.2f ms (generate %.2f, ground %.2f, compile %.2f, search %.2f, explain %.2f); "
-                  "%zu site lists, candidate towers", f, r.stats.reused ? "re-evaluated" : "compiled", r.stats.total_ms,
+      std::printf("frame %d: %s, %.2f ms CPU, %.2f ms wall (generate %.2f, ground %.2f, compile %.2f, search %.2f, explain %.2f); "
+                  "%zu site lists, candidate towers", f, r.stats.reused ? "re-evaluated" : "compiled", r.stats.cpu_ms, r.stats.total_ms,
                   r.stats.generate_ms, r.stats.ground_ms, r.stats.compile_ms, r.stats.search_ms, r.stats.explain_ms,
                   r.stats.site_lists);
       for (size_t c : r.stats.candidates) std::printf(" %zu", c);

@@ -123,7 +123,8 @@ struct SearchStats {
   std::string grounding;           ///< "lineage" or "problog" (see PlanOptions::grounding)
   std::string fallback;            ///< why the lineage interpreter was not used, when it was not
   std::string limit_hit;           ///< "max_expansions" or "timeout" when the search stopped early
-  double generate_ms = 0, ground_ms = 0, compile_ms = 0, search_ms = 0, explain_ms = 0, total_ms = 0;
+  double generate_ms = 0, ground_ms = 0, compile_ms = 0, search_ms = 0, explain_ms = 0, total_ms = 0;  ///< wall
+  double cpu_ms = 0;               ///< CPU time of the calling thread for the whole plan() call
 };
 
 struct Result {
