@@ -19,7 +19,9 @@ namespace strata::domain {
 
 const std::map<std::string, double>& paper_demos_needed() {
   static const std::map<std::string, double> m = {
-      {"target_z", 40}, {"tower_from", 166}, {"tower_site", 37}, {"all", 243}, {"all_hand_picked", 77}};
+      {"target_z", 40}, {"tower_from", 166}, {"tower_site", 37}, {"all", 243},
+      {"target_z_hand_picked", 13}, {"tower_from_hand_picked", 50}, {"tower_site_hand_picked", 14},
+      {"all_hand_picked", 77}};
   return m;
 }
 
@@ -100,13 +102,21 @@ TaskOutcome run_task(const World& world, const Repetition& rep, size_t k, const 
     std::map<std::string, Eval> ev;
     StagedOptions so;
     so.learn = opts.learn;
+    bool informative = opts.select == "informative";
     // (a) Each target alone, the earlier targets' H_GT in B; evaluated with H_GT for the others.
     std::string joined;
     for (const Stage& st : world.stages) {
-      StageResult r = learn_stage(world, task, st, joined, exs[st.target], so);
-      std::string rules = combine_rules(world, {{st.target, r.clauses}});
+      StageResult r;
       Eval e;
-      e.examples = double(exs[st.target].size());
+      if (informative) {
+        Selection sel = select_and_learn_stage(world, task, st, joined, pools[st.target], opts.seed, so);
+        r = sel.stage;
+        e.examples = double(sel.examples.size());
+      } else {
+        r = learn_stage(world, task, st, joined, exs[st.target], so);
+        e.examples = double(exs[st.target].size());
+      }
+      std::string rules = combine_rules(world, {{st.target, r.clauses}});
       e.goal_train = cache.goal(world, task, rules);
       e.goal_test = cache.goal(world, test, rules);
       e.match = cache.match(world, test, rules);
@@ -119,9 +129,11 @@ TaskOutcome run_task(const World& world, const Repetition& rep, size_t k, const 
     auto t0 = std::chrono::steady_clock::now();
     if (full && !opts.export_dir.empty())
       so.export_dir = opts.export_dir + "/rep" + std::to_string(rep.index) + "/task" + std::to_string(k);
-    StagedResult s = learn_staged(world, task, exs, so);
+    std::map<std::string, std::vector<LabelledExample>> chosen;
+    StagedResult s = informative ? learn_staged_informative(world, task, pools, opts.seed, so, &chosen)
+                                 : learn_staged(world, task, exs, so);
     Eval e;
-    for (const auto& t : targets) e.examples += double(exs[t].size());
+    for (const auto& t : targets) e.examples += double((informative ? chosen : exs)[t].size());
     e.goal_test = cache.goal(world, test, s.rules);
     if (full) out.task_seconds = seconds_since(t0);  // learning every target and planning the test task
     e.goal_train = cache.goal(world, task, s.rules);
@@ -161,13 +173,18 @@ std::string jstr(const std::string& s) {
 
 }  // namespace
 
-ExperimentResult run_paper_experiment(const World& world, const ExperimentOptions& opts) {
+ExperimentResult run_paper_experiment(const World& world, const ExperimentOptions& given) {
+  if (given.select != "random" && given.select != "informative")
+    throw WorldError("experiment: unknown selection `" + given.select + "` (random, informative)");
+  ExperimentOptions opts = given;
+  if (opts.select == "informative") opts.fractions = {1.0};
   if (opts.fractions.empty() || opts.fractions.back() != 1.0)
     throw WorldError("experiment: the fractions must end with 1 (the full budget)");
   auto t0 = std::chrono::steady_clock::now();
   ExperimentResult res;
   res.reps = opts.reps;
   res.seed = opts.seed;
+  res.select = opts.select;
   res.keys = stage_targets(world);
   res.keys.push_back("all");
   std::vector<Repetition> reps;
@@ -284,7 +301,8 @@ std::string ExperimentResult::json() const {
     o << (first ? "" : ", ") << jstr(k) << ": " << num(v);
     first = false;
   }
-  o << "},\n  \"reps\": " << reps << ",\n  \"seed\": " << seed << ",\n  \"sweep\": [\n";
+  o << "},\n  \"reps\": " << reps << ",\n  \"seed\": " << seed << ",\n  \"select\": " << jstr(select)
+    << ",\n  \"sweep\": [\n";
   for (size_t i = 0; i < sweep.size(); ++i) {
     o << "    {\"fraction\": " << num(sweep[i].fraction);
     for (const auto& key : keys) {

@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "strata/domain/metrics.hpp"
+#include "strata/logic/engine.hpp"
 #include "strata/logic/parser.hpp"
 
 namespace strata::domain {
@@ -63,6 +64,98 @@ StagedResult learn_staged(const World& world, const BlockTask& task,
       joined += mine;
     }
     out.stages.push_back(std::move(r));
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+std::vector<bool> covered(const World& world, const BlockTask& task, const std::string& joined,
+                          const std::vector<std::string>& clauses, const std::vector<LabelledExample>& examples) {
+  logic::EngineOptions eo;
+  eo.limits.max_steps = 200'000;
+  eo.limits.max_depth = 10'000;
+  eo.unknown_fails = true;
+  logic::Engine e(eo);
+  e.consult_string(stage_background(world, task, joined), "bk.pl");
+  std::string h;
+  for (const auto& c : clauses) h += c + "\n";
+  e.consult_string(h, "hypothesis.pl");
+  std::vector<bool> out;
+  for (const auto& ex : examples) {
+    bool v = false;
+    try {
+      v = e.prove(ex.atom);
+    } catch (const logic::LimitExceeded&) {
+    } catch (const logic::PrologError&) {
+    }
+    out.push_back(v);
+  }
+  return out;
+}
+
+Selection select_and_learn_stage(const World& world, const BlockTask& task, const Stage& stage,
+                                 const std::string& joined, const std::vector<LabelledExample>& pool,
+                                 uint64_t seed, const StagedOptions& opts) {
+  std::vector<LabelledExample> order = pool;
+  Rng rng(derive_seed(seed, stable_hash(stage.target), 5));
+  rng.shuffle(order);
+  Selection sel;
+  std::vector<bool> taken(order.size(), false);
+  for (bool want : {true, false})
+    for (size_t i = 0; i < order.size(); ++i)
+      if (order[i].positive == want) {
+        sel.examples.push_back(order[i]);
+        taken[i] = true;
+        break;
+      }
+  StagedOptions quiet = opts;
+  quiet.export_dir.clear();
+  for (;;) {
+    sel.stage = learn_stage(world, task, stage, joined, sel.examples, quiet);
+    std::vector<bool> cov = covered(world, task, joined, sel.stage.clauses, order);
+    size_t pick = order.size();
+    for (size_t i = 0; i < order.size() && pick == order.size(); ++i)
+      if (!taken[i] && cov[i] != order[i].positive) pick = i;
+    if (pick == order.size()) {
+      // Nothing left to correct among the unselected examples: consistent when the selected ones
+      // are classified correctly too.
+      sel.consistent = true;
+      for (size_t i = 0; i < order.size(); ++i)
+        if (cov[i] != order[i].positive) sel.consistent = false;
+      break;
+    }
+    taken[pick] = true;
+    sel.examples.push_back(order[pick]);
+  }
+  if (!opts.export_dir.empty())
+    write_popper_task(opts.export_dir + "/" + stage.target, stage_background(world, task, joined),
+                      exs_text(sel.examples), stage.bias);
+  return sel;
+}
+
+StagedResult learn_staged_informative(const World& world, const BlockTask& task,
+                                      const std::map<std::string, std::vector<LabelledExample>>& pools,
+                                      uint64_t seed, const StagedOptions& opts,
+                                      std::map<std::string, std::vector<LabelledExample>>* selected) {
+  auto t0 = std::chrono::steady_clock::now();
+  StagedResult out;
+  std::string joined;
+  for (const Stage& st : world.stages) {
+    auto it = pools.find(st.target);
+    if (it == pools.end()) throw WorldError("learn_staged_informative: no examples for target `" + st.target + "`");
+    Selection s = select_and_learn_stage(world, task, st, joined, it->second, seed, opts);
+    if (selected) (*selected)[st.target] = s.examples;
+    out.learned[st.target] = s.stage.clauses;
+    std::string mine;
+    for (const auto& c : s.stage.clauses) mine += c + "\n";
+    for (const auto& c : st.inject) mine += c + "\n";
+    out.rules += mine;
+    if (opts.ground_truth_before) {
+      for (const auto& c : clauses_of(world.h_gt, st.target)) joined += c + "\n";
+    } else {
+      joined += mine;
+    }
+    out.stages.push_back(std::move(s.stage));
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

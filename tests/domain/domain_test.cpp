@@ -294,3 +294,37 @@ TEST(DomainExperiment, SameSeedSameBytesWhateverTheJobs) {
   EXPECT_FALSE(a.example_rules.empty());
 }
 #endif
+
+#ifdef STRATA_DOMAIN_HAVE_ILP
+TEST(DomainSelection, InformativeExamplesAreFewAndSufficient) {
+  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  const BlockTask& t = r.train[1];
+  auto pools = extract_examples(W(), t, make_demonstrations(W(), t), stage_targets(W()));
+  std::map<std::string, std::vector<LabelledExample>> chosen;
+  StagedResult s = learn_staged_informative(W(), t, pools, 1, {}, &chosen);
+  size_t total = 0, pool_total = 0;
+  for (const auto& [k, v] : chosen) {
+    total += v.size();
+    pool_total += pools[k].size();
+    // Every selected example is in the pool with the same label; the learned stage classifies the
+    // whole pool correctly.
+    for (const auto& e : v) {
+      bool found = false;
+      for (const auto& p : pools[k]) found = found || (p.atom == e.atom && p.positive == e.positive);
+      EXPECT_TRUE(found) << e.atom;
+    }
+  }
+  EXPECT_LT(total, pool_total / 4);
+  EXPECT_TRUE(rule_match(W(), r.test, s.rules).equal);
+  EXPECT_TRUE(goal_satisfaction(W(), r.test, s.rules));
+  // The selected tower_site examples alone teach the target (with the learned earlier stages).
+  std::string joined;
+  for (const auto& st : W().stages) {
+    if (st.target == "tower_site") break;
+    for (const auto& c : s.learned[st.target]) joined += c + "\n";
+    for (const auto& c : st.inject) joined += c + "\n";
+  }
+  auto cov = covered(W(), t, joined, s.learned["tower_site"], pools["tower_site"]);
+  for (size_t i = 0; i < cov.size(); ++i) EXPECT_EQ(cov[i], pools["tower_site"][i].positive) << pools["tower_site"][i].atom;
+}
+#endif

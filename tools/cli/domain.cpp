@@ -144,7 +144,7 @@ int cmd_train(const std::vector<std::string>& argv) {
 
 int cmd_experiment(const std::vector<std::string>& argv) {
   Args a(argv, {"quiet"});
-  a.check_known({"reps", "seed", "out", "export", "jobs", "fractions", "world", "timeout", "quiet"});
+  a.check_known({"reps", "seed", "out", "export", "jobs", "fractions", "world", "timeout", "quiet", "select"});
   if (a.positional().size() != 1 || a.positional()[0] != "paper")
     throw UsageError("expected the experiment's name: paper");
   World storage;
@@ -153,6 +153,9 @@ int cmd_experiment(const std::vector<std::string>& argv) {
   o.reps = int(a.get_u64("reps", 10));
   o.seed = a.get_u64("seed", 1);
   o.jobs = int(a.get_u64("jobs", 1));
+  o.select = a.get_or("select", "random");
+  if (o.select != "random" && o.select != "informative")
+    throw UsageError("--select needs random or informative, got '" + o.select + "'");
   o.learn.timeout = a.get_double("timeout", o.learn.timeout);
   if (auto e = a.get("export")) o.export_dir = *e;
   if (auto f = a.get("fractions")) {
@@ -189,7 +192,7 @@ int cmd_experiment(const std::vector<std::string>& argv) {
     auto need = r.demos_needed.at(key);
     char nb[32], pb[32];
     if (need) std::snprintf(nb, sizeof nb, "%.1f", *need); else std::snprintf(nb, sizeof nb, "never");
-    auto p = paper.find(key);
+    auto p = paper.find(o.select == "informative" ? key + "_hand_picked" : key);
     if (p != paper.end()) std::snprintf(pb, sizeof pb, "%.0f", p->second); else std::snprintf(pb, sizeof pb, "-");
     std::printf("%-17s %8s %8s %8s %8s %8s %8s\n", key.c_str(), pct(s.goal_train).c_str(), pct(s.goal_test).c_str(),
                 pct(s.rule_match).c_str(), pct(s.syntactic).c_str(), nb, pb);

@@ -37,6 +37,10 @@ struct ExperimentOptions {
     return o;
   }();
   int jobs = 1;  ///< training tasks evaluated in parallel (results do not depend on it)
+  /// "random": the paper's stratified random sampling, swept over `fractions`. "informative":
+  /// counterexample-driven selection from every extracted example (select_and_learn_stage); one
+  /// point, whose demonstrations are the selected examples.
+  std::string select = "random";
   std::function<void(const std::string&)> progress;  ///< one line per finished training task
 };
 
@@ -59,6 +63,7 @@ struct ExperimentResult {
   std::string example_task;
   int reps = 0;
   uint64_t seed = 0;
+  std::string select;
   struct Timing {
     std::vector<double> task_seconds;  ///< per training task: staged learning + planning the test task
     double total_seconds = 0;
@@ -74,7 +79,7 @@ struct ExperimentResult {
 ExperimentResult run_paper_experiment(const World& world, const ExperimentOptions& opts = {});
 
 /// The paper's reported demonstrations needed (random sampling): target_z 40, tower_from 166,
-/// tower_site 37, all 243; hand-picked: 77 in all.
+/// tower_site 37, all 243; hand-picked (keys <target>_hand_picked): 13, 50, 14, 77 in all.
 const std::map<std::string, double>& paper_demos_needed();
 
 }  // namespace strata::domain

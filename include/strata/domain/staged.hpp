@@ -60,4 +60,30 @@ StagedResult learn_staged(const World& world, const BlockTask& task,
                           const std::map<std::string, std::vector<LabelledExample>>& examples,
                           const StagedOptions& opts = {});
 
+/// Informative example selection (counterexample-driven, beyond the paper): start from one
+/// positive and one negative of `pool` (seeded order), learn, and add the first example of the
+/// pool (seeded order) that the learned program misclassifies, until it classifies the whole pool
+/// correctly (or the pool is exhausted). The result's `examples` are the selected ones: the
+/// demonstrations a teacher would have to show.
+struct Selection {
+  StageResult stage;                       ///< the last learning run
+  std::vector<LabelledExample> examples;   ///< selected, in selection order
+  bool consistent = false;                 ///< the final program classifies every pool example correctly
+};
+
+Selection select_and_learn_stage(const World& world, const BlockTask& task, const Stage& stage,
+                                 const std::string& joined, const std::vector<LabelledExample>& pool,
+                                 uint64_t seed, const StagedOptions& opts = {});
+
+/// The staged learner with informative selection for every stage. `selected` (optional) receives
+/// each target's selected examples.
+StagedResult learn_staged_informative(const World& world, const BlockTask& task,
+                                      const std::map<std::string, std::vector<LabelledExample>>& pools,
+                                      uint64_t seed, const StagedOptions& opts = {},
+                                      std::map<std::string, std::vector<LabelledExample>>* selected = nullptr);
+
+/// Which examples of `examples` the program bk + task facts + `joined` + `clauses` entails.
+std::vector<bool> covered(const World& world, const BlockTask& task, const std::string& joined,
+                          const std::vector<std::string>& clauses, const std::vector<LabelledExample>& examples);
+
 }  // namespace strata::domain
