@@ -208,6 +208,9 @@ class Search {
   double best_score_ = 1e300;  ///< size of the best program (exact), its MDL score (noisy)
 
   Pool bases_, recs_;
+  /// Non-recursive clauses that entail no positive example (from expand): in the pool of
+  /// recursive clauses, they and their specialisations are not generated.
+  std::unordered_set<Key, KeyHash> no_pos_keys_;
   std::unordered_map<uint64_t, PairState> pairs_;
   std::unordered_map<std::string, IdSet> reach_cache_;
   std::vector<std::vector<int>> cons_by_rec_, cons_by_base_;  // consistent 2-clause programs
@@ -506,6 +509,7 @@ class Search {
     IdSet pup = pp.upper();
     if (pup.empty() || (need_all && pup.size() < npos_)) {
       m.closed = true;
+      if (pup.empty() && lang_.rec_pred >= 0) no_pos_keys_.insert(hash_key(lang_.canonical_key(m.c)));
       return;
     }
     if (pp.complete && !alive.empty()) {
@@ -637,6 +641,7 @@ class Search {
           Clause ch = extend(n.c, l);
           if (lang_.dead(ch, 0)) return;
           std::string key = lang_.canonical_key(ch);
+          if (recursive && !no_pos_keys_.empty() && !lang_.is_recursive(ch) && no_pos_keys_.count(hash_key(key))) return;
           auto [it, fresh] = next.index.try_emplace(hash_key(key), uint32_t(next.nodes.size()));
           if (!fresh) {
             Node& m = next.nodes[it->second];
@@ -720,11 +725,11 @@ class Search {
     PoolClause pc;
     pc.valid1 = lang_.valid(m.c, 1);
     pc.valid2 = lang_.valid(m.c, 2);
-    if (!pc.valid1 && !pc.valid2) return;
     pc.c = m.c;
     pc.size = m.c.size();
     // Positives the clause can add to any program are among those its body without the
-    // recursive call covers.
+    // recursive call covers. When that is none, no specialisation of the clause adds any
+    // either: it is not extended (m.closed).
     size_t ri = 0;
     for (size_t i = 0; i < m.c.body.size(); ++i)
       if (lang_.preds[m.c.body[i].pred].is_head) ri = i;
@@ -739,7 +744,11 @@ class Search {
       it = reach_cache_.emplace(rk, pp.upper()).first;
     }
     pc.reach = it->second;
-    if (pc.reach.empty()) return;
+    if (pc.reach.empty()) {
+      m.closed = true;
+      return;
+    }
+    if (!pc.valid1 && !pc.valid2) return;
     pool.ids.emplace(hash_key(lang_.canonical_key(pc.c)), int(pool.items.size()));
     pool.items.push_back(std::move(pc));
   }
