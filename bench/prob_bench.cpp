@@ -59,11 +59,13 @@ int main() {
     std::printf("  parse + ground + compile + evaluate: %.3f ms per query; re-evaluation with new weights: %.1f us\n",
                 whole, reeval);
   }
-  std::printf("reachability path(0,n-1) on random graphs (edge p = 0.3, 2 edges per node on average):\n");
+  std::printf("reachability path(0,n-1) on random graphs (a backbone i -> i+1 with p = 0.9, and n random edges\n"
+              "with p = 0.3, so that the target is reachable and the cycles many):\n");
   for (int n : {10, 20, 30, 40, 60, 80, 100, 150, 200}) {
     std::ostringstream o;
     std::uniform_int_distribution<int> node(0, n - 1);
-    for (int k = 0; k < 2 * n; ++k) {
+    for (int k = 0; k + 1 < n; ++k) o << "0.9::e(" << k << "," << k + 1 << ").\n";
+    for (int k = 0; k < n; ++k) {
       int a = node(rng), b = node(rng);
       if (a != b) o << "0.3::e(" << a << "," << b << ").\n";
     }

@@ -4,6 +4,7 @@
 #include "strata/prob/problog.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -269,7 +270,8 @@ struct ProbLog::Impl {
     std::vector<Var> choice_var;      // per choice
     std::vector<bool> eliminated;     // per choice: replaced by a constant (see encode.hpp)
   };
-  Compiled compile(bool one_hot, bool simplify = false);
+  Compiled compile(bool one_hot, bool simplify = false);  // ProbLogError when a limit stops it
+  Compiled compile_unchecked(bool one_hot, bool simplify);
   void sequential_weights(std::vector<double>& pos, std::vector<double>& neg) const;
   std::vector<QueryResult> evaluate();
   std::vector<std::pair<std::string, WmcCircuit>> build_circuits(const Compiled& c) const;
@@ -492,6 +494,16 @@ std::string GroundProgram::to_string() const {
 // encodings of annotated disjunctions): components bottom-up, a positive cycle iterated from
 // false to its least fixpoint.
 ProbLog::Impl::Compiled ProbLog::Impl::compile(bool one_hot, bool simplify) {
+  try {
+    return compile_unchecked(one_hot, simplify);
+  } catch (const LimitExceeded& e) {
+    throw ProbLogError(name + ": error: BDD compilation stopped: " + e.what() +
+                       (e.limit() == "deadline" ? " (the time limit)" : "") +
+                       "; approximate inference (sample, bounds) does not need the whole circuit");
+  }
+}
+
+ProbLog::Impl::Compiled ProbLog::Impl::compile_unchecked(bool one_hot, bool simplify) {
   const GroundProgram& g = gp;
   size_t n = g.atoms.size();
   Compiled c;
@@ -499,6 +511,9 @@ ProbLog::Impl::Compiled ProbLog::Impl::compile(bool one_hot, bool simplify) {
   bo.node_limit = opts.bdd_node_limit;
   c.mgr = std::make_unique<BddManager>(0, bo);
   BddManager& mgr = *c.mgr;
+  if (opts.limits.max_seconds > 0)  // compilation gets the same time budget as grounding
+    mgr.set_deadline(std::chrono::steady_clock::now() +
+                     std::chrono::microseconds(int64_t(opts.limits.max_seconds * 1e6)));
   detail::ChoiceEncoding enc = detail::encode_choices(g, mgr, one_hot, simplify);
   c.constraint = enc.constraint;
   c.eliminated = enc.eliminated;
@@ -576,11 +591,7 @@ std::vector<QueryResult> ProbLog::Impl::evaluate() {
   const GroundProgram& g = gp;
   if (!compiled) {
     auto c = std::make_unique<Compiled>();
-    try {
-      *c = compile(false, /*simplify=*/true);
-    } catch (const LimitExceeded& e) {
-      throw ProbLogError(name + ": error: BDD compilation stopped: " + e.what());
-    }
+    *c = compile(false, /*simplify=*/true);
     for (uint32_t qa : g.nonground_answers)
       if (!c->value[qa].is_constant())
         throw ProbLogError(name + ": error: the query answer " + g.atoms[qa] +
