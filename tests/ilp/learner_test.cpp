@@ -234,6 +234,99 @@ TEST(Optimality, PruningNeverLosesTheOptimalProgram) {
   EXPECT_GT(subsumed, 0u);
 }
 
+namespace {
+
+// Whether a program covers every positive and no negative, with the learner's per-example bounds
+// (a proof cut off by them does not cover the example).
+bool perfect(const std::string& bk, const std::vector<std::string>& prog, const std::vector<std::string>& pos,
+             const std::vector<std::string>& neg) {
+  logic::EngineOptions eo;
+  eo.limits.max_steps = 20000;
+  eo.limits.max_depth = 2000;
+  eo.unknown_fails = true;
+  logic::Engine eng(eo);
+  eng.consult_string(bk + "\n" + join(prog), "p.pl");
+  auto covers = [&](const std::string& g) {
+    try {
+      return eng.prove(g);
+    } catch (const logic::LimitExceeded&) {
+      return false;
+    }
+  };
+  for (const std::string& n : neg)
+    if (covers(n)) return false;
+  for (const std::string& p : pos)
+    if (!covers(p)) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST(Optimality, RecursivePruningNeverLosesTheOptimalProgram) {
+  // Random graphs; targets drawn from programs of one or two clauses with recursion allowed.
+  // Every program of at most two clauses of the space is tried exhaustively; the learner must
+  // find a perfect program no larger than the smallest one found so.
+  std::mt19937 rng(4242);
+  std::string bias =
+      "head_pred(f,2). body_pred(e,2). body_pred(a,1). enable_recursion. max_clauses(2).\n"
+      "type(f,(t,t)). type(e,(t,t)). type(a,(t,)). max_vars(3). max_body(2).\n";
+  Bias b = parse_bias(bias, "bias.pl");
+  std::vector<std::string> space = enumerate_clauses(b, 3);
+  ASSERT_GT(space.size(), 10u);
+  int checked = 0;
+  for (int round = 0; round < 12; ++round) {
+    const int n = 5;
+    std::bernoulli_distribution edge(0.3), half(0.5);
+    std::string bk = "a(zz). e(zz,zz).\n";
+    for (int i = 0; i < n; ++i) {
+      if (half(rng)) bk += "a(c" + std::to_string(i) + ").\n";
+      for (int j = 0; j < n; ++j)
+        if (i != j && edge(rng)) bk += "e(c" + std::to_string(i) + ",c" + std::to_string(j) + ").\n";
+    }
+    std::uniform_int_distribution<size_t> pick(0, space.size() - 1);
+    std::vector<std::string> target = {space[pick(rng)], space[pick(rng)]};
+    logic::EngineOptions eo;
+    eo.limits.max_steps = 20000;
+    eo.limits.max_depth = 2000;
+    logic::Engine eng(eo);
+    eng.consult_string(bk + join(target), "t.pl");
+    std::vector<std::string> pos, neg;
+    std::string exs;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        std::string atom = "f(c" + std::to_string(i) + ",c" + std::to_string(j) + ")";
+        bool yes = false;
+        try {
+          yes = eng.prove(atom);
+        } catch (const logic::LimitExceeded&) {
+        }
+        (yes ? pos : neg).push_back(atom);
+        exs += (yes ? "pos(" : "neg(") + atom + ").\n";
+      }
+    if (pos.empty()) continue;
+    int best = 1 << 20;
+    for (size_t x = 0; x < space.size(); ++x)
+      for (size_t y = x; y < space.size(); ++y) {
+        std::vector<std::string> prog = {space[x]};
+        if (y != x) prog.push_back(space[y]);
+        int size = 0;
+        for (const std::string& c : prog) size += sizes({c}).begin()->first;
+        if (size < best && perfect(bk, prog, pos, neg)) best = size;
+      }
+    Task t = make_task(bk, bias, exs);
+    LearnResult r = learn(t);
+    SCOPED_TRACE("target:\n" + join(target) + "learned:\n" + join(r.program));
+    ASSERT_TRUE(r.complete_search);
+    if (best == (1 << 20)) continue;  // the target loops on some example: no 2-clause program is perfect
+    ++checked;
+    ASSERT_TRUE(r.found);
+    EXPECT_LE(r.size, best);
+    EXPECT_EQ(r.train.fn + r.train.fp, 0u);
+    EXPECT_TRUE(perfect(bk, r.program, pos, neg));
+  }
+  EXPECT_GE(checked, 6);
+}
+
 TEST(Optimality, CombinesThreeClausesWithoutMaxClauses) {
   // Like the block world's target_z/2: three non-recursive clauses, no max_clauses in the bias.
   std::string bk =
