@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "cli.hpp"
 #include "strata/domain/demos.hpp"
@@ -152,7 +153,10 @@ int cmd_experiment(const std::vector<std::string>& argv) {
   ExperimentOptions o;
   o.reps = int(a.get_u64("reps", 10));
   o.seed = a.get_u64("seed", 1);
-  o.jobs = int(a.get_u64("jobs", 1));
+  // Training tasks in parallel (the results do not depend on it); two by default, as many as
+  // there are cores when fewer.
+  unsigned hw = std::thread::hardware_concurrency();
+  o.jobs = int(a.get_u64("jobs", hw == 1 ? 1 : 2));
   o.select = a.get_or("select", "random");
   if (o.select != "random" && o.select != "informative")
     throw UsageError("--select needs random or informative, got '" + o.select + "'");
