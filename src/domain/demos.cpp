@@ -49,7 +49,7 @@ std::vector<Demonstration> make_demonstrations(const World& world, const BlockTa
     std::string k = key_of(t, s);
     if (!seen.insert(k).second) return;
     Demonstration d{compile_plan(t, s, world.levels), false, kind};
-    Execution e = sim.execute(d.actions);
+    Execution e = sim.execute(d.actions, false);
     if (!e.valid || e.goal) return;
     out.push_back(std::move(d));
   };

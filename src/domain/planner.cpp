@@ -273,7 +273,7 @@ bool Simulator::goal_satisfied(const State& s) {
   return false;
 }
 
-Execution Simulator::execute(const std::vector<Action>& plan) {
+Execution Simulator::execute(const std::vector<Action>& plan, bool record_states) {
   Execution e;
   State s = initial();
   e.states.push_back(s);
@@ -283,7 +283,7 @@ Execution Simulator::execute(const std::vector<Action>& plan) {
       return e;
     }
     ++e.steps;
-    e.states.push_back(s);
+    if (record_states) e.states.push_back(s);
   }
   e.goal = goal_satisfied(s);
   return e;

@@ -116,8 +116,8 @@ class Simulator {
   std::vector<std::vector<std::string>> towers(const State& s, std::vector<std::string>* sites) const;
   /// The goal under H_GT: some ordering of the standing towers satisfies objective/2.
   bool goal_satisfied(const State& s);
-  /// Runs `plan` from initial().
-  Execution execute(const std::vector<Action>& plan);
+  /// Runs `plan` from initial(); `record_states` false leaves Execution::states with x0 only.
+  Execution execute(const std::vector<Action>& plan, bool record_states = true);
 
  private:
   struct Impl;
