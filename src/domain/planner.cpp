@@ -82,10 +82,10 @@ struct Planner::Impl {
                                                PlannerStats& st) {
     std::vector<std::vector<std::string>> out;
     bool ok = false;
-    std::string goal = pool_goal + ", strata_plan_tuple(" + std::to_string(n) + ", P, T), " + test;
-    std::string g = goal;
-    size_t at = g.find('@');
-    g.replace(at, 1, "T");
+    // `test` has one `@` where the candidate goes.
+    size_t at = test.find('@');
+    auto with = [&](const std::string& x) { return test.substr(0, at) + x + test.substr(at + 1); };
+    std::string g = pool_goal + ", strata_plan_tuple(" + std::to_string(n) + ", P, T), " + with("T");
     for (const logic::Ast& a : prog.answer_terms(g, "T", &ok)) out.push_back(atoms_of(a));
     if (ok) return out;
     // A limit or an error: test the candidates one by one, rejecting those that fail so.
@@ -93,8 +93,7 @@ struct Planner::Impl {
     std::vector<std::string> cur;
     std::vector<bool> used(elems.size(), false);
     tuples(elems, n, cur, used, [&](const std::vector<std::string>& c) {
-      std::string q = test;
-      q.replace(q.find('@'), 1, prolog_list(c));
+      std::string q = with(prolog_list(c));
       uint64_t before = prog.failures();
       if (prog.holds(q)) out.push_back(c);
       if (prog.failures() != before) ++st.limit_hits;

@@ -2,6 +2,9 @@
 // Popper export, and (with the ilp layer) the staged learner.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -326,5 +329,27 @@ TEST(DomainSelection, InformativeExamplesAreFewAndSufficient) {
   }
   auto cov = covered(W(), t, joined, s.learned["tower_site"], pools["tower_site"]);
   for (size_t i = 0; i < cov.size(); ++i) EXPECT_EQ(cov[i], pools["tower_site"][i].positive) << pools["tower_site"][i].atom;
+}
+#endif
+
+#ifdef STRATA_DOMAIN_HAVE_ILP
+TEST(DomainCli, TrainWritesARuleSetTheBlockPlannerUses) {
+  std::string dir = (std::filesystem::temp_directory_path() / "strata_domain_test_cli").string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::string cli = STRATA_CLI;
+  ASSERT_EQ(std::system((cli + " train --seed 2 --out " + dir + "/H.pl 2>/dev/null").c_str()), 0);
+  std::string h = read(dir + "/H.pl");
+  EXPECT_NE(h.find("tower_from("), std::string::npos);
+  EXPECT_NE(h.find("target_z(B,Z) :- material(B,M), wood(M), z4(Z)."), std::string::npos);
+  ASSERT_EQ(std::system((cli + " block-plan --seed 2 --task test --rules " + dir + "/H.pl > " + dir + "/plan.txt 2>/dev/null").c_str()), 0);
+  std::string plan = read(dir + "/plan.txt");
+  EXPECT_NE(plan.find("% goal satisfied under H_GT: yes"), std::string::npos);
+  EXPECT_NE(plan.find(",s22,z1)"), std::string::npos);
+  EXPECT_NE(plan.find(",z4)"), std::string::npos);  // the test task's tower of 4
+  // Usage errors exit 2.
+  EXPECT_EQ(WEXITSTATUS(std::system((cli + " experiment paper --select best 2>/dev/null").c_str())), 2);
+  EXPECT_EQ(WEXITSTATUS(std::system((cli + " train 2>/dev/null").c_str())), 2);
+  std::filesystem::remove_all(dir);
 }
 #endif
