@@ -75,6 +75,9 @@ std::vector<std::string> list_items(const logic::Ast& a) {
   return out;
 }
 
+// Top-level queries are one goal: '$plan_q'((A, B, ...)) runs the conjunction from a clause.
+std::string one_goal(const std::string& conj) { return "'$plan_q'((" + conj + "))"; }
+
 // A program or goal the lineage interpreter does not take (then the ProbLog layer grounds).
 struct Unsupported : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -83,6 +86,7 @@ struct Unsupported : std::runtime_error {
 // '$li'(Goal, L0, L): a proof of Goal in the union world, L the probabilistic choices it uses
 // (choice ids, and n(Proofs) for a negated ground goal: none of its proofs' choice lists).
 const char* const kLineageInterpreter = R"PL(
+'$plan_q'(G) :- call(G).
 '$li'(G, _, _) :- var(G), !, throw('$plan_unsupported'('a variable goal')).
 '$li'(true, L, L) :- !.
 '$li'((A, B), L0, L) :- !, '$li'(A, L0, L1), '$li'(B, L1, L).
@@ -319,8 +323,6 @@ struct Session::Impl {
   std::string signature, opts_signature;
   std::unique_ptr<Structure> st;
   std::unique_ptr<logic::Engine> engine;  // the crisp engine with the program consulted
-  size_t layer = 0;
-  bool layered = false;
 
   std::string options_key() const {
     std::ostringstream o;
@@ -346,7 +348,6 @@ struct Session::Impl {
     } catch (const std::exception& e) {
       throw PlanError(e.what());
     }
-    layered = false;
     // The program once more as '$cl'(Head, Body) facts for the lineage interpreter.
     lineage_unsupported.clear();
     logic::OpTable ops;
@@ -461,10 +462,10 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
 
   // 1. Candidate towers in the union world (crisp engine).
   auto t0 = Clock::now();
-  if (!engine) load_engine();
-  if (layered) engine->pop_layer(layer);
-  layer = engine->push_layer();
-  layered = true;
+  // A fresh engine per scene structure: the frame's facts are added to a clean database.
+  // (Layers, push_layer/pop_layer, would be cheaper, but conjunctive queries stop finding
+  // answers after the first pop_layer in strata::logic as of this writing: reported.)
+  load_engine();
   auto add_fact = [&](const std::string& atom, const std::string& cond) {
     std::string text = cond.empty() ? atom : "(" + atom + ") :- (" + cond + ")";
     engine->add_clause(parse_ast(text, "weighted atom " + atom));
@@ -482,7 +483,7 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
       std::string goal = replace_all(replace_all(opts.tower_generator, "%T", "T"), "%H", h) + ", " +
                          replace_all(replace_all(opts.tower_goal, "%T", "T"), "%H", h);
       std::set<std::string> seen;
-      auto q = engine->query(goal);
+      auto q = engine->query(one_goal(goal));
       while (q.next()) {
         std::vector<std::string> items = list_items(q.binding("T"));
         if (items.size() != size_t(opts.heights[i])) continue;
@@ -632,7 +633,7 @@ void Session::Impl::ground_lineage(Structure& s, const std::vector<logic::Weight
   auto lineage = [&](const std::string& crisp, const std::string& goal, const std::string& var,
                      const std::function<void(const logic::Ast&, Bdd)>& each) {
     try {
-      auto q = engine->query((crisp.empty() ? "" : crisp + ", ") + "Q = (" + goal + "), '$li'(Q, [], L)");
+      auto q = engine->query(one_goal((crisp.empty() ? "" : crisp + ", ") + "Q = (" + goal + "), '$li'(Q, [], L)"));
       while (q.next()) {
         ++proofs;
         each(q.binding(var), conj(q.binding("L")));

@@ -285,10 +285,20 @@ TEST(Planner, SessionReevaluatesWhenOnlyWeightsChange) {
   EXPECT_GT(b.best->probability, a.best->probability);
   ASSERT_EQ(b.stages.atoms.size(), fresh.stages.atoms.size());
   for (size_t i = 0; i < b.stages.atoms.size(); ++i) EXPECT_NEAR(b.stages.atoms[i].p, fresh.stages.atoms[i].p, 1e-12);
-  // A new atom changes the structure.
+  // A new atom changes the structure: rebuilt, and the same as a fresh session's.
   t.atoms.push_back({"blocked(s21)", 0.1});
   Result c = session.plan(t.atoms, t.groups);
   EXPECT_FALSE(c.stats.reused);
+  Result cf = plan(rules(), t.atoms, t.groups);
+  ASSERT_TRUE(c.best) << c.reason;
+  ASSERT_TRUE(cf.best) << cf.reason;
+  EXPECT_NEAR(c.best->probability, cf.best->probability, 1e-12);
+  EXPECT_EQ(c.stats.site_lists, cf.stats.site_lists);
+  // And back to the first scene.
+  Result d = session.plan(s.atoms, s.groups);
+  EXPECT_FALSE(d.stats.reused);
+  ASSERT_TRUE(d.best) << d.reason;
+  EXPECT_NEAR(d.best->probability, a.best->probability, 1e-12);
 }
 
 TEST(Planner, StageProbabilitiesMatchProbLog) {

@@ -58,6 +58,7 @@ int cmd_experiment(const std::vector<std::string>& args);
 #endif
 #ifdef STRATA_HAVE_plan
 int cmd_plan(const std::vector<std::string>& args);
+int cmd_batch(const std::vector<std::string>& args);
 #endif
 
 }  // namespace strata::cli

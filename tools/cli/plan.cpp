@@ -176,3 +176,251 @@ int cmd_plan(const std::vector<std::string>& argv) {
 
 }  // namespace strata::cli
 #endif
+
+// strata batch: every image of a folder through perception and the planner, one JSON line each.
+#if defined(STRATA_HAVE_plan) && defined(STRATA_HAVE_perception)
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+namespace strata::cli {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+
+perception::Camera scaled_camera(const perception::Camera& base, const cv::Mat& img) {
+  perception::Camera c = base;
+  if (img.cols != c.width || img.rows != c.height) {
+    double kx = double(img.cols) / c.width, ky = double(img.rows) / c.height;
+    c.fx *= kx, c.cx = (c.cx + 0.5) * kx - 0.5, c.fy *= ky, c.cy = (c.cy + 0.5) * ky - 0.5;
+    c.width = img.cols, c.height = img.rows;
+  }
+  return c;
+}
+
+json plan_json(const plan::Plan& p) { return json::parse(plan::to_json(p)); }
+
+// One image, start to end; never throws (a failure is an error line).
+std::string process(const std::string& path, const perception::Perceiver& perc, plan::Session& session) {
+  using Clock = std::chrono::steady_clock;
+  auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  json line;
+  line["image"] = path;
+  try {
+    auto t0 = Clock::now();
+    std::error_code ec;
+    if (fs::file_size(path, ec) == 0 || ec) throw std::runtime_error(ec ? ec.message() : "empty file");
+    cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+    if (img.empty()) throw std::runtime_error("not a readable image (truncated, corrupt or another format)");
+    auto t1 = Clock::now();
+    perception::SceneResult sr = perc.perceive(img, scaled_camera(perc.world().camera, img));
+    auto t2 = Clock::now();
+    plan::Result r = session.plan(sr.grounding.atoms, sr.grounding.groups);
+    auto t3 = Clock::now();
+    json dets = json::array();
+    for (const auto& b : sr.blocks)
+      dets.push_back({{"id", b.det.id}, {"p_correct", b.p_correct},
+                      {"site", b.det.site.empty() ? json(nullptr) : json(b.det.site)},
+                      {"level", b.det.level ? json("z" + std::to_string(b.det.level)) : json(nullptr)}});
+    line["detections"] = dets;
+    line["atoms"] = json::parse(perception::to_json(sr.grounding));
+    if (r.best) {
+      line["plan"] = plan_json(*r.best);
+    } else {
+      line["plan"] = nullptr;
+      line["reason"] = r.reason;
+    }
+    json alts = json::array();
+    for (const auto& a : r.alternatives) alts.push_back(plan_json(a));
+    line["alternatives"] = alts;
+    line["timings"] = {{"read_ms", ms(t0, t1)}, {"perceive_ms", ms(t1, t2)}, {"plan_ms", ms(t2, t3)},
+                       {"plan_cpu_ms", r.stats.cpu_ms}};
+  } catch (const std::exception& e) {
+    line = {{"image", path}, {"error", e.what()}};
+  }
+  return line.dump() + "\n";
+}
+
+bool batch_image(const fs::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".pgm";
+}
+
+// Images already in `out` (complete lines); a partial last line (a killed run) is cut off.
+std::set<std::string> resume_done(const std::string& out) {
+  std::set<std::string> done;
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return done;
+  std::string text = read_text(out);
+  size_t keep = 0, start = 0;
+  while (start < text.size()) {
+    size_t nl = text.find('\n', start);
+    if (nl == std::string::npos) break;
+    try {
+      json j = json::parse(text.substr(start, nl - start));
+      if (j.contains("image")) done.insert(j["image"].get<std::string>());
+      keep = nl + 1;
+    } catch (const std::exception&) {
+      break;  // a damaged line: it and what follows are redone
+    }
+    start = nl + 1;
+  }
+  if (keep < text.size()) fs::resize_file(out, keep, ec);
+  if (ec) throw std::runtime_error(out + ": cannot truncate: " + ec.message());
+  return done;  // (error lines count as done: the same file fails the same way)
+}
+
+}  // namespace
+
+int cmd_batch(const std::vector<std::string>& argv0) {
+  std::vector<std::string> argv;  // -j N and -jN as --j N
+  for (const auto& x : argv0) {
+    if (x == "-j") argv.push_back("--j");
+    else if (x.rfind("-j", 0) == 0 && x.size() > 2 && x[2] != '-') argv.push_back("--j"), argv.push_back(x.substr(2));
+    else argv.push_back(x);
+  }
+  Args a(argv, {"resume", "strict", "quiet"});
+  a.check_known({"rules", "bk", "objective", "calibration", "out", "j", "resume", "strict", "shard", "heights", "k",
+                 "min-prob", "data", "quiet", "timeout", "max-candidates", "max-expansions", "max-steps", "grounding"});
+  if (a.positional().size() != 1) throw UsageError("expected one DIR");
+  if (!a.has("rules")) throw UsageError("--rules H.pl is required");
+  if (!a.has("out")) throw UsageError("--out results.jsonl is required");
+  std::string rules_path = *a.get("rules"), out_path = *a.get("out");
+  plan::PlanOptions o;
+  if (auto h = a.get("heights")) o.heights = parse_heights(*h);
+  o.k = a.get_u64("k", 1);
+  o.min_prob = a.get_double("min-prob", 0);
+  o.timeout_s = a.get_double("timeout", o.timeout_s);
+  o.max_expansions = a.get_u64("max-expansions", o.max_expansions);
+  o.max_candidates = a.get_u64("max-candidates", o.max_candidates);
+  o.max_steps = a.get_u64("max-steps", o.max_steps);
+  o.grounding = a.get_or("grounding", "auto");
+  size_t jobs = a.get_u64("j", std::max(1u, std::thread::hardware_concurrency()));
+  if (jobs == 0) throw UsageError("-j takes a positive number");
+  size_t shard = 0, shards = 1;
+  if (auto s = a.get("shard")) {
+    auto slash = s->find('/');
+    char* e1 = nullptr;
+    char* e2 = nullptr;
+    if (slash != std::string::npos) {
+      shard = std::strtoul(s->substr(0, slash).c_str(), &e1, 10);
+      shards = std::strtoul(s->substr(slash + 1).c_str(), &e2, 10);
+    }
+    if (slash == std::string::npos || *e1 || *e2 || shards == 0 || shard >= shards)
+      throw UsageError("--shard takes I/N with 0 <= I < N, e.g. 0/4");
+  }
+  std::string program;
+  for (const std::string& f : {companion(a, "bk", "bk.pl", rules_path), rules_path,
+                               companion(a, "objective", "objective.pl", rules_path)})
+    if (!f.empty()) program += read_text(f) + "\n";
+  plan::Session check(program, o, rules_path);  // the rules load (errors now, not per image)
+
+  fs::path dir = a.positional()[0];
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir.string() + ": not a directory");
+  std::vector<std::string> all;
+  for (auto it = fs::recursive_directory_iterator(dir, fs::directory_options::skip_permission_denied, ec);
+       it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (ec) break;
+    if (it->is_regular_file(ec) && batch_image(it->path())) all.push_back(it->path().string());
+  }
+  std::sort(all.begin(), all.end());
+  std::vector<std::string> files;
+  for (size_t i = 0; i < all.size(); ++i)
+    if (i % shards == shard) files.push_back(all[i]);
+  size_t skipped = 0;
+  if (a.has("resume")) {
+    std::set<std::string> done = resume_done(out_path);
+    std::vector<std::string> rest;
+    for (auto& f : files)
+      if (done.count(f)) ++skipped;
+      else rest.push_back(std::move(f));
+    files = std::move(rest);
+  }
+  std::FILE* out = std::fopen(out_path.c_str(), a.has("resume") ? "ab" : "wb");
+  if (!out) throw std::runtime_error(out_path + ": cannot write file");
+
+  perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""));
+  const size_t n = files.size();
+  const size_t window = 4 * jobs;  // results waiting in the reorder buffer at most
+  std::mutex mu;
+  std::condition_variable cv_done, cv_room;
+  std::map<size_t, std::string> ready;
+  size_t next_write = 0;
+  std::atomic<size_t> next_job{0};
+  std::atomic<bool> stop{false};
+  std::string worker_error;
+  auto worker = [&] {
+    try {
+      plan::Session session(program, o, rules_path);
+      for (;;) {
+        size_t i = next_job.fetch_add(1);
+        if (i >= n || stop) return;
+        {
+          std::unique_lock lk(mu);
+          cv_room.wait(lk, [&] { return i < next_write + window || stop; });
+          if (stop) return;
+        }
+        std::string line = process(files[i], perc, session);
+        std::lock_guard lk(mu);
+        ready.emplace(i, std::move(line));
+        cv_done.notify_all();
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard lk(mu);
+      worker_error = e.what();
+      stop = true;
+      cv_done.notify_all();
+      cv_room.notify_all();
+    }
+  };
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::thread> pool;
+  for (size_t t = 0; t < std::min(jobs, std::max<size_t>(n, 1)); ++t) pool.emplace_back(worker);
+  size_t failed = 0;
+  const bool quiet = a.has("quiet");
+  while (next_write < n) {
+    std::string line;
+    {
+      std::unique_lock lk(mu);
+      cv_done.wait(lk, [&] { return ready.count(next_write) || stop; });
+      if (!ready.count(next_write)) break;
+      line = std::move(ready[next_write]);
+      ready.erase(next_write);
+    }
+    if (line.rfind("{\"error\"", 0) == 0 || line.find("\"error\":") != std::string::npos) ++failed;
+    std::fwrite(line.data(), 1, line.size(), out);  // one whole line, then flushed
+    std::fflush(out);
+    {
+      std::lock_guard lk(mu);
+      ++next_write;
+      cv_room.notify_all();
+    }
+    if (!quiet) {
+      double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      int bar = int(30.0 * double(next_write) / double(n));
+      std::fprintf(stderr, "\r[%.*s%*s] %zu/%zu images, %zu failed, %.1f images/s", bar,
+                   "##############################", 30 - bar, "", next_write, n, failed, double(next_write) / std::max(s, 1e-9));
+    }
+  }
+  for (auto& t : pool) t.join();
+  std::fclose(out);
+  double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!quiet && n) std::fprintf(stderr, "\n");
+  if (!worker_error.empty()) throw std::runtime_error(worker_error);
+  std::fprintf(stderr, "strata batch: %zu images (%zu already done, skipped), %zu failed, %.2f s, %.2f images/s, -j %zu%s\n",
+               n, skipped, failed, secs, secs > 0 ? double(n) / secs : 0.0, jobs,
+               shards > 1 ? (", shard " + std::to_string(shard) + "/" + std::to_string(shards)).c_str() : "");
+  return failed && a.has("strict") ? 1 : 0;
+}
+
+}  // namespace strata::cli
+#endif
