@@ -29,6 +29,16 @@ if(STRATA_BUILD_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
 
+# The CLI's robustness sweep end to end (needs every layer it uses).
+if(TARGET strata_plan AND TARGET strata_perception AND TARGET strata_domain)
+  find_package(nlohmann_json REQUIRED)
+  add_executable(robustness_check cli/robustness_check.cpp)
+  target_link_libraries(robustness_check PRIVATE nlohmann_json::nlohmann_json)
+  add_dependencies(robustness_check strata)
+  add_test(NAME cli.robustness COMMAND robustness_check $<TARGET_FILE:strata> ${CMAKE_CURRENT_BINARY_DIR}/robustness-test)
+  set_tests_properties(cli.robustness PROPERTIES TIMEOUT 600)
+endif()
+
 # find_package(strata) works after cmake --install.
 add_test(NAME install.find_package
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}

@@ -60,5 +60,8 @@ int cmd_experiment(const std::vector<std::string>& args);
 int cmd_plan(const std::vector<std::string>& args);
 int cmd_batch(const std::vector<std::string>& args);
 #endif
+#if defined(STRATA_HAVE_plan) && defined(STRATA_HAVE_perception) && defined(STRATA_HAVE_domain)
+int cmd_robustness(const std::vector<std::string>& args);
+#endif
 
 }  // namespace strata::cli

@@ -1,4 +1,5 @@
 // strata — command-line entry point. Each subcommand is a thin wrapper over a library call.
+#include <cctype>
 #include <pthread.h>
 
 #include <algorithm>
@@ -66,6 +67,12 @@ static const Command kCommands[] = {
      "every image of DIR (recursively) through perception and the planner, one JSON line each, in path order", cmd_batch},
 #endif
 #endif
+#if defined(STRATA_HAVE_plan) && defined(STRATA_HAVE_perception) && defined(STRATA_HAVE_domain)
+    {"robustness", "robustness --noise KNOB --out DIR [--levels 0,1,2,3] [--scenes N] [--seed S] [--rules H.pl] "
+                   "[--mode catalogue|perceived] [--calibration C.json] [--heights 2,3,4] [-j N]",
+     "goal satisfaction against a noise knob's levels for the probabilistic planner, a crisp baseline and an oracle, "
+     "on the same rendered scenes; JSON and plots", cmd_robustness},
+#endif
 };
 
 static void usage(std::FILE* f) {
@@ -77,7 +84,12 @@ static void usage(std::FILE* f) {
 Args::Args(const std::vector<std::string>& argv, const std::vector<std::string>& flags) {
   bool only_pos = false;
   for (size_t i = 0; i < argv.size(); ++i) {
-    const std::string& a = argv[i];
+    std::string a = argv[i];
+    // short options: -j 2, -j2 (a dash and a letter), read as --j
+    if (!only_pos && a.size() >= 2 && a[0] == '-' && a[1] != '-' && std::isalpha(static_cast<unsigned char>(a[1]))) {
+      std::string name(1, a[1]);
+      a = a.size() > 2 ? "--" + name + "=" + a.substr(2) : "--" + name;
+    }
     if (only_pos || a.size() < 3 || a.compare(0, 2, "--") != 0) {
       if (a == "--") {
         only_pos = true;
