@@ -99,6 +99,7 @@ Pred* Machine::new_aux_pred(uint32_t arity, bool transparent) {
   Pred* p = pred(name, arity);
   p->transparent = transparent;
   p->defined = true;
+  p->aux = true;
   return p;
 }
 
@@ -342,7 +343,9 @@ void Machine::add_compiled(Clause* c, bool at_end) {
     p->clauses = std::move(fresh);
     invalidate_index(p);
   }
-  if (current_layer > 0) layer_clauses.push_back(c);
+  // Auxiliary clauses stay: a meta-call's compiled skeleton is cached across layers, and the
+  // aux predicates of a layered clause are unreachable once it is gone.
+  if (current_layer > 0 && !p->aux) layer_clauses.push_back(c);
 }
 
 void Machine::add_clause_term(Cell term, bool at_end, const Location* loc) {

@@ -178,6 +178,7 @@ struct Pred {
   bool defined = false;      // has had clauses or a dynamic declaration
   bool library = false;      // defined by strata's library: a user file's clauses replace it
   bool transparent = false;  // auxiliary predicate: `!` cuts the caller's clause
+  bool aux = false;  // an auxiliary predicate (control constructs, meta-call skeletons): never in a layer
   bool tabled = false;
   std::unique_ptr<std::vector<Clause*>> clauses = std::make_unique<std::vector<Clause*>>();
   std::vector<std::unique_ptr<ArgIndex>> index;  // per argument, built lazily

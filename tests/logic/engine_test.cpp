@@ -215,6 +215,24 @@ TEST(Engine, LayersAddAndRemoveHypotheses) {
   e.pop_layer(mark2);
 }
 
+TEST(Engine, ConjunctiveQueriesAcrossLayers) {
+  // A top-level conjunction compiles into a cached auxiliary predicate; it must survive the
+  // layer it was first compiled in (a frame's facts come and go, the queries stay).
+  Engine e;
+  e.consult_string("site(s1). site(s2). ok(X,Y) :- b(X), site(Y).\n", "bk.pl");
+  for (int round = 0; round < 3; ++round) {
+    size_t mark = e.push_layer();
+    e.consult_string(round == 1 ? "b(x). b(y).\n" : "b(x).\n", "frame");
+    size_t nb = round == 1 ? 2 : 1;
+    EXPECT_EQ(e.answers("b(X), site(Y)").size(), 2 * nb) << "round " << round;
+    EXPECT_EQ(e.answers("( b(X) ; site(X) )").size(), nb + 2) << "round " << round;
+    EXPECT_EQ(e.answers("findall(X, b(X), L)").size(), 1u) << "round " << round;
+    EXPECT_EQ(e.answers("ok(X,Y)").size(), 2 * nb) << "round " << round;
+    e.pop_layer(mark);
+    EXPECT_FALSE(e.prove("b(_)"));
+  }
+}
+
 TEST(Engine, IndexingOnAnyBoundArgument) {
   std::ostringstream p;
   for (int i = 0; i < 20000; ++i) p << "f(k" << i << ", v" << (i % 100) << ", " << i << ").\n";
