@@ -26,9 +26,9 @@ objective_tower(Tower, Height) :-
 objective_sites(Sites) :-
     Sites = [First|_],
     goal_anchor(First),
-    objective_distinct(Sites),
     reverse(Sites, Chain),
-    tower_site(Chain).
+    tower_site(Chain),
+    objective_distinct(Sites).  % after tower_site/1 has bound the sites
 
 objective_heights([], []).
 objective_heights([T|Ts], [H|Hs]) :- length(T, H), objective_heights(Ts, Hs).

@@ -15,6 +15,7 @@
 #include "strata/domain/planner.hpp"
 #include "strata/domain/program.hpp"
 #include "strata/domain/world.hpp"
+#include "strata/logic/engine.hpp"
 #ifdef STRATA_DOMAIN_HAVE_ILP
 #include "strata/domain/staged.hpp"
 #endif
@@ -130,6 +131,24 @@ TEST(DomainPlanner, GroundTruthPlanOnTheTestTask) {
   EXPECT_TRUE(e.valid) << e.error;
   EXPECT_TRUE(e.goal);
   EXPECT_EQ(e.states.size(), 19u);
+}
+
+TEST(DomainObjective, SiteListsAreDistinct) {
+  // objective_sites/1 on an unbound list of a given length: every answer has distinct sites
+  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  strata::logic::Engine e;
+  e.consult_string(W().bk + "\n" + task_facts(r.test, W().catalogue) + "\n" + W().h_gt + "\n" + W().objective, "task");
+  auto q = e.query("length(S, 3), objective_sites(S)");
+  int n = 0;
+  while (q.next()) {
+    std::string s = q.goal_text();
+    ++n;
+    std::set<std::string> sites;
+    auto args = q.binding("S").args;
+    for (const auto& a : args) sites.insert(a.name);
+    EXPECT_EQ(sites.size(), 3u) << s;
+  }
+  EXPECT_GT(n, 0);
 }
 
 TEST(DomainSimulator, TransitionFunction) {
