@@ -737,6 +737,9 @@ class Search {
     std::string rk = lang_.canonical_key(rest);
     auto it = reach_cache_.find(rk);
     if (it == reach_cache_.end()) {
+      // An invalid clause is not tested for this (its body may leave inputs unbound and run
+      // long); it stays open unless a test already showed its reach empty.
+      if (!pc.valid1 && !pc.valid2) return;
       ++res_.stats.tested;
       tester_.load({&rest});
       Probe pp = probe(true, all_ids(npos_));
