@@ -123,12 +123,17 @@ double Calibration::p_correct(const Detection& d) const {
   return sigmoid(z);
 }
 
+double Calibration::p_blocked(double f) const {
+  return std::clamp(sigmoid(marker[0] + marker[1] * f), 0.005, 0.995);
+}
+
 std::string Calibration::to_json() const {
   json j;
   j["format"] = "strata-perception-calibration-1";
   j["detection"] = {{"features", detection_feature_names()}, {"weights", det_weights},
                     {"fitted", det_fitted}};
   j["blocked_prior"] = blocked_prior;
+  j["marker"] = {{"features", {"bias", "marker_fraction"}}, {"weights", marker}, {"fitted", marker_fitted}};
   json a;
   for (int k = 0; k < kAttributes; ++k) a[attribute_name(Attribute(k))] = model_json(attributes.model(Attribute(k)));
   j["attributes"] = a;
@@ -150,6 +155,12 @@ Calibration Calibration::from_json(const std::string& text, const std::string& p
     std::copy(w.begin(), w.end(), c.det_weights.begin());
     c.det_fitted = j.at("detection").value("fitted", true);
     c.blocked_prior = j.at("blocked_prior").get<double>();
+    if (j.contains("marker")) {
+      auto mw = j.at("marker").at("weights").get<std::vector<double>>();
+      if (mw.size() != 2) throw PerceptionError(path, "marker model: expected 2 weights");
+      c.marker = {mw[0], mw[1]};
+      c.marker_fitted = j.at("marker").value("fitted", true);
+    }
     std::array<NaiveBayesClassifier::Model, kAttributes> ms;
     for (int k = 0; k < kAttributes; ++k) {
       const json& m = j.at("attributes").at(attribute_name(Attribute(k)));
@@ -216,6 +227,22 @@ void label_scene(const World& world, const Catalogue& cat, const RenderedScene& 
   }
 }
 
+namespace {
+// The seen sites of a scene on which no block stands, with their marker fraction (the camera
+// the robot believes in: the nominal one) and whether a marker is there.
+void label_sites(const World& world, const RenderedScene& scene, CalibrationSet& out) {
+  for (const Site& s : world.sites) {
+    bool occupied = false;
+    for (const TrueBlock& b : scene.blocks) occupied = occupied || b.site == s.name;
+    if (occupied) continue;
+    auto f = site_marker_fraction(world, scene.image, scene.nominal_camera, s.name);
+    if (!f) continue;
+    bool blocked = std::find(scene.blocked.begin(), scene.blocked.end(), s.name) != scene.blocked.end();
+    out.sites.push_back({*f, blocked ? 1 : 0});
+  }
+}
+}  // namespace
+
 CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, const Detector& det,
                                     const CalibrationSetOptions& opts) {
   const auto& knobs = noise_knobs();
@@ -252,6 +279,7 @@ CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, co
     RenderedScene scene = render_scene(world, cat, spec, opts.seed * 7777ull + uint64_t(i));
     auto dets = det.detect(scene.image, scene.camera);
     label_scene(world, cat, scene, dets, scene.image, per_scene[size_t(i)]);
+    label_sites(world, scene, per_scene[size_t(i)]);
     std::lock_guard<std::mutex> lock(mu);
     ++done;
     if (opts.progress) opts.progress(done, opts.scenes);
@@ -279,6 +307,7 @@ CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, co
     set.detections.insert(set.detections.end(), std::make_move_iterator(s.detections.begin()),
                           std::make_move_iterator(s.detections.end()));
     set.faces.insert(set.faces.end(), std::make_move_iterator(s.faces.begin()), std::make_move_iterator(s.faces.end()));
+    set.sites.insert(set.sites.end(), s.sites.begin(), s.sites.end());
   }
   return set;
 }
@@ -344,6 +373,21 @@ Calibration fit_calibration(const World& world, const Catalogue& cat, const Cali
     minimize(new LogisticNll(x, y), w.data());
     c.det_weights = w;
     c.det_fitted = true;
+  }
+  // The obstacle-marker model on both sets' seen, empty sites (needs both outcomes).
+  std::vector<std::vector<double>> sx;
+  std::vector<int> sy;
+  for (const CalibrationSet* set : {&train, &fit})
+    for (const SiteSample& s : set->sites) {
+      sx.push_back({1.0, s.marker_fraction});
+      sy.push_back(s.blocked);
+    }
+  const long blocked = std::count(sy.begin(), sy.end(), 1);
+  if (blocked > 0 && blocked < long(sy.size())) {
+    std::array<double, 2> w = c.marker;
+    minimize(new LogisticNll(sx, sy), w.data());
+    c.marker = w;
+    c.marker_fitted = true;
   }
   return c;
 }
@@ -431,6 +475,16 @@ std::vector<Reliability> reliability(const Calibration& c, const CalibrationSet&
       r.y.push_back(int(top) == f.label[size_t(a)]);
     }
     out.push_back(r);
+  }
+  if (!set.sites.empty()) {
+    Reliability b{"blocked", {}, {}, {}};
+    const Calibration before;  // the marker model before fitting
+    for (const SiteSample& s : set.sites) {
+      b.p_raw.push_back(before.p_blocked(s.marker_fraction));
+      b.p_cal.push_back(c.p_blocked(s.marker_fraction));
+      b.y.push_back(s.blocked);
+    }
+    out.push_back(b);
   }
   return out;
 }

@@ -18,48 +18,56 @@ Perceiver::Perceiver(World world, Catalogue cat, Calibration cal, PerceiveOption
     : world_(std::move(world)), cat_(std::move(cat)), cal_(std::move(cal)), opts_(opts),
       det_(std::make_unique<Detector>(world_, cat_, opts.detector)) {}
 
-std::vector<SiteObservation> Perceiver::observe_sites(const cv::Mat& image, const Camera& cam,
-                                                      const std::vector<Detection>& dets) const {
-  std::vector<SiteObservation> out;
-  cv::Mat rgbm(1, 1, CV_8UC3, cv::Scalar(world_.marker_rgb[2], world_.marker_rgb[1], world_.marker_rgb[0])), mh;
+std::optional<double> site_marker_fraction(const World& world, const cv::Mat& image, const Camera& cam,
+                                           const std::string& site) {
+  const Site* s = nullptr;
+  for (const Site& x : world.sites)
+    if (x.name == site) s = &x;
+  if (!s || image.type() != CV_8UC3) return std::nullopt;
+  cv::Mat rgbm(1, 1, CV_8UC3, cv::Scalar(world.marker_rgb[2], world.marker_rgb[1], world.marker_rgb[0])), mh;
   cv::cvtColor(rgbm, mh, cv::COLOR_BGR2HSV);
   const int marker_hue = mh.at<cv::Vec3b>(0, 0)[0];
   const double sx = double(image.cols) / cam.width, sy = double(image.rows) / cam.height;
+  std::vector<cv::Point> poly;
+  int inside = 0;
+  for (int k = 0; k < 24; ++k) {
+    double a = 2 * 3.14159265358979 * k / 24, u, v;
+    if (!cam.project({s->center[0] + 0.4 * world.site_size * std::cos(a), s->center[1] + 0.4 * world.site_size * std::sin(a), 0},
+                     u, v))
+      continue;
+    u *= sx, v *= sy;
+    inside += u >= 0 && v >= 0 && u < image.cols && v < image.rows;
+    poly.emplace_back(int(std::lround(u)), int(std::lround(v)));
+  }
+  const cv::Rect bb = poly.empty() ? cv::Rect() : cv::boundingRect(poly) & cv::Rect(0, 0, image.cols, image.rows);
+  if (inside < 16 || bb.area() <= 0) return std::nullopt;
+  // Only the site's region is converted and masked.
+  cv::Mat hsv, mask(bb.size(), CV_8UC1, cv::Scalar(0));
+  cv::cvtColor(image(bb), hsv, cv::COLOR_BGR2HSV);
+  for (cv::Point& p : poly) p -= bb.tl();
+  cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
+  int n = 0, hit = 0;
+  for (int y = 0; y < bb.height; ++y)
+    for (int x = 0; x < bb.width; ++x) {
+      if (!mask.at<uint8_t>(y, x)) continue;
+      ++n;
+      auto p = hsv.at<cv::Vec3b>(y, x);
+      hit += std::abs(int(p[0]) - marker_hue) <= 5 && p[1] > 110 && p[2] > 90;
+    }
+  if (n <= 20) return std::nullopt;
+  return double(hit) / n;
+}
+
+std::vector<SiteObservation> Perceiver::observe_sites(const cv::Mat& image, const Camera& cam,
+                                                      const std::vector<Detection>& dets) const {
+  std::vector<SiteObservation> out;
   for (const Site& s : world_.sites) {
     SiteObservation o{s.name, false, cal_.blocked_prior};
-    std::vector<cv::Point> poly;
-    int inside = 0;
-    for (int k = 0; k < 24; ++k) {
-      double a = 2 * 3.14159265358979 * k / 24, u, v;
-      if (!cam.project({s.center[0] + 0.4 * world_.site_size * std::cos(a), s.center[1] + 0.4 * world_.site_size * std::sin(a), 0},
-                       u, v))
-        continue;
-      u *= sx, v *= sy;
-      inside += u >= 0 && v >= 0 && u < image.cols && v < image.rows;
-      poly.emplace_back(int(std::lround(u)), int(std::lround(v)));
-    }
-    const cv::Rect bb = poly.empty() ? cv::Rect() : cv::boundingRect(poly) & cv::Rect(0, 0, image.cols, image.rows);
-    if (image.type() == CV_8UC3 && inside >= 16 && bb.area() > 0) {
-      // Only the site's region is converted and masked.
-      cv::Mat hsv, mask(bb.size(), CV_8UC1, cv::Scalar(0));
-      cv::cvtColor(image(bb), hsv, cv::COLOR_BGR2HSV);
-      for (cv::Point& p : poly) p -= bb.tl();
-      cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
-      int n = 0, hit = 0;
-      for (int y = 0; y < bb.height; ++y)
-        for (int x = 0; x < bb.width; ++x) {
-          if (!mask.at<uint8_t>(y, x)) continue;
-          ++n;
-          auto p = hsv.at<cv::Vec3b>(y, x);
-          hit += std::abs(int(p[0]) - marker_hue) <= 5 && p[1] > 110 && p[2] > 90;
-        }
-      if (n > 20) {
-        double f = double(hit) / n;
-        o.seen = true;
-        o.p_blocked = std::clamp(1 / (1 + std::exp(-14 * (f - 0.18))), 0.01, 0.99);
-        for (const Detection& d : dets)
-          if (d.site == s.name) o.p_blocked = std::min(o.p_blocked, 0.02);  // a block stands there
-      }
+    if (auto f = site_marker_fraction(world_, image, cam, s.name)) {
+      o.seen = true;
+      o.p_blocked = cal_.p_blocked(*f);
+      for (const Detection& d : dets)
+        if (d.site == s.name) o.p_blocked = std::min(o.p_blocked, 0.02);  // a block stands there
     }
     out.push_back(o);
   }

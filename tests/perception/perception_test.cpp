@@ -272,7 +272,12 @@ TEST(Calibration, ShippedCalibrationIsCalibratedOnAHeldOutMixedNoiseSet) {
   o.seed = 1001;
   auto test = sp::make_calibration_set(perc.world(), perc.catalogue(), perc.detector(), o);
   auto rel = sp::reliability(perc.calibration(), test);
-  ASSERT_EQ(rel.size(), 4u);
+  ASSERT_EQ(rel.size(), 5u);  // detection, the three attributes, blocked sites
+  ASSERT_EQ(rel[4].target, "blocked");
+  EXPECT_TRUE(perc.calibration().marker_fitted);
+  EXPECT_GT(rel[4].y.size(), 100u);
+  EXPECT_LE(sp::ece_equal_mass(rel[4].p_cal, rel[4].y), 0.05) << "blocked";
+  rel.pop_back();
   size_t wrong = 0;
   for (int y : rel[0].y) wrong += !y;
   EXPECT_GT(wrong, 20u) << "the held-out set needs wrong detections";

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -35,8 +36,14 @@ struct Calibration {
   bool det_fitted = false;
   NaiveBayesClassifier attributes;
   double blocked_prior = 0.3;  ///< P(blocked(S)) when site S cannot be seen
+  /// P(blocked(S)) of a seen site from the fraction f of its region in the obstacle marker's
+  /// colour: sigmoid(marker[0] + marker[1] * f), fitted on the calibration sets' sites (the
+  /// initial values are the model before fitting, used by calibration files that lack it).
+  std::array<double, 2> marker{-2.52, 14.0};
+  bool marker_fitted = false;
 
   double p_correct(const Detection& d) const;
+  double p_blocked(double marker_fraction) const;
   /// JSON round trip; load throws PerceptionError naming the path.
   std::string to_json() const;
   static Calibration from_json(const std::string& text, const std::string& path = "");
@@ -56,9 +63,17 @@ struct FaceSample {
   std::array<int, kAttributes> label{};
   std::string noise;  ///< noise_to_string of its scene
 };
+/// A seen site of a rendered scene with no block on it: its marker-colour fraction and whether
+/// an obstacle marker stands there.
+struct SiteSample {
+  double marker_fraction = 0;
+  int blocked = 0;
+};
+
 struct CalibrationSet {
   std::vector<DetectionSample> detections;
   std::vector<FaceSample> faces;
+  std::vector<SiteSample> sites;
   int scenes = 0, true_tags = 0;  ///< true blocks rendered (for recall)
 };
 
@@ -83,6 +98,12 @@ void label_scene(const World& world, const Catalogue& cat, const RenderedScene& 
 /// Fits the classifier on `train` and the detection model and temperatures on `fit` (Ceres).
 Calibration fit_calibration(const World& world, const Catalogue& cat, const CalibrationSet& train,
                             const CalibrationSet& fit);
+
+/// The fraction of the central region of `site` (its disc of 0.4 site sizes, projected with
+/// `cam`) whose pixels have the obstacle marker's colour; nullopt when the site is out of view
+/// or the image is not BGR.
+std::optional<double> site_marker_fraction(const World& world, const cv::Mat& image, const Camera& cam,
+                                           const std::string& site);
 
 /// Metrics of probabilities `p` for binary outcomes `y`.
 double nll(const std::vector<double>& p, const std::vector<int>& y);
