@@ -378,4 +378,38 @@ std::string ExperimentResult::svg() const {
   return o.str();
 }
 
+TrainResult train_rules(const World& w, const TrainOptions& o) {
+  Repetition r = generate_repetition(w.catalogue, o.seed, o.rep);
+  if (o.task < 0 || size_t(o.task) >= r.train.size())
+    throw WorldError("train_rules: no training task " + std::to_string(o.task));
+  const BlockTask& t = r.train[size_t(o.task)];
+  ExperimentOptions defaults;
+  auto demos = make_demonstrations(w, t);
+  auto pools = extract_examples(w, t, demos, stage_targets(w));
+  std::map<std::string, std::vector<LabelledExample>> exs;
+  for (const auto& st : w.stages) {
+    auto it = defaults.negative_rate.find(st.target);
+    exs[st.target] = subsample(pools[st.target], it == defaults.negative_rate.end() ? 1.0 : it->second, o.seed,
+                               st.target, uint64_t(o.rep) * 16 + uint64_t(o.task));
+  }
+  StagedOptions so;
+  so.learn = defaults.learn;
+  so.learn.timeout = o.timeout;
+  so.export_dir = o.export_dir;
+  TrainResult res;
+  res.task_name = t.name;
+  res.demonstrations = demos.size();
+  res.staged = learn_staged(w, t, exs, so);
+  res.complete = true;
+  for (const auto& st : res.staged.stages) res.complete = res.complete && st.found;
+  std::ostringstream text;
+  text << "% The rule set H learned by `strata train --seed " << o.seed << " --rep " << o.rep << " --task " << o.task
+       << "` from the block world's demonstrations of " << t.name << ":\n"
+       << "% the learned clauses of each target, in stage order, and the injected prior knowledge.\n"
+       << "% Load after datasets/block_assembly/bk.pl and a task's facts.\n"
+       << res.staged.rules;
+  res.text = text.str();
+  return res;
+}
+
 }  // namespace strata::domain

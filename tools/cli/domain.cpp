@@ -111,35 +111,19 @@ int cmd_train(const std::vector<std::string>& argv) {
   Repetition r = generate_repetition(w.catalogue, seed, rep);
   std::string which = a.get_or("task", "0");
   if (which == "test") throw UsageError("--task: the test task has no demonstrations to learn from");
-  size_t k = &pick_task(r, which) - &r.train[0];
-  const BlockTask& t = r.train[k];
-  ExperimentOptions defaults;
-  auto demos = make_demonstrations(w, t);
-  auto pools = extract_examples(w, t, demos, stage_targets(w));
-  std::map<std::string, std::vector<LabelledExample>> exs;
-  for (const auto& st : w.stages) {
-    auto it = defaults.negative_rate.find(st.target);
-    exs[st.target] = subsample(pools[st.target], it == defaults.negative_rate.end() ? 1.0 : it->second, seed,
-                               st.target, uint64_t(rep) * 16 + k);
-  }
-  StagedOptions so;
-  so.learn = defaults.learn;
-  so.learn.timeout = a.get_double("timeout", defaults.learn.timeout);
-  if (auto d = a.get("export")) so.export_dir = *d;
-  std::fprintf(stderr, "task %s: %zu demonstrations\n", t.name.c_str(), demos.size());
-  StagedResult s = learn_staged(w, t, exs, so);
-  for (const auto& st : s.stages)
+  TrainOptions to;
+  to.seed = seed;
+  to.rep = rep;
+  to.task = int(&pick_task(r, which) - &r.train[0]);
+  to.timeout = a.get_double("timeout", to.timeout);
+  if (auto d = a.get("export")) to.export_dir = *d;
+  TrainResult tr = train_rules(w, to);
+  std::fprintf(stderr, "task %s: %zu demonstrations\n", tr.task_name.c_str(), tr.demonstrations);
+  for (const auto& st : tr.staged.stages)
     std::fprintf(stderr, "  %-17s %3zu pos %3zu neg  %s  %.3f s\n", st.target.c_str(), st.positives, st.negatives,
                  st.found ? (st.complete ? "optimal" : "found") : "NOT FOUND", st.seconds);
-  std::ostringstream o;
-  o << "% The rule set H learned by `strata train --seed " << seed << " --rep " << rep << " --task " << k
-    << "` from the block world's demonstrations of " << t.name << ":\n"
-    << "% the learned clauses of each target, in stage order, and the injected prior knowledge.\n"
-    << "% Load after datasets/block_assembly/bk.pl and a task's facts.\n"
-    << s.rules;
-  write_file(*a.get("out"), o.str());
-  bool ok = true;
-  for (const auto& st : s.stages) ok = ok && st.found;
+  write_file(*a.get("out"), tr.text);
+  bool ok = tr.complete;
   return ok ? 0 : 1;
 }
 

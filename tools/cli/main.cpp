@@ -62,7 +62,7 @@ static const Command kCommands[] = {
              "[--max-candidates N] [--max-steps N] [--explain N] [--grounding auto|lineage|problog]",
      "the most probable plan whose towers satisfy the objective, its pick/place actions and why", cmd_plan},
 #ifdef STRATA_HAVE_perception
-    {"batch", "batch DIR --rules H.pl --out results.jsonl [--calibration C.json] [-j N] [--resume] [--strict] "
+    {"batch", "batch DIR [--rules H.pl] --out results.jsonl [--calibration C.json] [-j N] [--resume] [--strict] "
               "[--shard I/N] [--heights 2,3,4] [--k N] [--min-prob P] [--quiet]",
      "every image of DIR (recursively) through perception and the planner, one JSON line each, in path order", cmd_batch},
 #endif

@@ -1,5 +1,7 @@
 // strata plan: the most probable goal-satisfying plan from weighted atoms (or an image).
 #ifdef STRATA_HAVE_plan
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -10,6 +12,10 @@
 
 #include "cli.hpp"
 #include "strata/plan/plan.hpp"
+#if defined(STRATA_HAVE_domain) && defined(STRATA_HAVE_ilp)
+#include "strata/domain/experiment.hpp"
+#include "strata/domain/world.hpp"
+#endif
 #ifdef STRATA_HAVE_perception
 #include <opencv2/imgcodecs.hpp>
 
@@ -69,6 +75,48 @@ std::string companion(const Args& a, const std::string& opt, const std::string& 
   if (!data.empty() && fs::exists(p, ec)) return p.string();
   throw UsageError("cannot find " + file + " (give --" + opt + " FILE, or --" + opt + " none)");
 }
+
+#if defined(STRATA_HAVE_domain) && defined(STRATA_HAVE_ilp)
+// The rules `strata train` learns from the embedded demonstrations, learned on first use and
+// cached in $XDG_CACHE_HOME/strata (or ~/.cache/strata) under a name that changes with the
+// world's data, so that a different world is never served stale rules.
+std::string learned_rules_cached(bool quiet) {
+  const domain::World& w = domain::embedded_world();
+  std::string key = w.bk + '\x1f' + w.h_gt + '\x1f' + w.objective;
+  for (const auto& st : w.stages) key += '\x1f' + st.target + '\x1f' + st.bias;
+  for (const auto& b : w.catalogue.blocks) key += '\x1f' + b.constant;
+  uint64_t h = 1469598103934665603ull;  // FNV-1a: the same name on every run and platform
+  for (unsigned char c : key) h = (h ^ c) * 1099511628211ull;
+  fs::path dir;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) dir = fs::path(x) / "strata";
+  else if (const char* home = std::getenv("HOME"); home && *home) dir = fs::path(home) / ".cache" / "strata";
+  else dir = fs::temp_directory_path() / "strata-cache";
+  char name[64];
+  std::snprintf(name, sizeof name, "rules-seed1-%016llx.pl", (unsigned long long)h);
+  fs::path path = dir / name;
+  std::error_code ec;
+  if (fs::exists(path, ec) && fs::file_size(path, ec) > 0) {
+    if (!quiet) std::fprintf(stderr, "strata batch: rules learned from the embedded demonstrations (cached: %s)\n",
+                             path.c_str());
+    return path.string();
+  }
+  if (!quiet) std::fprintf(stderr, "strata batch: no --rules: learning them from the embedded demonstrations...\n");
+  domain::TrainResult tr = domain::train_rules(w);
+  if (!tr.complete) throw std::runtime_error("learning the default rules failed: a target was not learned");
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir.string() + ": cannot create the cache folder: " + ec.message());
+  fs::path tmp = path;
+  tmp += ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out || !(out << tr.text) || !out.flush()) throw std::runtime_error(tmp.string() + ": cannot write");
+  }
+  fs::rename(tmp, path, ec);  // atomic: concurrent runs each write a whole file
+  if (ec) throw std::runtime_error(path.string() + ": cannot write: " + ec.message());
+  if (!quiet) std::fprintf(stderr, "strata batch: learned and cached in %s\n", path.c_str());
+  return path.string();
+}
+#endif
 
 void print_towers(const plan::Plan& p) {
   for (size_t i = 0; i < p.towers.size(); ++i) {
@@ -291,9 +339,17 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   a.check_known({"rules", "bk", "objective", "calibration", "out", "j", "resume", "strict", "shard", "heights", "k",
                  "min-prob", "data", "quiet", "timeout", "max-candidates", "max-expansions", "max-steps", "grounding"});
   if (a.positional().size() != 1) throw UsageError("expected one DIR");
-  if (!a.has("rules")) throw UsageError("--rules H.pl is required");
   if (!a.has("out")) throw UsageError("--out results.jsonl is required");
-  std::string rules_path = *a.get("rules"), out_path = *a.get("out");
+  std::string rules_path, out_path = *a.get("out");
+  if (auto r = a.get("rules")) {
+    rules_path = *r;
+  } else {
+#if defined(STRATA_HAVE_domain) && defined(STRATA_HAVE_ilp)
+    rules_path = learned_rules_cached(a.has("quiet"));
+#else
+    throw UsageError("--rules H.pl is required (this strata has no learner to learn them)");
+#endif
+  }
   plan::PlanOptions o;
   if (auto h = a.get("heights")) o.heights = parse_heights(*h);
   o.k = a.get_u64("k", 1);
@@ -387,6 +443,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   for (size_t t = 0; t < std::min(jobs, std::max<size_t>(n, 1)); ++t) pool.emplace_back(worker);
   size_t failed = 0;
   const bool quiet = a.has("quiet");
+  const bool tty = ::isatty(2) != 0;
   while (next_write < n) {
     std::string line;
     {
@@ -404,17 +461,19 @@ int cmd_batch(const std::vector<std::string>& argv0) {
       ++next_write;
       cv_room.notify_all();
     }
-    if (!quiet) {
+    if (!quiet && tty) {  // a bar on a terminal; a line every tenth of the work otherwise
       double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       int bar = int(30.0 * double(next_write) / double(n));
       std::fprintf(stderr, "\r[%.*s%*s] %zu/%zu images, %zu failed, %.1f images/s", bar,
                    "##############################", 30 - bar, "", next_write, n, failed, double(next_write) / std::max(s, 1e-9));
+    } else if (!quiet && (next_write == n || next_write % std::max<size_t>(1, n / 10) == 0)) {
+      std::fprintf(stderr, "strata batch: %zu/%zu images, %zu failed\n", next_write, n, failed);
     }
   }
   for (auto& t : pool) t.join();
   std::fclose(out);
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!quiet && n) std::fprintf(stderr, "\n");
+  if (!quiet && tty && n) std::fprintf(stderr, "\n");
   if (!worker_error.empty()) throw std::runtime_error(worker_error);
   std::fprintf(stderr, "strata batch: %zu images (%zu already done, skipped), %zu failed, %.2f s, %.2f images/s, -j %zu%s\n",
                n, skipped, failed, secs, secs > 0 ? double(n) / secs : 0.0, jobs,

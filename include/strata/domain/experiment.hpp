@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "strata/domain/staged.hpp"
 #include "strata/domain/world.hpp"
 #include "strata/ilp/learner.hpp"
 
@@ -77,6 +78,25 @@ struct ExperimentResult {
 
 /// Runs the experiment. Throws WorldError / ilp::TaskError / logic errors on unusable input.
 ExperimentResult run_paper_experiment(const World& world, const ExperimentOptions& opts = {});
+
+/// The rule set H learned from the embedded demonstrations, as `strata train` learns it: the
+/// paper's protocol on training task `task` of repetition `rep` (seeded) at the full example
+/// budget, then the staged learner. `text` is H with a header comment, to load after bk.pl.
+struct TrainOptions {
+  uint64_t seed = 1;
+  int rep = 0;
+  int task = 0;
+  double timeout = 20;     ///< seconds per target
+  std::string export_dir;  ///< when set: each stage's Popper task directory
+};
+struct TrainResult {
+  StagedResult staged;
+  std::string task_name;
+  size_t demonstrations = 0;
+  bool complete = false;  ///< every target learned
+  std::string text;
+};
+TrainResult train_rules(const World& world, const TrainOptions& opts = {});
 
 /// The paper's reported demonstrations needed (random sampling): target_z 40, tower_from 166,
 /// tower_site 37, all 243; hand-picked (keys <target>_hand_picked): 13, 50, 14, 77 in all.
