@@ -29,14 +29,14 @@ static const Command kCommands[] = {
 #endif
 #ifdef STRATA_HAVE_ilp
     {"learn", "learn [--noisy] [--json] [--stats] [--quiet] [--timeout S] [--max-tested N] [--max-steps N] "
-              "[--max-depth N] [--ignore-unsupported] DIR",
+              "[--max-depth N] [--max-body N] [--max-vars N] [--max-memory MB] [--ignore-unsupported] DIR",
      "learn a program from a Popper task directory (bk.pl, exs.pl, bias.pl)", cmd_learn},
 #endif
 #ifdef STRATA_HAVE_perception
     {"render", "render [--scene workspace|state] [--seed S] [--count N] [--noise KNOB=LEVEL,...] --out DIR",
      "render block-world scenes with AprilTags and their ground-truth JSON", cmd_render},
     {"perceive", "perceive [--calibration C.json] [--mode perceived|catalogue] [--max-pixels N] [--camera CAM.json] "
-                 "[--emit problog] [--out atoms.jsonl] IMAGE|DIR",
+                 "[--emit problog] [--out atoms.jsonl] [--decimate F] [--sigma F] [--refine 0|1] [--detector-threads N] IMAGE|DIR",
      "detect tagged blocks in images and ground them into weighted atoms (one JSON line per image)", cmd_perceive},
     {"calibrate", "calibrate [--scenes N] [--seed S] [--max-level L] [--report DIR] --out C.json",
      "render calibration sets, fit detection and attribute confidences (Ceres), report NLL and ECE", cmd_calibrate},
