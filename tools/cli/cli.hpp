@@ -41,6 +41,11 @@ struct Command {
   int (*run)(const std::vector<std::string>& args);
 };
 
+/// Runs the current command in the strata-perception executable (exec; returns only by throwing).
+int forward_perception(const std::vector<std::string>& args);
+/// The data folder: $STRATA_DATA, else the installed datasets, else the source tree's.
+std::string default_data_dir();
+
 int cmd_prove(const std::vector<std::string>& args);
 int cmd_check(const std::vector<std::string>& args);
 int cmd_prob(const std::vector<std::string>& args);

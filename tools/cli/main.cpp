@@ -1,6 +1,7 @@
 // strata — command-line entry point. Each subcommand is a thin wrapper over a library call.
 #include <cctype>
 #include <pthread.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -8,11 +9,60 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
 #include <iostream>
 
 #include "cli.hpp"
 
 namespace strata::cli {
+
+// Commands that need the perception layer: run here when it is linked in, else handed to the
+// strata-perception executable beside this one (see tools/CMakeLists.txt).
+#if defined(STRATA_HAVE_perception)
+#define STRATA_PERCEPTION 1
+#define STRATA_PCMD(fn) fn
+#elif defined(STRATA_FORWARD_perception)
+#define STRATA_PERCEPTION 1
+#define STRATA_PCMD(fn) forward_perception
+#else
+#define STRATA_PERCEPTION 0
+#endif
+
+static std::string g_command;  // the subcommand being run, for forward_perception
+
+int forward_perception(const std::vector<std::string>& args) {
+  char self[4096];
+  ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (n <= 0) throw std::runtime_error(std::string("cannot locate this executable: ") + std::strerror(errno));
+  self[n] = 0;
+  std::string dir(self);
+  dir = dir.substr(0, dir.rfind('/') + 1);
+  std::string helper = dir + "strata-perception";
+  std::vector<std::string> all{helper, g_command};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> av;
+  for (auto& x : all) av.push_back(x.data());
+  av.push_back(nullptr);
+  std::fflush(stdout);
+  std::fflush(stderr);
+  std::cout.flush();
+  execv(helper.c_str(), av.data());
+  throw std::runtime_error("strata " + g_command + " needs the perception layer's executable " + helper + ": " +
+                           std::strerror(errno));
+}
+
+std::string default_data_dir() {
+  namespace fs = std::filesystem;
+  if (const char* env = std::getenv("STRATA_DATA"); env && *env) return env;
+  for (const char* dir : {STRATA_CLI_INSTALL_DATA_DIR, STRATA_CLI_SOURCE_DATA_DIR}) {
+    std::error_code ec;
+    if (fs::exists(fs::path(dir) / "block_assembly" / "bk.pl", ec)) return dir;
+  }
+  return STRATA_CLI_SOURCE_DATA_DIR;
+}
 
 static const Command kCommands[] = {
     {"prove", "prove [--max-depth N] [--max-steps N] [--timeout S] [--max-memory MB] [--max-answers N] FILE.pl GOAL",
@@ -32,16 +82,16 @@ static const Command kCommands[] = {
               "[--max-depth N] [--max-body N] [--max-vars N] [--max-memory MB] [--ignore-unsupported] DIR",
      "learn a program from a Popper task directory (bk.pl, exs.pl, bias.pl)", cmd_learn},
 #endif
-#ifdef STRATA_HAVE_perception
+#if STRATA_PERCEPTION
     {"render", "render [--scene workspace|state] [--seed S] [--count N] [--noise KNOB=LEVEL,...] --out DIR",
-     "render block-world scenes with AprilTags and their ground-truth JSON", cmd_render},
+     "render block-world scenes with AprilTags and their ground-truth JSON", STRATA_PCMD(cmd_render)},
     {"perceive", "perceive [--calibration C.json] [--mode perceived|catalogue] [--max-pixels N] [--camera CAM.json] "
                  "[--emit problog] [--out atoms.jsonl] [--decimate F] [--sigma F] [--refine 0|1] [--detector-threads N] IMAGE|DIR",
-     "detect tagged blocks in images and ground them into weighted atoms (one JSON line per image)", cmd_perceive},
+     "detect tagged blocks in images and ground them into weighted atoms (one JSON line per image)", STRATA_PCMD(cmd_perceive)},
     {"calibrate", "calibrate [--scenes N] [--seed S] [--max-level L] [--report DIR] --out C.json",
-     "render calibration sets, fit detection and attribute confidences (Ceres), report NLL and ECE", cmd_calibrate},
+     "render calibration sets, fit detection and attribute confidences (Ceres), report NLL and ECE", STRATA_PCMD(cmd_calibrate)},
     {"perception-report", "perception-report [--calibration C.json] [--scenes N] [--levels 0,1,2,3] [--knobs K,...] [--out DIR]",
-     "recall, wrong ids, attribute accuracy and calibration per noise knob and level, and timings", cmd_perception_report},
+     "recall, wrong ids, attribute accuracy and calibration per noise knob and level, and timings", STRATA_PCMD(cmd_perception_report)},
 #endif
 #ifdef STRATA_HAVE_domain
     {"block-plan", "block-plan [--rules H.pl] [--seed S] [--rep R] [--task T|test] [--world DIR]",
@@ -61,17 +111,17 @@ static const Command kCommands[] = {
              "[--bk FILE|none] [--objective FILE|none] [--calibration C.json] [--timeout S] [--max-expansions N] "
              "[--max-candidates N] [--max-steps N] [--explain N] [--grounding auto|lineage|problog]",
      "the most probable plan whose towers satisfy the objective, its pick/place actions and why", cmd_plan},
-#ifdef STRATA_HAVE_perception
+#if STRATA_PERCEPTION
     {"batch", "batch DIR [--rules H.pl] --out results.jsonl [--calibration C.json] [-j N] [--resume] [--strict] "
               "[--shard I/N] [--heights 2,3,4] [--k N] [--min-prob P] [--quiet]",
-     "every image of DIR (recursively) through perception and the planner, one JSON line each, in path order", cmd_batch},
+     "every image of DIR (recursively) through perception and the planner, one JSON line each, in path order", STRATA_PCMD(cmd_batch)},
 #endif
 #endif
-#if defined(STRATA_HAVE_plan) && defined(STRATA_HAVE_perception) && defined(STRATA_HAVE_domain)
+#if defined(STRATA_HAVE_plan) && STRATA_PERCEPTION && defined(STRATA_HAVE_domain)
     {"robustness", "robustness --noise KNOB --out DIR [--levels 0,1,2,3] [--scenes N] [--seed S] [--rules H.pl] "
                    "[--mode catalogue|perceived] [--calibration C.json] [--heights 2,3,4] [-j N]",
      "goal satisfaction against a noise knob's levels for the probabilistic planner, a crisp baseline and an oracle, "
-     "on the same rendered scenes; JSON and plots", cmd_robustness},
+     "on the same rendered scenes; JSON and plots", STRATA_PCMD(cmd_robustness)},
 #endif
 };
 
@@ -180,6 +230,7 @@ void* run_main(void* p) {
       std::printf("usage: strata %s\n  %s\n", c.usage, c.summary);
       return nullptr;
     }
+    g_command = c.name;
     try {
       job.rc = c.run(args);
     } catch (const UsageError& e) {

@@ -64,13 +64,7 @@ std::string companion(const Args& a, const std::string& opt, const std::string& 
   std::error_code ec;
   fs::path next = fs::path(rules).parent_path() / file;
   if (fs::exists(next, ec)) return next.string();
-  std::string data = a.get_or("data", "");
-#ifdef STRATA_HAVE_perception
-  if (data.empty()) data = perception::default_data_dir();
-#endif
-  if (data.empty()) {
-    if (const char* env = std::getenv("STRATA_DATA")) data = env;
-  }
+  std::string data = a.get_or("data", default_data_dir());
   fs::path p = fs::path(data) / "block_assembly" / file;
   if (!data.empty() && fs::exists(p, ec)) return p.string();
   throw UsageError("cannot find " + file + " (give --" + opt + " FILE, or --" + opt + " none)");
@@ -167,6 +161,8 @@ int cmd_plan(const std::vector<std::string>& argv) {
     at.atoms = sr.grounding.atoms;
     at.groups = sr.grounding.groups;
     perceived_json = perception::to_json(sr.grounding);
+#elif defined(STRATA_FORWARD_perception)
+    return forward_perception(argv);
 #else
     throw UsageError("this strata was built without the perception layer: give --atoms a .pl file");
 #endif
