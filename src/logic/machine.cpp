@@ -23,7 +23,10 @@ uint32_t Symbols::intern(std::string_view s) {
 
 Cell* Arena::alloc(size_t n) {
   if (used_ + n > cap_) {
-    size_t size = std::max<size_t>(n, 4096);
+    // Chunks grow from 32 cells to 4096: a clause's arena (one per clause) stays small, a
+    // table's or a ground-term store's soon uses large chunks.
+    size_t next = chunks_.empty() ? 32 : std::min<size_t>(4096, cap_ * 2);
+    size_t size = std::max<size_t>(n, next);
     chunks_.emplace_back(new Cell[size]);
     used_ = 0;
     cap_ = size;
