@@ -45,6 +45,8 @@ struct Command {
 int forward_perception(const std::vector<std::string>& args);
 /// The data folder: $STRATA_DATA, else the installed datasets, else the source tree's.
 std::string default_data_dir();
+/// A whole file's bytes; throws std::runtime_error naming the path and the reason.
+std::string read_text(const std::string& path);
 
 int cmd_prove(const std::vector<std::string>& args);
 int cmd_check(const std::vector<std::string>& args);

@@ -48,14 +48,6 @@ void write_file(const std::string& path, const std::string& text) {
   if (!o) throw std::runtime_error(path + ": cannot write");
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string pct(double x) {
   char b[16];
   std::snprintf(b, sizeof b, "%.0f%%", x * 100);
@@ -71,7 +63,7 @@ int cmd_block_plan(const std::vector<std::string>& argv) {
   const World& w = world_of(a, storage);
   Repetition r = generate_repetition(w.catalogue, a.get_u64("seed", 1), int(a.get_u64("rep", 0)));
   const BlockTask& t = pick_task(r, a.get_or("task", "test"));
-  std::string rules = a.has("rules") ? read_file(*a.get("rules")) : w.h_gt;
+  std::string rules = a.has("rules") ? read_text(*a.get("rules")) : w.h_gt;
   Planner p(w, t, rules);
   auto plan = p.first();
   std::fprintf(stderr, "task %s: heights", t.name.c_str());

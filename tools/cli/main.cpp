@@ -10,6 +10,8 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -52,6 +54,15 @@ int forward_perception(const std::vector<std::string>& args) {
   execv(helper.c_str(), av.data());
   throw std::runtime_error("strata " + g_command + " needs the perception layer's executable " + helper + ": " +
                            std::strerror(errno));
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot read: " + std::strerror(errno));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw std::runtime_error(path + ": read error");
+  return ss.str();
 }
 
 std::string default_data_dir() {

@@ -66,14 +66,6 @@ std::vector<double> parse_levels(const std::string& s) {
   return out;
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot read file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // Wilson score interval at 95%.
 std::pair<double, double> wilson(double k, double n) {
   if (n <= 0) return {0, 1};
