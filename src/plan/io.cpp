@@ -59,7 +59,8 @@ void towers_json(std::ostringstream& o, const std::vector<Tower>& ts) {
 
 void influence_json(std::ostringstream& o, const Influence& in) {
   o << "{\"atom\":\"" << esc(in.atom) << "\",\"p\":" << num(in.p) << ",\"p_goal_if_true\":" << num(in.p_goal_if_true)
-    << ",\"gain\":" << num(in.gain) << "}";
+    << ",\"p_goal_if_false\":" << num(in.p_goal_if_false) << ",\"gain\":" << num(in.gain)
+    << ",\"if\":" << (in.if_true ? "true" : "false") << "}";
 }
 
 }  // namespace

@@ -905,8 +905,12 @@ std::vector<Influence> Session::Impl::explain(const Structure& s, const Bdd& f, 
     Influence in;
     in.atom = s.choice_name[c];
     in.p = p;
-    in.p_goal_if_true = prob(s, fc) / pc;
-    in.gain = in.p_goal_if_true - pf;
+    double pfc = prob(s, fc);
+    in.p_goal_if_true = pfc / pc;
+    in.p_goal_if_false = pc < 1 ? std::max(0.0, pf - pfc) / (1 - pc) : pf;
+    double up = in.p_goal_if_true - pf, down = in.p_goal_if_false - pf;
+    in.if_true = up >= down;
+    in.gain = std::max(up, down);
     if (in.gain > 1e-12) out.push_back(in);
   }
   std::stable_sort(out.begin(), out.end(), [](const Influence& a, const Influence& b) { return a.gain > b.gain; });
@@ -1088,8 +1092,9 @@ void Session::Impl::search(Structure& s, Result& res) {
       o << b << " is not used: the most probable tower with it, " << list_text(c.items) << ", has P=" << c.p;
       if (!inf.empty()) {
         a.limiting = inf[0];
-        o << ", limited most by " << inf[0].atom << " (p=" << inf[0].p << ", certain it would give "
-          << inf[0].p_goal_if_true << ")";
+        o << ", limited most by " << inf[0].atom << " (p=" << inf[0].p << ", "
+          << (inf[0].if_true ? "certain it would give " : "ruled out it would give ")
+          << (inf[0].if_true ? inf[0].p_goal_if_true : inf[0].p_goal_if_false) << ")";
       }
       a.text = o.str();
       res.avoided.push_back(std::move(a));

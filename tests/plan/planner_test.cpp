@@ -115,6 +115,26 @@ TEST(Planner, NoiseFreeSceneGivesACertainPlan) {
   for (const auto& a : r.alternatives) EXPECT_TRUE(satisfies(a, s, {2, 3, 4}));
 }
 
+TEST(Planner, ExplanationNamesAnObstacleThatMayBeThere) {
+  // Certain blocks; the free sites s21 and s23, which every plan needs (s12 and s32 are
+  // blocked), may hold an obstacle (0.3 and 0.1): P = 0.7 * 0.9, and the explanation says that
+  // ruling the obstacles out matters, s21's most.
+  Scene s = scene(1.0, 1.0, 1.0);
+  s.atoms.push_back({"blocked(s21)", 0.3});
+  s.atoms.push_back({"blocked(s23)", 0.1});
+  Result r = plan(rules(), s.atoms, s.groups);
+  ASSERT_TRUE(r.best) << r.reason;
+  EXPECT_NEAR(r.best->probability, 0.63, 1e-9);
+  ASSERT_GE(r.best->explanation.size(), 2u);
+  const Influence& top = r.best->explanation[0];
+  EXPECT_EQ(top.atom, "blocked(s21)");
+  EXPECT_FALSE(top.if_true);
+  EXPECT_NEAR(top.p_goal_if_false, 0.9, 1e-9);
+  EXPECT_NEAR(top.gain, 0.9 - 0.63, 1e-9);
+  EXPECT_EQ(r.best->explanation[1].atom, "blocked(s23)");
+  EXPECT_NEAR(r.best->explanation[1].gain, 0.7 - 0.63, 1e-9);
+}
+
 TEST(Planner, NoisyScenePlanStillSatisfiesTheGoal) {
   std::mt19937 rng(7);
   Scene s = scene(0.93, 0.9, 0.95, &rng);

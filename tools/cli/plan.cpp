@@ -184,7 +184,8 @@ int cmd_plan(const std::vector<std::string>& argv) {
     if (!p.explanation.empty()) {
       std::printf("uncertainty that matters most:\n");
       for (const auto& in : p.explanation)
-        std::printf("  %s: p = %.4f; if certain, P = %.6f (+%.6f)\n", in.atom.c_str(), in.p, in.p_goal_if_true, in.gain);
+        std::printf("  %s: p = %.4f; if %s, P = %.6f (+%.6f)\n", in.atom.c_str(), in.p,
+                    in.if_true ? "certain" : "ruled out", in.if_true ? in.p_goal_if_true : in.p_goal_if_false, in.gain);
     }
     for (size_t i = 0; i < r.alternatives.size(); ++i) {
       std::printf("alternative %zu: P = %.6f\n", i + 1, r.alternatives[i].probability);

@@ -85,7 +85,8 @@ int main(int argc, char** argv) {
       for (const auto& a : r.best->actions) std::printf(" %s", a.to_string().c_str());
       std::printf("\n");
       for (const auto& in : r.best->explanation)
-        std::printf("  uncertain: %s (p=%.3f), certain it would give P=%.4f\n", in.atom.c_str(), in.p, in.p_goal_if_true);
+        std::printf("  uncertain: %s (p=%.3f), %s it would give P=%.4f\n", in.atom.c_str(), in.p,
+                    in.if_true ? "certain" : "ruled out", in.if_true ? in.p_goal_if_true : in.p_goal_if_false);
       for (const auto& alt : r.alternatives) std::printf("  alternative P = %.4f\n", alt.probability);
     }
   } catch (const std::exception& e) {

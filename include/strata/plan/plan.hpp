@@ -77,8 +77,14 @@ struct Action {
 struct Influence {
   std::string atom;     ///< e.g. "block(b7)" or "material(b7,stone)"
   double p = 0;         ///< its probability (for a head of an annotated disjunction: the head's)
-  double p_goal_if_true = 0;  ///< P(goal | atom)
-  double gain = 0;      ///< P(goal | atom) - P(goal) = (1 - p) * dP(goal)/dp
+  double p_goal_if_true = 0;   ///< P(goal | atom)
+  double p_goal_if_false = 0;  ///< P(goal | not atom)
+  /// How much the plan's probability would rise if the atom's uncertainty were resolved the
+  /// better way: P(goal | atom) - P(goal) = (1 - p) dP/dp when it helps to know the atom true,
+  /// P(goal | not atom) - P(goal) = -p dP/dp when it helps to know it false (an obstacle that
+  /// may be there, a block that may be another); `if_true` says which.
+  double gain = 0;
+  bool if_true = true;
 };
 
 struct Plan {
