@@ -76,6 +76,16 @@ int Catalogue::index_of(int attr, const std::string& value) const {
   return -1;
 }
 
+Camera Camera::scaled_to(int w, int h) const {
+  Camera c = *this;
+  if (w != c.width || h != c.height) {
+    double kx = double(w) / c.width, ky = double(h) / c.height;
+    c.fx *= kx, c.cx = (c.cx + 0.5) * kx - 0.5, c.fy *= ky, c.cy = (c.cy + 0.5) * ky - 0.5;
+    c.width = w, c.height = h;
+  }
+  return c;
+}
+
 void Camera::extrinsics(double R[9], double t[3]) const {
   // Rows of R: the camera's x (right), y (down), z (forward) axes in the table frame.
   double z[3] = {look_at[0] - position[0], look_at[1] - position[1], look_at[2] - position[2]};

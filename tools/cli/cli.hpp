@@ -47,6 +47,8 @@ int forward_perception(const std::vector<std::string>& args);
 std::string default_data_dir();
 /// A whole file's bytes; throws std::runtime_error naming the path and the reason.
 std::string read_text(const std::string& path);
+/// Whether a file name has an image's extension (png, jpg, jpeg, pgm, ppm, bmp; any case).
+bool is_image_path(const std::string& path);
 
 int cmd_prove(const std::vector<std::string>& args);
 int cmd_check(const std::vector<std::string>& args);

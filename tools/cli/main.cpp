@@ -65,6 +65,14 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
+bool is_image_path(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  for (const char* x : {".png", ".jpg", ".jpeg", ".pgm", ".ppm", ".bmp"})
+    if (e == x) return true;
+  return false;
+}
+
 std::string default_data_dir() {
   namespace fs = std::filesystem;
   if (const char* env = std::getenv("STRATA_DATA"); env && *env) return env;

@@ -121,23 +121,6 @@ cv::Mat read_image(const std::string& path, uint64_t max_pixels) {
   return img;
 }
 
-bool is_image_path(const fs::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  for (const char* x : {".png", ".jpg", ".jpeg", ".pgm", ".ppm", ".bmp"})
-    if (e == x) return true;
-  return false;
-}
-
-sp::Camera camera_for(const sp::Camera& base, const cv::Mat& img) {
-  sp::Camera c = base;
-  if (img.cols != c.width || img.rows != c.height) {
-    double kx = double(img.cols) / c.width, ky = double(img.rows) / c.height;
-    c.fx *= kx, c.cx = (c.cx + 0.5) * kx - 0.5, c.fy *= ky, c.cy = (c.cy + 0.5) * ky - 0.5;
-    c.width = img.cols, c.height = img.rows;
-  }
-  return c;
-}
 
 json result_json(const std::string& image, const sp::SceneResult& r) {
   json dets = json::array();
@@ -233,7 +216,7 @@ int cmd_perceive(const std::vector<std::string>& argv) {
     json line;
     try {
       cv::Mat img = read_image(files[i], max_pixels);
-      sp::SceneResult r = perc.perceive(img, camera_for(base, img));
+      sp::SceneResult r = perc.perceive(img, base.scaled_to(img.cols, img.rows));
       line = result_json(files[i], r);
       if (emit == "problog") std::cout << "% " << files[i] << "\n" << sp::to_problog(r.grounding);
     } catch (const sp::PerceptionError& e) {

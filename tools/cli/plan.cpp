@@ -28,14 +28,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool image_path(const fs::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  for (const char* x : {".png", ".jpg", ".jpeg", ".pgm", ".ppm", ".bmp"})
-    if (e == x) return true;
-  return false;
-}
-
 std::vector<int> parse_heights(const std::string& s) {
   std::vector<int> out;
   std::stringstream ss(s);
@@ -144,7 +136,7 @@ int cmd_plan(const std::vector<std::string>& argv) {
   std::string atoms_path = *a.get("atoms");
   plan::AtomsText at;
   std::string perceived_json;
-  if (image_path(atoms_path)) {
+  if (is_image_path(atoms_path)) {
 #ifdef STRATA_HAVE_perception
     perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""));
     cv::Mat img = cv::imread(atoms_path, cv::IMREAD_COLOR);
@@ -232,16 +224,6 @@ namespace {
 
 using json = nlohmann::ordered_json;
 
-perception::Camera scaled_camera(const perception::Camera& base, const cv::Mat& img) {
-  perception::Camera c = base;
-  if (img.cols != c.width || img.rows != c.height) {
-    double kx = double(img.cols) / c.width, ky = double(img.rows) / c.height;
-    c.fx *= kx, c.cx = (c.cx + 0.5) * kx - 0.5, c.fy *= ky, c.cy = (c.cy + 0.5) * ky - 0.5;
-    c.width = img.cols, c.height = img.rows;
-  }
-  return c;
-}
-
 json plan_json(const plan::Plan& p) { return json::parse(plan::to_json(p)); }
 
 // One image, start to end; never throws (a failure is an error line).
@@ -257,7 +239,7 @@ std::string process(const std::string& path, const perception::Perceiver& perc, 
     cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
     if (img.empty()) throw std::runtime_error("not a readable image (truncated, corrupt or another format)");
     auto t1 = Clock::now();
-    perception::SceneResult sr = perc.perceive(img, scaled_camera(perc.world().camera, img));
+    perception::SceneResult sr = perc.perceive(img, perc.world().camera.scaled_to(img.cols, img.rows));
     auto t2 = Clock::now();
     plan::Result r = session.plan(sr.grounding.atoms, sr.grounding.groups);
     auto t3 = Clock::now();

@@ -52,6 +52,8 @@ struct Camera {
   void extrinsics(double R[9], double t[3]) const;
   /// Projects a table-frame point; returns false when it is behind the camera.
   bool project(const std::array<double, 3>& p, double& u, double& v) const;
+  /// The same camera for an image of another size (intrinsics scaled, pixel centres kept).
+  Camera scaled_to(int image_width, int image_height) const;
 };
 
 struct Site {
