@@ -693,13 +693,7 @@ class Search {
       tester_.unload();
       m.nu = np.upper();
       if (weight(pp.cov, pos_w_) <= weight(np.cov, neg_w_)) return;
-      PoolClause pc;
-      pc.c = m.c;
-      pc.size = m.c.size();
-      pc.pc = pp.cov;
-      pc.reach = pp.upper();
-      pool.ids.emplace(hash_key(lang_.canonical_key(pc.c)), int(pool.items.size()));
-      pool.items.push_back(std::move(pc));
+      add_to_pool(pool, m.c, pp);
       return;
     }
     Probe np = probe(false, m.nu, first_covered);
@@ -711,9 +705,14 @@ class Search {
     Probe pp = probe(true, all_ids(npos_));
     tester_.unload();
     m.nu = np.upper();
+    add_to_pool(pool, m.c, pp);
+  }
+
+  // A base clause with its positive coverage (proved, and possible) joins the pool.
+  void add_to_pool(Pool& pool, const Clause& c, const Probe& pp) {
     PoolClause pc;
-    pc.c = m.c;
-    pc.size = m.c.size();
+    pc.c = c;
+    pc.size = c.size();
     pc.pc = pp.cov;
     pc.reach = pp.upper();
     pool.ids.emplace(hash_key(lang_.canonical_key(pc.c)), int(pool.items.size()));
