@@ -17,17 +17,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using GLit = GroundProgram::Literal;
 
-// Wilson score interval at 95% for k successes out of n.
-std::pair<double, double> wilson(double k, double n) {
-  if (n <= 0) return {0, 1};
-  const double z = 1.959963984540054, z2 = z * z;
-  double ph = k / n;
-  double den = 1 + z2 / n;
-  double mid = (ph + z2 / (2 * n)) / den;
-  double half = z * std::sqrt(ph * (1 - ph) / n + z2 / (4 * n * n)) / den;
-  return {std::max(0.0, std::min(ph, mid - half)), std::min(1.0, std::max(ph, mid + half))};
-}
-
 // The groups of choices: [begin, end) ranges of consecutive choices of one clause instance.
 std::vector<std::pair<size_t, size_t>> choice_groups(const GroundProgram& g) {
   std::vector<std::pair<size_t, size_t>> out;
@@ -48,6 +37,16 @@ std::vector<std::string> query_names(const GroundProgram& g) {
 }
 
 }  // namespace
+
+std::pair<double, double> wilson_interval(double k, double n) {
+  if (n <= 0) return {0, 1};
+  const double z = 1.959963984540054, z2 = z * z;
+  double ph = k / n;
+  double den = 1 + z2 / n;
+  double mid = (ph + z2 / (2 * n)) / den;
+  double half = z * std::sqrt(ph * (1 - ph) / n + z2 / (4 * n * n)) / den;
+  return {std::max(0.0, std::min(ph, mid - half)), std::min(1.0, std::max(ph, mid + half))};
+}
 
 ApproxReport sample(const GroundProgram& g, const SampleOptions& opts, const std::string& name) {
   if (opts.samples == 0) throw ProbLogError(name + ": error: sampling needs at least one sample");
@@ -117,7 +116,7 @@ ApproxReport sample(const GroundProgram& g, const SampleOptions& opts, const std
                        " samples (it is impossible or too improbable to sample)");
   auto names = query_names(g);
   for (size_t k = 0; k < nq; ++k) {
-    auto [lo, hi] = wilson(double(hits[k]), double(r.accepted));
+    auto [lo, hi] = wilson_interval(double(hits[k]), double(r.accepted));
     r.results.push_back({names[k], double(hits[k]) / double(r.accepted), lo, hi});
   }
   return r;

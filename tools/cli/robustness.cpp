@@ -25,6 +25,7 @@
 #include "strata/perception/perception.hpp"
 #include "strata/perception/render.hpp"
 #include "strata/plan/plan.hpp"
+#include "strata/prob/problog.hpp"
 
 namespace strata::cli {
 
@@ -64,15 +65,6 @@ std::vector<double> parse_levels(const std::string& s) {
   }
   if (out.empty()) throw UsageError("--levels takes levels in [0,3], e.g. 0,1,2,3");
   return out;
-}
-
-// Wilson score interval at 95%.
-std::pair<double, double> wilson(double k, double n) {
-  if (n <= 0) return {0, 1};
-  const double z = 1.959963984540054, z2 = z * z;
-  double ph = k / n, den = 1 + z2 / n;
-  double mid = (ph + z2 / (2 * n)) / den, half = z * std::sqrt(ph * (1 - ph) / n + z2 / (4 * n * n)) / den;
-  return {std::max(0.0, std::min(ph, mid - half)), std::min(1.0, std::max(ph, mid + half))};
 }
 
 // The crisp baseline's atoms: detections at p >= 0.5 are certain, each attribute of a kept
@@ -143,7 +135,7 @@ MethodSummary summarise(const std::vector<const SceneRecord*>& rs, int m) {
   }
   double n = double(rs.size());
   s.rate = n > 0 ? double(s.successes) / n : 0;
-  std::tie(s.lo, s.hi) = wilson(double(s.successes), n);
+  std::tie(s.lo, s.hi) = prob::wilson_interval(double(s.successes), n);
   s.mean_probability = n > 0 ? s.mean_probability / n : 0;
   s.ece = p.empty() ? 0 : perception::ece_equal_mass(p, y, std::min<int>(10, int(p.size())));
   return s;

@@ -29,6 +29,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "strata/logic/engine.hpp"
@@ -115,6 +116,9 @@ struct ApproxReport {
   bool exact = false;           ///< bounds: nothing was cut off, lower == upper is the exact answer
   std::string stopped_by;       ///< "samples", "time", "node_limit", "depth" or "converged"
 };
+/// The Wilson score interval at 95% for `successes` out of `n` trials ({0, 1} when n = 0).
+std::pair<double, double> wilson_interval(double successes, double n);
+
 /// Monte Carlo: draws worlds of the probabilistic choices (seeded), computes the least model of
 /// the ground program in each, and counts. The error is stated as a 95% interval.
 ApproxReport sample(const GroundProgram& g, const SampleOptions& opts, const std::string& name = "<program>");
