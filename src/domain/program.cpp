@@ -37,17 +37,7 @@ bool TaskProgram::holds(std::string_view goal) {
 
 std::vector<std::string> TaskProgram::answers(std::string_view goal, const std::string& var, bool* ok) {
   std::vector<std::string> out;
-  if (ok) *ok = true;
-  try {
-    auto q = engine_.query(goal);
-    while (q.next()) out.push_back(logic::format_term(q.binding(var), engine_.ops()));
-  } catch (const logic::LimitExceeded&) {
-    ++failures_;
-    if (ok) *ok = false;
-  } catch (const logic::PrologError&) {
-    ++failures_;
-    if (ok) *ok = false;
-  }
+  for (const logic::Ast& t : answer_terms(goal, var, ok)) out.push_back(logic::format_term(t, engine_.ops()));
   return out;
 }
 

@@ -43,6 +43,25 @@ StageResult learn_stage(const World& world, const BlockTask& task, const Stage& 
   return r;
 }
 
+namespace {
+// B <- B u H_tau: the stage's learned clauses and its injected ones join the rule set, and the
+// background of the next stages (or H_GT's clauses for the target, with ground_truth_before).
+void join_stage(const World& world, const Stage& st, StageResult r, const StagedOptions& opts, std::string& joined,
+                StagedResult& out) {
+  out.learned[st.target] = r.clauses;
+  std::string mine;
+  for (const auto& c : r.clauses) mine += c + "\n";
+  for (const auto& c : st.inject) mine += c + "\n";
+  out.rules += mine;
+  if (opts.ground_truth_before) {
+    for (const auto& c : clauses_of(world.h_gt, st.target)) joined += c + "\n";
+  } else {
+    joined += mine;
+  }
+  out.stages.push_back(std::move(r));
+}
+}  // namespace
+
 StagedResult learn_staged(const World& world, const BlockTask& task,
                           const std::map<std::string, std::vector<LabelledExample>>& examples,
                           const StagedOptions& opts) {
@@ -53,17 +72,7 @@ StagedResult learn_staged(const World& world, const BlockTask& task,
     auto it = examples.find(st.target);
     if (it == examples.end()) throw WorldError("learn_staged: no examples for target `" + st.target + "`");
     StageResult r = learn_stage(world, task, st, joined, it->second, opts);
-    out.learned[st.target] = r.clauses;
-    std::string mine;
-    for (const auto& c : r.clauses) mine += c + "\n";
-    for (const auto& c : st.inject) mine += c + "\n";
-    out.rules += mine;
-    if (opts.ground_truth_before) {
-      for (const auto& c : clauses_of(world.h_gt, st.target)) joined += c + "\n";
-    } else {
-      joined += mine;
-    }
-    out.stages.push_back(std::move(r));
+    join_stage(world, st, std::move(r), opts, joined, out);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
@@ -145,17 +154,7 @@ StagedResult learn_staged_informative(const World& world, const BlockTask& task,
     if (it == pools.end()) throw WorldError("learn_staged_informative: no examples for target `" + st.target + "`");
     Selection s = select_and_learn_stage(world, task, st, joined, it->second, seed, opts);
     if (selected) (*selected)[st.target] = s.examples;
-    out.learned[st.target] = s.stage.clauses;
-    std::string mine;
-    for (const auto& c : s.stage.clauses) mine += c + "\n";
-    for (const auto& c : st.inject) mine += c + "\n";
-    out.rules += mine;
-    if (opts.ground_truth_before) {
-      for (const auto& c : clauses_of(world.h_gt, st.target)) joined += c + "\n";
-    } else {
-      joined += mine;
-    }
-    out.stages.push_back(std::move(s.stage));
+    join_stage(world, st, std::move(s.stage), opts, joined, out);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

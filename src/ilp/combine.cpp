@@ -7,6 +7,19 @@ namespace strata::ilp::detail {
 
 namespace {
 
+// The combiners' answer: the chosen items in increasing order, the cost, and whether the search
+// was exhaustive.
+CombineResult make_result(bool found, std::vector<int> items, double cost, bool stopped, uint64_t nodes) {
+  CombineResult r;
+  r.found = found;
+  r.items = std::move(items);
+  std::sort(r.items.begin(), r.items.end());
+  r.cost = cost;
+  r.complete = !stopped;
+  r.nodes = nodes;
+  return r;
+}
+
 class Cover {
  public:
   Cover(const std::vector<CoverItem>& items, uint32_t npos, const AcceptFn& accept, const StopFn& stop)
@@ -55,16 +68,7 @@ class Cover {
   bool found_ = false, stopped_ = false;
   uint64_t nodes_ = 0;
 
-  CombineResult result() const {
-    CombineResult r;
-    r.found = found_;
-    r.items = best_items_;
-    std::sort(r.items.begin(), r.items.end());
-    r.cost = best_;
-    r.complete = !stopped_;
-    r.nodes = nodes_;
-    return r;
-  }
+  CombineResult result() const { return make_result(found_, best_items_, best_, stopped_, nodes_); }
 
   // A lower bound on the size still needed to cover `unc`, and the element to branch on.
   int bound_and_pick(const Bits& unc, uint32_t& pick) const {
@@ -147,14 +151,7 @@ class Mdl {
     Bits p(uint32_t(pw_.size())), n(uint32_t(nw_.size()));
     std::vector<int> chosen;
     dfs(0, p, n, 0, 0, chosen);
-    CombineResult r;
-    r.found = found_;
-    r.items = best_items_;
-    std::sort(r.items.begin(), r.items.end());
-    r.cost = best_;
-    r.complete = !stopped_;
-    r.nodes = nodes_;
-    return r;
+    return make_result(found_, best_items_, best_, stopped_, nodes_);
   }
 
  private:
