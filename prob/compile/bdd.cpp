@@ -5,6 +5,7 @@
 #include <cassert>
 
 #include "bdd_internal.hpp"
+#include "node_map.hpp"
 #include "strata/prob/bdd.hpp"
 
 namespace strata::prob {
@@ -785,14 +786,13 @@ Bdd BddManager::restrict(const Bdd& f, std::span<const Lit> assignment) {
 // Node indices reachable from the root edges (terminal included), each once.
 void BddManager::reachable(std::span<const uint32_t> roots, std::vector<uint32_t>& out) const {
   out.clear();
-  std::vector<uint8_t> seen(nodes_.size(), 0);
+  detail::NodeMap seen;  // sized to the reach, not to the manager
   std::vector<uint32_t> stack;
   for (uint32_t e : roots) stack.push_back(e >> 1);
   while (!stack.empty()) {
     const uint32_t i = stack.back();
     stack.pop_back();
-    if (seen[i]) continue;
-    seen[i] = 1;
+    if (!seen.insert(i)) continue;
     out.push_back(i);
     if (i != 0) {
       stack.push_back(nodes_[i].lo >> 1);

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <unordered_map>
 
+#include "node_map.hpp"
+
 namespace strata::prob {
 
 namespace {
@@ -11,27 +13,23 @@ namespace {
 constexpr uint32_t kNone = 0xFFFFFFFFu;
 constexpr uint32_t kExpanded = 0x80000000u;
 
-// node index -> circuit index; a flat vector for managers of moderate size, a hash map when
-// the manager is huge compared with what one query is likely to reach.
+// node index -> circuit index: a flat vector for small managers, else a map sized to what the
+// traversal reaches (a small query's circuit in a large manager must not cost the manager's size).
 class IndexMap {
  public:
-  explicit IndexMap(size_t manager_nodes) : flat_(manager_nodes <= (size_t{1} << 22)) {
+  explicit IndexMap(size_t manager_nodes) : flat_(manager_nodes <= 4096) {
     if (flat_) vec_.assign(manager_nodes, kNone);
   }
-  uint32_t get(uint32_t i) const {
-    if (flat_) return vec_[i];
-    const auto it = map_.find(i);
-    return it == map_.end() ? kNone : it->second;
-  }
+  uint32_t get(uint32_t i) const { return flat_ ? vec_[i] : map_.get(i); }
   void set(uint32_t i, uint32_t v) {
     if (flat_) vec_[i] = v;
-    else map_[i] = v;
+    else map_.set(i, v);
   }
 
  private:
   bool flat_;
   std::vector<uint32_t> vec_;
-  std::unordered_map<uint32_t, uint32_t> map_;
+  detail::NodeMap map_;
 };
 
 }  // namespace
