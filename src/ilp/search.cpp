@@ -82,6 +82,7 @@ struct Node {
   std::vector<uint32_t> gens;  ///< open generalisations in the previous level, until bounds() runs
   double limit = 1e300;  ///< noisy mode: specialisations of this size or more are dominated
   bool closed = false;   ///< its specialisations need not be generated
+  bool pu_exact = false; ///< pu holds exactly the positives proved or cut off by a limit
 };
 
 /// A breadth-first level: nodes of one clause size, by canonical key.
@@ -106,7 +107,8 @@ struct Pool {
   std::unordered_map<Key, int, KeyHash> ids;
   Level frontier;
   bool exhausted = false;
-  int built = 1;  ///< every pool clause of size <= built is in items
+  int built = 1;     ///< every pool clause of size <= built is in items
+  int complete = 1;  ///< the size of the frontier's clauses (built, or built - 1 after a partial level)
 };
 
 struct PairState {
@@ -145,18 +147,20 @@ class Search {
     ++nodes_in_memory_;
     bool nonrec_open = true;
     int max_rec_size = lang_.rec_pred >= 0 ? std::min(3, task_.bias.max_clauses) * (1 + lang_.max_body) : 0;
+    int rec_done = 1;  // recursive programs of every size <= rec_done were tested
     for (int s = 2;; ++s) {
       if (!useful_size(s)) break;
-      // Recursive programs of total size s + 1 first: when one of them is a solution, the
+      // Recursive programs of total size up to s + 2 first: when one of them is a solution, the
       // non-recursive clauses of size s need only be generated where they may cover every
-      // positive alone (see expand's need_all), and those of size s + 1 not at all.
-      if (lang_.rec_pred >= 0 && s + 1 <= max_rec_size) {
+      // positive alone (see expand's need_all), and the larger ones not at all.
+      if (lang_.rec_pred >= 0) {
         auto t = Clock::now();
-        if (s == 2) recursive_programs(2);
-        recursive_programs(s + 1);
+        for (int n = rec_done + 1; n <= std::min(s + 2, max_rec_size) && !stop_ && useful_size(n); ++n) {
+          recursive_programs(n);
+          rec_done = n;
+          if (!stop_) combine();
+        }
         res_.stats.t_recursion += seconds_since(t);
-        if (stop_) break;
-        combine();
         if (stop_) break;
       }
       if (nonrec_open && useful_size(s)) {
@@ -170,7 +174,7 @@ class Search {
       res_.stats.max_clause_size = s;
       // Every program not seen yet has a clause (or is a recursive program) of size > s.
       if (best_score_ <= s + 1) break;
-      if (!nonrec_open && (lang_.rec_pred < 0 || s + 1 >= max_rec_size)) break;
+      if (!nonrec_open && (lang_.rec_pred < 0 || rec_done >= max_rec_size)) break;
     }
     finish(!stop_);
     return std::move(res_);
@@ -363,9 +367,9 @@ class Search {
     std::string key, gkey;
     Clause g;
     for (uint32_t pi = 0; pi < level_.nodes.size(); ++pi) {
-      const Node& n = level_.nodes[pi];
+      Node& n = level_.nodes[pi];
       if (n.closed) continue;
-      if (need_all && n.pu.size() < npos_) continue;
+      if (need_all && !covers_all(n)) continue;
       if (opts_.noisy && s >= n.limit) continue;
       lang_.refine(n.c, 0, false, [&](const Lit& l) {
         if (stop_ || tick()) return;
@@ -447,6 +451,19 @@ class Search {
     return open && s - 1 < lang_.max_body;
   }
 
+  /// Whether open clause `n` may entail every positive example. Its test may have stopped early
+  /// (leaving its bound `pu` loose): the positives are then run until one is not entailed.
+  bool covers_all(Node& n) {
+    if (n.pu.size() < npos_) return false;
+    if (n.pu_exact) return true;
+    tester_.load({&n.c});
+    Probe pp = probe(true, n.pu, [](uint32_t, Outcome o) { return o == Outcome::no; });
+    tester_.unload();
+    n.pu = pp.upper();
+    n.pu_exact = true;
+    return n.pu.size() == npos_;
+  }
+
   /// A clause covers at most what each of its generalisations covers.
   void bounds(Node& m) const {
     const Node& first = level_.nodes[m.gens[0]];
@@ -518,6 +535,7 @@ class Search {
       return;
     }
     m.pu = std::move(pup);
+    m.pu_exact = pp.complete;
     m.nu = np.upper();
   }
 
@@ -616,7 +634,7 @@ class Search {
   // ---- recursion ----
 
   void grow_pool(Pool& pool, bool recursive, int upto) {
-    if (pool.frontier.nodes.empty() && pool.built == 1) {
+    if (pool.frontier.nodes.empty() && pool.complete == 1) {
       Node root;
       root.c.nvars = uint8_t(lang_.head_arity);
       root.pu = all_ids(npos_);
@@ -626,42 +644,47 @@ class Search {
       ++nodes_in_memory_;
     }
     while (pool.built < upto && !pool.exhausted && !limited()) {
-      int s = pool.built + 1;
-      Level next;
-      next.size = s;
+      int s = pool.complete + 1;
       if (s - 1 > lang_.max_body) {
         pool.exhausted = true;
         break;
       }
+      // The last level asked for is generated only as far as the pool needs it: its recursive
+      // clauses. Its non-recursive clauses, the prefixes of larger recursive clauses, are
+      // generated when a larger level is asked for (most searches end before).
+      bool partial = recursive && s == upto;
+      Level next;
+      next.size = s;
       for (Node& n : pool.frontier.nodes) {
         if (n.closed) continue;
+        bool rec_parent = partial && lang_.is_recursive(n.c);
         // Recursive clauses are checked against the bans of their clause index when complete.
         lang_.refine(n.c, recursive ? -1 : 0, recursive, [&](const Lit& l) {
           if (stop_ || tick()) return;
+          if (partial && !rec_parent && !lang_.preds[l.pred].is_head) return;
           Clause ch = extend(n.c, l);
           if (lang_.dead(ch, 0)) return;
           std::string key = lang_.canonical_key(ch);
           if (recursive && !no_pos_keys_.empty() && !lang_.is_recursive(ch) && no_pos_keys_.count(hash_key(key))) return;
           auto [it, fresh] = next.index.try_emplace(hash_key(key), uint32_t(next.nodes.size()));
+          // Bases: the negatives a clause may entail are among those each generalisation does.
           if (!fresh) {
-            Node& m = next.nodes[it->second];
-            m.nu = intersect(m.nu, n.nu);
+            if (!recursive) next.nodes[it->second].nu = intersect(next.nodes[it->second].nu, n.nu);
             return;
           }
           Node m;
           m.c = std::move(ch);
-          m.nu = n.nu;
+          if (!recursive) m.nu = n.nu;
           next.nodes.push_back(std::move(m));
           ++nodes_in_memory_;
         });
         if (limited()) return;
       }
-      nodes_in_memory_ -= pool.frontier.nodes.size();
       size_t first = pool.items.size();
       for (Node& m : next.nodes) {
         if (limited()) return;
-        if (recursive) add_rec(pool, m);
-        else add_base(pool, m);
+        if (!recursive) add_base(pool, m);
+        else if (s > pool.built || !pool.ids.count(hash_key(lang_.canonical_key(m.c)))) add_rec(pool, m);
       }
       // Immediate generalisations within the pool.
       for (size_t id = first; id < pool.items.size(); ++id) {
@@ -673,9 +696,15 @@ class Search {
           if (g != pool.ids.end()) pc.gens.push_back(g->second);
         }
       }
+      pool.built = std::max(pool.built, s);
+      if (partial) {
+        nodes_in_memory_ -= next.nodes.size();
+        break;
+      }
       if (next.nodes.empty()) pool.exhausted = true;
+      nodes_in_memory_ -= pool.frontier.nodes.size();
       pool.frontier = std::move(next);
-      pool.built = s;
+      pool.complete = s;
     }
   }
 
@@ -772,13 +801,15 @@ class Search {
     if (stop_) return;
     if (cons_by_rec_.size() < recs_.items.size()) cons_by_rec_.resize(recs_.items.size());
     if (cons_by_base_.size() < bases_.items.size()) cons_by_base_.resize(bases_.items.size());
-    for (int rs = 3; rs <= s - 2; ++rs) {
+    // Small base clauses first: base cases are usually the simple ones, and a program found ends
+    // the sweep of its size.
+    for (int rs = s - 2; rs >= 3; --rs) {
       int bs = s - rs;
       auto [b0, b1] = range(bases_, bs);
       auto [r0, r1] = range(recs_, rs);
       for (int b = b0; b < b1; ++b)
         for (int r = r0; r < r1; ++r) {
-          if (limited()) return;
+          if (limited() || !useful_size(s)) return;
           if (recs_.items[r].valid1) check_pair(b, r);
         }
     }
@@ -855,6 +886,12 @@ class Search {
       st.closed = consistent || !may_add || weight(pup, pos_w_) <= size + 1;
     } else if (consistent) {
       if (adds) add_unit({B.c, R.c}, pp.cov, {}, true);
+      if (pp.cov.size() == npos_ && size < best_score_) {
+        // A program on its own: the best of this size, and no other program of this size need
+        // be tested.
+        best_score_ = size;
+        best_prog_ = {B.c, R.c};
+      }
       st.closed = true;
     } else {
       st.closed = !may_add;

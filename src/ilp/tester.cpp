@@ -50,11 +50,21 @@ Tester::Tester(const Task& task, const Lang& lang, const LearnOptions& opts, Lea
   lim.max_depth = opts.max_depth;
   full_steps_ = opts.max_steps;
   quick_steps_ = std::min<uint64_t>(full_steps_, std::max<uint64_t>(1000, full_steps_ / 10));
-  for (const Example& e : task.examples) (e.positive ? pos_ : neg_).push_back({e.atom, e.weight});
+  for (const Example& e : task.examples) (e.positive ? pos_ : neg_).push_back({e.atom, {}, e.weight});
   // Small examples first: cheaper to test, and the first to refute a wrong hypothesis.
   auto by_size = [](const Ex& a, const Ex& b) { return term_size(a.goal) < term_size(b.goal); };
   std::stable_sort(pos_.begin(), pos_.end(), by_size);
   std::stable_sort(neg_.begin(), neg_.end(), by_size);
+  // Each example becomes a clause of the background, '$strata_pos'(I) :- Goal, compiled once:
+  // a test then calls it instead of building the example's terms (long lists) again.
+  for (int sign = 0; sign < 2; ++sign) {
+    std::vector<Ex>& xs = sign ? neg_ : pos_;
+    const char* name = sign ? "$strata_neg" : "$strata_pos";
+    for (size_t i = 0; i < xs.size(); ++i) {
+      xs[i].call = Ast::compound(name, {Ast::integer(int64_t(i))});
+      engine_->add_clause(Ast::compound(":-", {xs[i].call, xs[i].goal}));
+    }
+  }
 }
 
 void Tester::load_background(const Task& task) {
@@ -148,7 +158,7 @@ Outcome Tester::run(bool pos, uint32_t i) {
   ++stats_.example_tests;
   const Ex& x = pos ? pos_[i] : neg_[i];
   try {
-    auto q = engine_->query(x.goal);
+    auto q = engine_->query(x.call);
     return q.next() ? Outcome::yes : Outcome::no;
   } catch (const logic::LimitExceeded&) {
     if (!quick_) ++stats_.limit_hits;

@@ -63,6 +63,7 @@ class Tester {
  private:
   struct Ex {
     logic::Ast goal;
+    logic::Ast call;  ///< the goal calling the example's clause (see the constructor)
     double weight;
   };
   const Lang& lang_;
