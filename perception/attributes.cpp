@@ -30,7 +30,81 @@ std::vector<double> softmax(const std::vector<double>& s, double temperature) {
   return p;
 }
 
-FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& Hd, const World& world, int size) {
+namespace {
+// The sensor noise around a face, in grey levels: Immerkaer's estimator (the response to the
+// 3x3 kernel [1 -2 1; -2 4 -2; 1 -2 1], whose gain on white noise is 6) with the median of its
+// magnitude over a band of half a face around the face, outside it (the table is smooth at that
+// scale, so what remains is the sensor's noise; the median ignores edges). Used to tell a
+// material's fine texture from noise.
+double surround_noise(const cv::Mat& image, const cv::Mat& Htag, const World& world) {
+  const double h = 0.4 * world.tag_fraction;
+  std::vector<cv::Point2f> quad;
+  for (auto [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
+    cv::Mat p = Htag * (cv::Mat_<double>(3, 1) << (u - world.tag_center[0]) / h, (v - world.tag_center[1]) / h, 1.0);
+    const double w = p.at<double>(2);
+    if (!(std::abs(w) > 1e-12)) return 0;
+    quad.emplace_back(float(p.at<double>(0) / w), float(p.at<double>(1) / w));
+  }
+  const cv::Rect face = cv::boundingRect(quad);
+  const int m = std::max(3, std::max(face.width, face.height) / 2);
+  const cv::Rect win = cv::Rect(face.x - m, face.y - m, face.width + 2 * m, face.height + 2 * m) &
+                       cv::Rect(0, 0, image.cols, image.rows);
+  if (win.width < 3 || win.height < 3) return 0;
+  cv::Mat g;
+  if (image.type() == CV_8UC3) cv::cvtColor(image(win), g, cv::COLOR_BGR2GRAY);
+  else image(win).copyTo(g);
+  cv::Mat inside(win.size(), CV_8UC1, cv::Scalar(0));
+  std::vector<cv::Point> q;
+  for (auto& p : quad) q.emplace_back(int(std::lround(p.x)) - win.x, int(std::lround(p.y)) - win.y);
+  cv::fillConvexPoly(inside, q, cv::Scalar(255));
+  cv::dilate(inside, inside, cv::Mat(), cv::Point(-1, -1), 1);
+  std::vector<float> r;
+  r.reserve(size_t(win.area()));
+  for (int y = 1; y + 1 < g.rows; ++y) {
+    const uint8_t *a = g.ptr<uint8_t>(y - 1), *b = g.ptr<uint8_t>(y), *c = g.ptr<uint8_t>(y + 1);
+    const uint8_t* in = inside.ptr<uint8_t>(y);
+    for (int x = 1; x + 1 < g.cols; ++x) {
+      if (in[x]) continue;
+      int v = a[x - 1] - 2 * a[x] + a[x + 1] - 2 * b[x - 1] + 4 * b[x] - 2 * b[x + 1] + c[x - 1] - 2 * c[x] + c[x + 1];
+      r.push_back(float(std::abs(v)));
+    }
+  }
+  if (r.size() < 16) return 0;
+  std::nth_element(r.begin(), r.begin() + long(r.size() / 2), r.end());
+  return r[r.size() / 2] / (0.6745 * 6);
+}
+}  // namespace
+
+ImageStats image_stats(const cv::Mat& image) {
+  ImageStats st;
+  if (image.empty()) return st;
+  cv::Mat g;
+  if (image.channels() == 3) cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
+  else if (image.type() == CV_8UC1) g = image;
+  else return st;
+  // Steps of at most 6 grey levels only (smooth regions, where the blocks show; edges would
+  // drown them).
+  double on = 0, off = 0, non = 0, noff = 0;
+  auto add = [&](int d, bool boundary) {
+    d = std::abs(d);
+    if (d > 6) return;
+    if (boundary) on += d, non += 1;
+    else off += d, noff += 1;
+  };
+  for (int y = 0; y < g.rows; ++y) {
+    const uint8_t* r = g.ptr<uint8_t>(y);
+    const uint8_t* n = y + 1 < g.rows ? g.ptr<uint8_t>(y + 1) : nullptr;
+    for (int x = 0; x < g.cols; ++x) {
+      if (x + 1 < g.cols) add(r[x + 1] - r[x], x % 8 == 7);
+      if (n) add(n[x] - r[x], y % 8 == 7);
+    }
+  }
+  if (non > 0 && noff > 0) st.blockiness = std::log((on / non + 0.01) / (off / noff + 0.01));
+  return st;
+}
+
+FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& Hd, const World& world, int size,
+                       const ImageStats* stats) {
   cv::Mat H(3, 3, CV_64F);
   for (int i = 0; i < 9; ++i) H.at<double>(i / 3, i % 3) = Hd[size_t(i)];
   const double h = 0.4 * world.tag_fraction;
@@ -61,6 +135,8 @@ FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& Hd, co
     }
   if (nw) f.white = sw / nw;
   if (nb) f.black = sb / nb;
+  f.noise = surround_noise(image, H, world);
+  f.blockiness = (stats ? *stats : image_stats(image)).blockiness;
   return f;
 }
 
@@ -99,55 +175,106 @@ FaceFeatures face_features(const FacePatch& face, const World& world) {
   double sum = mu[0] + mu[1] + mu[2] + 1e-6;
   out.f[0] = {(mu[2] - face.black) / contrast, (mu[1] - face.black) / contrast, (mu[0] - face.black) / contrast,
               mu[2] / sum, mu[1] / sum};
-  // Material: colour texture statistics of the top strip, relative to the tag's contrast: spread,
-  // horizontal and vertical gradients, row and column profiles (stripes, mortar), saturation,
-  // brightness and highlights.
+  // Material: texture statistics over the whole face outside the tag (every shape's inside,
+  // away from the outline), relative to the tag's contrast: colour spread, fine-scale energy
+  // (Immerkaer's kernel) next to the sensor noise measured around the face (so that a texture
+  // can be told from noise), horizontal and vertical gradients, row and column profiles of the
+  // strip above the tag (stripes, mortar) and row profiles of the strips beside it, saturation,
+  // brightness and highlights; then the colour features and the quality (a material's
+  // statistics depend on both).
   const int s = m.rows;
-  cv::Rect rr(int(top.u0 * s), int(top.v0 * s), int((top.u1 - top.u0) * s), int((top.v1 - top.v0) * s));
-  rr &= cv::Rect(0, 0, s, s);
-  cv::Mat t;
-  m(rr).convertTo(t, CV_64FC3, 1.0 / contrast);
-  cv::Vec3d tm = mu * (1.0 / contrast);
-  double spread = 0, dx = 0, dy = 0, bright = 0;
-  std::vector<cv::Vec3d> rowm(size_t(t.rows), cv::Vec3d(0, 0, 0)), colm(size_t(t.cols), cv::Vec3d(0, 0, 0));
-  std::vector<double> grey;
-  for (int y = 0; y < t.rows; ++y)
-    for (int x = 0; x < t.cols; ++x) {
-      cv::Vec3d v = t.at<cv::Vec3d>(y, x);
-      spread += cv::norm(v - tm, cv::NORM_L2SQR);
-      if (x + 1 < t.cols) dx += cv::norm(t.at<cv::Vec3d>(y, x + 1) - v, cv::NORM_L1);
-      if (y + 1 < t.rows) dy += cv::norm(t.at<cv::Vec3d>(y + 1, x) - v, cv::NORM_L1);
-      rowm[size_t(y)] += v * (1.0 / t.cols);
-      colm[size_t(x)] += v * (1.0 / t.rows);
-      grey.push_back(v[0] + v[1] + v[2]);
+  cv::Mat g;
+  cv::cvtColor(m, g, cv::COLOR_BGR2GRAY);
+  const double cc = world.corner_cut, ct = 1.3 * cc, mg = 0.06;
+  enum : uint8_t { kOut = 0, kTop = 1, kSide = 2, kBottom = 3 };
+  std::vector<uint8_t> where(size_t(s * s), kOut);
+  for (int y = 0; y < s; ++y)
+    for (int x = 0; x < s; ++x) {
+      const double u = (x + 0.5) / s, v = (y + 0.5) / s;
+      bool in = u >= mg && u <= 1 - mg && v >= mg && v <= 1 - mg;                // cube
+      in = in && u + v >= ct + mg * std::sqrt(2.0) && (1 - u) + v >= ct + mg * std::sqrt(2.0);  // prism
+      for (double cu : {cc, 1 - cc})                                               // cylinder
+        for (double cv_ : {cc, 1 - cc})
+          if ((u - cu) * (cu < 0.5 ? 1 : -1) < 0 && (v - cv_) * (cv_ < 0.5 ? 1 : -1) < 0)
+            in = in && std::hypot(u - cu, v - cv_) <= cc - mg;
+      const bool tag = u > tx0 - 0.03 && u < tx0 + side + 0.03 && v > ty0 - 0.03 && v < ty0 + side + 0.03;
+      if (!in || tag) continue;
+      where[size_t(y * s + x)] = v < ty0 - 0.03 ? kTop : v > ty0 + side + 0.03 ? kBottom : kSide;
     }
-  const double np = std::max(1, t.rows * t.cols);
-  auto profile = [](const std::vector<cv::Vec3d>& pr) {
-    cv::Vec3d mean(0, 0, 0);
-    for (auto& v : pr) mean += v * (1.0 / double(std::max<size_t>(1, pr.size())));
+  auto at = [&](int x, int y) { return where[size_t(y * s + x)]; };
+  cv::Vec3d rm(0, 0, 0);
+  double nr = 0;
+  for (int y = 0; y < s; ++y)
+    for (int x = 0; x < s; ++x)
+      if (at(x, y)) rm += cv::Vec3d(m.at<cv::Vec3b>(y, x)), nr += 1;
+  if (nr > 0) rm *= 1.0 / nr;
+  double spread = 0, hf = 0, dx = 0, dy = 0, nhf = 0, ndx = 0, ndy = 0, bright = 0, highlight = 0, sat = 0;
+  std::vector<double> grey;
+  const size_t ns = static_cast<size_t>(s);
+  std::vector<cv::Vec3d> row_top(ns), row_side(ns), col_top(ns);
+  std::vector<double> nrow_top(ns, 0), nrow_side(ns, 0), ncol_top(ns, 0);
+  auto px = [&](int x, int y) { return cv::Vec3d(m.at<cv::Vec3b>(y, x)); };
+  for (int y = 0; y < s; ++y)
+    for (int x = 0; x < s; ++x) {
+      const uint8_t w = at(x, y);
+      if (!w) continue;
+      const cv::Vec3d p = px(x, y);
+      spread += cv::norm(p - rm, cv::NORM_L2SQR);
+      const double gv = g.at<uint8_t>(y, x);
+      grey.push_back(gv);
+      bright += gv;
+      const double mx = std::max({p[0], p[1], p[2]}), mn = std::min({p[0], p[1], p[2]});
+      sat += (mx - mn) / (mx + 1);
+      if (x + 1 < s && at(x + 1, y)) dx += cv::norm(px(x + 1, y) - p, cv::NORM_L1), ndx += 1;
+      if (y + 1 < s && at(x, y + 1)) dy += cv::norm(px(x, y + 1) - p, cv::NORM_L1), ndy += 1;
+      if (x > 0 && y > 0 && x + 1 < s && y + 1 < s && at(x - 1, y) && at(x + 1, y) && at(x, y - 1) && at(x, y + 1) &&
+          at(x - 1, y - 1) && at(x + 1, y + 1) && at(x - 1, y + 1) && at(x + 1, y - 1)) {
+        auto G = [&](int xx, int yy) { return double(g.at<uint8_t>(yy, xx)); };
+        hf += std::abs(G(x - 1, y - 1) - 2 * G(x, y - 1) + G(x + 1, y - 1) - 2 * G(x - 1, y) + 4 * gv - 2 * G(x + 1, y) +
+                       G(x - 1, y + 1) - 2 * G(x, y + 1) + G(x + 1, y + 1)) / 6;
+        nhf += 1;
+      }
+      if (w == kTop) row_top[size_t(y)] += p, nrow_top[size_t(y)] += 1, col_top[size_t(x)] += p, ncol_top[size_t(x)] += 1;
+      if (w == kSide) row_side[size_t(y)] += p, nrow_side[size_t(y)] += 1;
+    }
+  auto profile_sd = [](const std::vector<cv::Vec3d>& sum, const std::vector<double>& n) {
+    std::vector<cv::Vec3d> v;
+    for (size_t i = 0; i < sum.size(); ++i)
+      if (n[i] >= 2) v.push_back(sum[i] * (1.0 / n[i]));
+    if (v.size() < 2) return 0.0;
+    cv::Vec3d mu(0, 0, 0);
     double sd = 0;
-    for (auto& v : pr) sd += cv::norm(v - mean, cv::NORM_L2SQR) / double(std::max<size_t>(1, pr.size()));
+    for (auto& x : v) mu += x * (1.0 / double(v.size()));
+    for (auto& x : v) sd += cv::norm(x - mu, cv::NORM_L2SQR) / double(v.size());
     return std::sqrt(sd);
   };
-  double highlight = 0;
+  const double npx = std::max(1.0, nr);
   if (!grey.empty()) {
     std::vector<double> g2 = grey;
     std::nth_element(g2.begin(), g2.begin() + long(g2.size() / 2), g2.end());
-    double med = g2[g2.size() / 2];
-    for (double g : grey) highlight += g > med + 0.25;
+    const double med = g2[g2.size() / 2];
+    for (double v : grey) highlight += v > med + 0.25 * contrast;
     highlight /= double(grey.size());
-    for (double g : grey) bright += g / 3 / double(grey.size());
   }
-  double sat = 0;
-  for (auto& p : bg) {
-    double mx = std::max({p[0], p[1], p[2]}), mn = std::min({p[0], p[1], p[2]});
-    sat += (mx - mn) / (mx + 1);
-  }
-  sat /= double(std::max<size_t>(1, bg.size()));
-  // Spreads, gradients and profiles on a log scale (positive, skewed: closer to Gaussian there).
+  // Spreads, energies, gradients and profiles on a log scale (positive, skewed: closer to
+  // Gaussian there, and a texture over noise becomes a difference); the spread also relative to
+  // the face's own brightness (stone and wood scale the colour).
   auto lg = [](double x) { return std::log(x + 1e-3); };
-  out.f[1] = {lg(std::sqrt(spread / np)), lg(dx / np), lg(dy / np), lg(profile(rowm)), lg(profile(colm)), sat,
-              bright - face.black / contrast, lg(highlight)};
+  const double sd = std::sqrt(spread / npx);
+  out.f[1] = {lg(sd / contrast),
+              lg(sd / (cv::norm(rm) + 0.05 * contrast)),
+              lg(nhf ? hf / nhf / contrast : 0),
+              lg(face.noise / contrast),
+              lg(ndx ? dx / ndx / contrast : 0),
+              lg(ndy ? dy / ndy / contrast : 0),
+              lg(profile_sd(row_top, nrow_top) / contrast),
+              lg(profile_sd(col_top, ncol_top) / contrast),
+              lg(profile_sd(row_side, nrow_side) / contrast),
+              sat / npx,
+              (bright / npx - face.black) / contrast,
+              lg(highlight),
+              face.blockiness};
+  for (double c : out.f[0]) out.f[1].push_back(c);
   // Shape: how much each corner differs from the middle of the same edge (the same distance from
   // the border, so edge darkening and texture cancel): high where the background shows.
   auto patch_mean = [&](double u, double v, double hw) {
@@ -161,8 +288,6 @@ FaceFeatures face_features(const FacePatch& face, const World& world) {
   };
   // Quality: tag contrast, and the mean gradient over the tag relative to it (blur lowers it).
   {
-    cv::Mat g;
-    cv::cvtColor(m, g, cv::COLOR_BGR2GRAY);
     const int x0 = std::max(0, int(tx0 * s)), y0 = std::max(0, int(ty0 * s));
     const int x1 = std::min(s - 1, int((tx0 + side) * s)), y1 = std::min(s - 1, int((ty0 + side) * s));
     double grad = 0;
@@ -172,6 +297,19 @@ FaceFeatures face_features(const FacePatch& face, const World& world) {
         grad += std::abs(int(g.at<uint8_t>(y, x + 1)) - int(g.at<uint8_t>(y, x))) +
                 std::abs(int(g.at<uint8_t>(y + 1, x)) - int(g.at<uint8_t>(y, x)));
     out.quality = {(face.white - face.black) / 255.0, n ? grad / n / contrast : 0.0};
+  }
+  // How the texture statistics relate to how the face is seen (a texture's statistics under
+  // noise or blur are not a shift of its clean ones): their products with the noise and the
+  // quality, and the squares of spread, fine-scale energy and noise.
+  {
+    const std::vector<double> tex(out.f[1].begin(), out.f[1].begin() + 13);
+    const double mods[4] = {tex[3], tex[12], out.quality[0], out.quality[1]};
+    out.f[1].push_back(out.quality[0]);
+    out.f[1].push_back(out.quality[1]);
+    for (double md : mods)
+      for (size_t i = 0; i < tex.size(); ++i)
+        if (i != 3 && i != 12) out.f[1].push_back(tex[i] * md);
+    for (size_t i : {0, 1, 2, 3}) out.f[1].push_back(tex[i] * tex[i]);
   }
   out.f[2] = {corner_diff(0.05, 0.05, 0.03), corner_diff(0.13, 0.13, 0.035), corner_diff(0.05, 0.95, 0.03),
               corner_diff(0.13, 0.87, 0.035)};
@@ -236,6 +374,17 @@ NaiveBayesClassifier NaiveBayesClassifier::fit(const std::vector<FaceFeatures>& 
 std::vector<double> NaiveBayesClassifier::scores(Attribute a, const FaceFeatures& feats) const {
   const Model& m = models_[int(a)];
   const auto& f = feats.f[size_t(int(a))];
+  if (!m.weights.empty()) {
+    std::vector<double> s(m.weights.size(), 0.0);
+    for (size_t k = 0; k < s.size(); ++k) {
+      const auto& w = m.weights[k];
+      double z = w.empty() ? 0 : w[0];
+      for (size_t d = 0; d < f.size() && d + 1 < w.size() && d < m.center.size(); ++d)
+        z += w[d + 1] * (f[d] - m.center[d]) / m.scale[d];
+      s[k] = std::isfinite(z) ? z : -1e300;
+    }
+    return s;
+  }
   const size_t sub = size_t(std::max(1, m.sub));
   std::vector<double> comp(m.mean.size());
   for (size_t k = 0; k < comp.size(); ++k) {

@@ -100,10 +100,56 @@ class TemperatureNll : public ceres::FirstOrderFunction {
   std::vector<int> y_;
 };
 
-void minimize(ceres::FirstOrderFunction* f, double* params) {
+// Mean NLL of a multinomial logistic model (K labels, weights [k][1 + d], features already
+// standardised), with a ridge term on the non-bias weights.
+class SoftmaxNll : public ceres::FirstOrderFunction {
+ public:
+  SoftmaxNll(std::vector<std::vector<double>> x, std::vector<int> y, int labels, double ridge)
+      : x_(std::move(x)), y_(std::move(y)), k_(labels), d_(x_.empty() ? 0 : int(x_[0].size())), ridge_(ridge) {}
+  bool Evaluate(const double* w, double* cost, double* grad) const override {
+    const int P = k_ * (d_ + 1);
+    double c = 0;
+    std::vector<double> g(static_cast<size_t>(P), 0.0), z(static_cast<size_t>(k_), 0.0);
+    for (size_t i = 0; i < x_.size(); ++i) {
+      double mx = -1e300;
+      for (int k = 0; k < k_; ++k) {
+        const double* wk = w + k * (d_ + 1);
+        double v = wk[0];
+        for (int d = 0; d < d_; ++d) v += wk[d + 1] * x_[i][size_t(d)];
+        z[size_t(k)] = v;
+        mx = std::max(mx, v);
+      }
+      double sum = 0;
+      for (int k = 0; k < k_; ++k) sum += std::exp(z[size_t(k)] - mx);
+      c += mx + std::log(sum) - z[size_t(y_[i])];
+      for (int k = 0; k < k_; ++k) {
+        const double r = std::exp(z[size_t(k)] - mx) / sum - (k == y_[i] ? 1.0 : 0.0);
+        double* gk = g.data() + k * (d_ + 1);
+        gk[0] += r;
+        for (int d = 0; d < d_; ++d) gk[d + 1] += r * x_[i][size_t(d)];
+      }
+    }
+    const double n = std::max<double>(1, double(x_.size()));
+    *cost = c / n;
+    for (int k = 0; k < k_; ++k)
+      for (int d = 1; d <= d_; ++d) *cost += 0.5 * ridge_ * w[k * (d_ + 1) + d] * w[k * (d_ + 1) + d];
+    if (grad)
+      for (int p = 0; p < P; ++p) grad[p] = g[size_t(p)] / n + (p % (d_ + 1) ? ridge_ * w[p] : 0.0);
+    return true;
+  }
+  int NumParameters() const override { return k_ * (d_ + 1); }
+
+ private:
+  std::vector<std::vector<double>> x_;
+  std::vector<int> y_;
+  int k_, d_;
+  double ridge_;
+};
+
+void minimize(ceres::FirstOrderFunction* f, double* params, int iterations = 200) {
   ceres::GradientProblem problem(f);
   ceres::GradientProblemSolver::Options o;
-  o.max_num_iterations = 200;
+  o.max_num_iterations = iterations;
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
   ceres::GradientProblemSolver::Summary summary;
@@ -111,8 +157,35 @@ void minimize(ceres::FirstOrderFunction* f, double* params) {
 }
 
 json model_json(const NaiveBayesClassifier::Model& m) {
-  return {{"labels", m.labels}, {"components_per_label", m.sub}, {"mean", m.mean}, {"var", m.var}, {"log_prior", m.log_prior},
-          {"temperature", m.temperature}, {"top_calibration", m.top_cal}};
+  json j = {{"labels", m.labels}, {"components_per_label", m.sub}, {"mean", m.mean}, {"var", m.var}, {"log_prior", m.log_prior},
+            {"temperature", m.temperature}, {"top_calibration", m.top_cal}};
+  if (!m.weights.empty()) j["logistic"] = {{"center", m.center}, {"scale", m.scale}, {"weights", m.weights}};
+  return j;
+}
+
+// The multinomial logistic model of one attribute on faces `x` (feature vectors) with labels `y`
+// (Ceres, L-BFGS): features standardised by their mean and standard deviation, a ridge of 1e-3.
+void fit_logistic(NaiveBayesClassifier::Model& m, const std::vector<std::vector<double>>& x, const std::vector<int>& y) {
+  if (x.empty()) return;
+  const size_t D = x[0].size(), K = m.labels.size();
+  m.center.assign(D, 0);
+  m.scale.assign(D, 0);
+  for (const auto& v : x)
+    for (size_t d = 0; d < D; ++d) m.center[d] += v[d] / double(x.size());
+  for (const auto& v : x)
+    for (size_t d = 0; d < D; ++d) m.scale[d] += (v[d] - m.center[d]) * (v[d] - m.center[d]) / double(x.size());
+  for (double& s : m.scale) s = std::sqrt(s) + 1e-9;
+  std::vector<std::vector<double>> xs;
+  for (const auto& v : x) {
+    std::vector<double> z(D);
+    for (size_t d = 0; d < D; ++d) z[d] = (v[d] - m.center[d]) / m.scale[d];
+    xs.push_back(std::move(z));
+  }
+  std::vector<double> w(K * (D + 1), 0.0);
+  minimize(new SoftmaxNll(std::move(xs), y, int(K), 1e-3), w.data(), 2000);
+  m.weights.assign(K, std::vector<double>(D + 1));
+  for (size_t k = 0; k < K; ++k)
+    for (size_t d = 0; d <= D; ++d) m.weights[k][d] = w[k * (D + 1) + d];
 }
 }  // namespace
 
@@ -176,6 +249,16 @@ Calibration Calibration::from_json(const std::string& text, const std::string& p
         if (pl.size() != 5) throw PerceptionError(path, "top_calibration must be [c, a, b, d0, d1]");
         std::copy(pl.begin(), pl.end(), mk.top_cal.begin());
       }
+      if (m.contains("logistic")) {
+        const json& l = m.at("logistic");
+        mk.center = l.at("center").get<std::vector<double>>();
+        mk.scale = l.at("scale").get<std::vector<double>>();
+        mk.weights = l.at("weights").get<std::vector<std::vector<double>>>();
+        bool ok = mk.weights.size() == mk.labels.size() && mk.scale.size() == mk.center.size();
+        for (const auto& w : mk.weights) ok = ok && w.size() == mk.center.size() + 1;
+        for (double sc : mk.scale) ok = ok && sc > 0;
+        if (!ok) throw PerceptionError(path, std::string("inconsistent logistic model for ") + attribute_name(Attribute(k)));
+      }
       const size_t K = mk.labels.size() * size_t(std::max(1, mk.sub));
       if (mk.sub < 1 || mk.mean.size() != K || mk.var.size() != K || mk.log_prior.size() != K || !(mk.temperature > 0))
         throw PerceptionError(path, std::string("inconsistent model for ") + attribute_name(Attribute(k)));
@@ -206,6 +289,7 @@ void label_scene(const World& world, const Catalogue& cat, const RenderedScene& 
   out.scenes += 1;
   out.true_tags += int(scene.blocks.size());
   const std::string noise = noise_to_string(scene.noise);
+  const ImageStats stats = image_stats(image);
   for (const Detection& d : dets) {
     const TrueBlock* match = nullptr;
     for (const TrueBlock& b : scene.blocks) {
@@ -218,7 +302,7 @@ void label_scene(const World& world, const Catalogue& cat, const RenderedScene& 
     if (!match) continue;
     const BlockInfo& info = *cat.find(d.id);
     FaceSample fs;
-    fs.feats = face_features(extract_face(image, d.H, world), world);
+    fs.feats = face_features(extract_face(image, d.H, world, 64, &stats), world);
     fs.label[0] = cat.index_of(0, info.color);
     fs.label[1] = match->distractor ? int(cat.materials.size()) : cat.index_of(1, info.material);
     fs.label[2] = cat.index_of(2, info.shape);
@@ -326,6 +410,12 @@ Calibration fit_calibration(const World& world, const Catalogue& cat, const Cali
   auto materials = cat.materials;
   materials.push_back("none");
   c.attributes = NaiveBayesClassifier::fit(feats, labels, {cat.colors, materials, cat.shapes});
+  // Materials: a multinomial logistic model on the same faces replaces the Gaussians' scores.
+  {
+    std::vector<std::vector<double>> x;
+    for (const FaceFeatures& f : feats) x.push_back(f.f[size_t(Attribute::material)]);
+    fit_logistic(c.attributes.model(Attribute::material), x, labels[size_t(Attribute::material)]);
+  }
   // Temperatures on the held-apart faces.
   for (int a = 0; a < kAttributes; ++a) {
     std::vector<std::vector<double>> s;

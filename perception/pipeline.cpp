@@ -79,6 +79,8 @@ SceneResult Perceiver::perceive_detections(const cv::Mat& image, const Camera& c
   if (!dists.empty() && dists.size() != dets.size())
     throw PerceptionError("", "perceive_detections: one distribution triple per detection is needed");
   SceneResult r;
+  const bool classify = dists.empty() && opts_.mode == GroundingMode::perceived && !image.empty() && !cal_.attributes.empty();
+  const ImageStats stats = classify ? image_stats(image) : ImageStats{};
   for (size_t i = 0; i < dets.size(); ++i) {
     Detection& d = dets[i];
     if (!cat_.find(d.id)) continue;
@@ -88,8 +90,8 @@ SceneResult Perceiver::perceive_detections(const cv::Mat& image, const Camera& c
     pb.p_correct = cal_.p_correct(d);
     if (!dists.empty()) {
       pb.attrs = dists[i];
-    } else if (opts_.mode == GroundingMode::perceived && !image.empty() && !cal_.attributes.empty()) {
-      FaceFeatures f = face_features(extract_face(image, d.H, world_), world_);
+    } else if (classify) {
+      FaceFeatures f = face_features(extract_face(image, d.H, world_, 64, &stats), world_);
       for (int a = 0; a < kAttributes; ++a) pb.attrs[size_t(a)] = cal_.attributes.classify(Attribute(a), f);
     }
     r.blocks.push_back(std::move(pb));

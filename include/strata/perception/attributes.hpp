@@ -5,7 +5,9 @@
 // colour statistics; material: texture statistics; shape: how the face's corners are filled).
 // A classifier returns a categorical distribution over the catalogue's values plus "none" (for
 // materials: a plain distractor). The built-in classifier is a Gaussian naive Bayes model fitted on
-// rendered faces; any other classifier can be plugged in through AttributeClassifier. Example:
+// rendered faces for colour and shape, and a multinomial logistic model for materials (whose
+// features include the sensor noise and JPEG blockiness the texture is seen through); any other
+// classifier can be plugged in through AttributeClassifier. Example:
 //   FacePatch face = extract_face(image, detection.H, world);
 //   auto feats = face_features(face);
 //   Distribution d = model.classify(Attribute::material, feats);   // d.p[k] for model.labels(...)
@@ -37,11 +39,25 @@ struct Distribution {
 struct FacePatch {
   cv::Mat bgr;
   double white = 255, black = 0;  ///< grey levels of the tag's white border and black square
+  /// The sensor noise (grey levels, standard deviation) estimated in the image around the face.
+  double noise = 0;
+  double blockiness = 0;  ///< ImageStats::blockiness of the image
 };
 
+/// Whole-image statistics the faces' features use, computed once per image.
+struct ImageStats {
+  /// JPEG blockiness: log of the mean grey step (steps of at most 6 levels, smooth regions)
+  /// across the image's 8x8 block boundaries over the mean step elsewhere (about 0 for an
+  /// uncompressed image, rising with compression).
+  double blockiness = 0;
+};
+ImageStats image_stats(const cv::Mat& image);
+
 /// Rectifies the face around a tag with homography `H` (tag coords -> image px). Pixels outside
-/// the image are black. `size` is the patch side in pixels.
-FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& H, const World& world, int size = 64);
+/// the image are black. `size` is the patch side in pixels. `stats`: image_stats(image) when the
+/// caller has it (one per image), else computed here.
+FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& H, const World& world, int size = 64,
+                       const ImageStats* stats = nullptr);
 
 /// Feature vectors per attribute, computed from a face patch.
 struct FaceFeatures {
@@ -79,6 +95,12 @@ class NaiveBayesClassifier : public AttributeClassifier {
     /// top_cal = {c, a, b, d0, d1}; the other labels share 1 - q' in their proportions.
     /// Identity: {0, 1, 1, 0, 0}.
     std::array<double, 5> top_cal{0.0, 1.0, 1.0, 0.0, 0.0};
+    /// When not empty, the label's log-score is a multinomial logistic model instead of the
+    /// Gaussians: weights[k][0] + sum_d weights[k][d + 1] (f[d] - center[d]) / scale[d]
+    /// (materials: fitted with Ceres, since a texture is told from noise by how its statistics
+    /// relate to the noise's, which naive Bayes cannot see).
+    std::vector<std::vector<double>> weights;
+    std::vector<double> center, scale;
     /// Calibrated probabilities from log-scores: softmax at the temperature, then top_cal.
     std::vector<double> probabilities(const std::vector<double>& scores, const std::array<double, 2>& quality) const;
   };
@@ -97,7 +119,8 @@ class NaiveBayesClassifier : public AttributeClassifier {
   /// Model::probabilities of the scores, floored at 1e-4 per label (renormalised): a perceived
   /// value is never certain.
   Distribution classify(Attribute a, const FaceFeatures& feats) const override;
-  /// Log-scores before temperature (for calibration).
+  /// Log-scores before temperature (for calibration): the Gaussians' log-likelihoods, or the
+  /// logistic model's logits when the model has weights.
   std::vector<double> scores(Attribute a, const FaceFeatures& feats) const;
   Model& model(Attribute a) { return models_[int(a)]; }
   const Model& model(Attribute a) const { return models_[int(a)]; }
