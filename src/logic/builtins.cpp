@@ -631,6 +631,17 @@ bool bi_length(Machine& m, Cell* a) {
   return m.unify(l, m.make_list(items, nil()));
 }
 
+// '$list_skel'(L, K, T): L is K list cells ending in T (not a list cell).
+bool bi_list_skel(Machine& m, Cell* a) {
+  Cell l = deref(a[0]);
+  int64_t n = 0;
+  while (tag_of(l) == TAG_LST) {
+    ++n;
+    l = deref(ptr_of(l)[1]);
+  }
+  return m.unify(a[1], mk_int(n)) && m.unify(a[2], l);
+}
+
 bool sort_impl(Machine& m, Cell* a, bool dedup, int key, bool desc) {
   std::vector<Cell> items;
   Cell l = deref(a[0]);
@@ -1293,7 +1304,7 @@ void Machine::init_builtins() {
       {"upcase_atom", 2, bi_upcase}, {"downcase_atom", 2, bi_downcase},
       {"atomic_list_concat", 3, bi_atomic_list_concat3}, {"atomic_list_concat", 2, bi_atomic_list_concat2},
       {"term_to_atom", 2, bi_term_to_atom}, {"char_type", 2, bi_char_type}, {"code_type", 2, bi_code_type},
-      {"$length", 2, bi_length}, {"msort", 2, bi_msort}, {"sort", 2, bi_sort2}, {"sort", 4, bi_sort4},
+      {"$length", 2, bi_length}, {"$list_skel", 3, bi_list_skel}, {"msort", 2, bi_msort}, {"sort", 2, bi_sort2}, {"sort", 4, bi_sort4},
       {"keysort", 2, bi_keysort}, {"memberchk", 2, bi_memberchk}, {"numlist", 3, bi_numlist},
       {"sum_list", 2, bi_sum_list}, {"sumlist", 2, bi_sum_list}, {"$bagof_split", 4, bi_bagof_split},
       {"$free_vars", 3, bi_free_vars},

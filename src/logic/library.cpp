@@ -36,11 +36,10 @@ last([X|Xs], Last) :- '$last_'(Xs, X, Last).
 '$last_'([], Last, Last).
 '$last_'([X|Xs], _, Last) :- '$last_'(Xs, X, Last).
 
-length(L, N) :- var(N), '$skel'(L, 0, K, T), var(T), !, '$length3'(T, K, N).
-length(L, N) :- '$length'(L, N).
-'$skel'(L, K0, K, T) :- var(L), !, K = K0, T = L.
-'$skel'([_|R], K0, K, T) :- !, K1 is K0+1, '$skel'(R, K1, K, T).
-'$skel'(L, K, K, L).
+length(L, N) :- '$list_skel'(L, K, T), '$length_'(T, K, L, N).
+'$length_'(T, K, _, N) :- T == [], !, N = K.
+'$length_'(T, K, _, N) :- var(T), var(N), !, '$length3'(T, K, N).
+'$length_'(_, _, L, N) :- '$length'(L, N).
 '$length3'([], N, N).
 '$length3'([_|T], N0, N) :- N1 is N0+1, '$length3'(T, N1, N).
 proper_length(L, N) :- is_list(L), length(L, N).

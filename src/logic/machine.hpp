@@ -197,6 +197,7 @@ struct Table {
   Arena arena;
   int stack_pos = -1;
   int min_dep = 0;
+  bool read_incomplete = false;  // its current pass consumed answers of a table not yet complete
   std::vector<Table*> scc;  // for a leader: tables whose completion waits on it
   Table* leader = nullptr;  // for an Incomplete table: the leader of its SCC
   Pred* pred = nullptr;

@@ -824,9 +824,13 @@ void Machine::evaluate_table(Pred* p, Table* t) {
   try {
     for (;;) {
       uint64_t before = table_answers_total_;
+      t->read_incomplete = false;
       table_pass(p, t);
       dep = std::min(dep, t->min_dep);
       if (dep < pos) break;  // not a leader: the leader below repeats our passes
+      // A pass that read only complete tables (and no table waits on this one) found every
+      // answer: another pass would repeat the same derivations.
+      if (!t->read_incomplete && t->scc.empty()) break;
       for (size_t i = 0; i < t->scc.size(); ++i) {  // the component may grow while passing
         Table* x = t->scc[i];
         x->state = Table::Evaluating;
@@ -906,7 +910,9 @@ bool Machine::call_tabled(Pred* p, uint32_t arity, Env* ce, const Goal* cp, uint
   if (t->state == Table::Evaluating) {
     Table* top = table_stack_.back();
     top->min_dep = std::min(top->min_dep, t->stack_pos);
+    top->read_incomplete = true;
   } else if (t->state == Table::Incomplete) {
+    if (!table_stack_.empty()) table_stack_.back()->read_incomplete = true;
     // waiting on a leader that is still being evaluated: consume the answers so far
     Table* leader = t->leader;
     while (leader && leader->leader) leader = leader->leader;
