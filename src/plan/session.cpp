@@ -96,47 +96,187 @@ const char* const kLineageInterpreter = R"PL(
 '$li'('$ch'(I), L, [I|L]) :- !.
 '$li'(\+ G, L, [n(Fs)|L]) :- !, '$li_neg'(G, Fs).
 '$li'(not(G), L, [n(Fs)|L]) :- !, '$li_neg'(G, Fs).
-'$li'(G, L0, L) :- '$udef'(G, _, _), !,
-    (   '$li_flat'(G)
-    ->  '$li_all'(G, Fs), '$li_mem'(F, Fs), '$li_app'(F, L0, L)
-    ;   '$udef'(G, C, B), call(C), '$li'(B, L0, L)
-    ).
+'$li'(G, L0, L) :- '$ucall'(G, L0, L, C), !, call(C).
 '$li'(G, _, _) :- functor(G, N, A), '$li_ctl'(N, A), !, throw('$plan_unsupported'(N/A)).
 '$li'(G, L, L) :- call(G).
-:- table('$li_all'/2).
-'$li_all'(G, Fs) :- findall(F, ('$udef'(G, C, B), call(C), '$li'(B, [], F)), Fs).
-% Memoised (tabled): ground calls with atomic arguments, the subgoals that recur (target_z(b4,z1)).
-'$li_flat'(G) :- G =.. [_|As], '$li_atomics'(As).
-'$li_atomics'([]).
-'$li_atomics'([A|As]) :- atomic(A), '$li_atomics'(As).
-'$li_mem'(X, [X|_]).
-'$li_mem'(X, [_|T]) :- '$li_mem'(X, T).
+'$li_mem'(X, [F|Fs]) :- '$li_mem_'(Fs, F, X).
+'$li_mem_'([], X, X).
+'$li_mem_'([G|Gs], F, X) :- ( X = F ; '$li_mem_'(Gs, G, X) ).
+'$li_open'([], T, T).
+'$li_open'([X|Xs], T, [X|O]) :- '$li_open'(Xs, T, O).
 '$li_app'([], L, L).
 '$li_app'([X|T], L, [X|R]) :- '$li_app'(T, L, R).
 '$li_neg'(G, Fs) :- ground(G), !, findall(F, '$li'(G, [], F), Fs).
 '$li_neg'(_, _) :- throw('$plan_unsupported'('negation of a non-ground goal')).
+'$li_ground'(G) :- ground(G), !.
+'$li_ground'(_) :- throw('$plan_unsupported'('negation of a non-ground goal')).
 '$li_ctl'(call, _). '$li_ctl'(findall, 3). '$li_ctl'(findall, 4). '$li_ctl'(forall, 2).
 '$li_ctl'(aggregate_all, 3). '$li_ctl'(aggregate_all, 4). '$li_ctl'(bagof, 3). '$li_ctl'(setof, 3).
 '$li_ctl'(once, 1). '$li_ctl'(ignore, 1). '$li_ctl'(catch, 3). '$li_ctl'('*->', 2). '$li_ctl'(maplist, _).
 '$li_ctl'(include, 3). '$li_ctl'(exclude, 3). '$li_ctl'(foldl, _). '$li_ctl'(not, 1).
 )PL";
 
-// The lineage interpreter's form of a clause H :- B: '$c:p'(A1, ..., An, B) for H = p(A1..An)
-// (first-argument indexing on H's own first argument), and '$udef'(p(X1..Xn), '$c:p'(X1..Xn, B), B)
-// once per predicate.
-logic::Ast clause_fact(const logic::Ast& h, const logic::Ast& body) {
-  std::vector<logic::Ast> args = h.args;
-  args.push_back(body);
-  return logic::Ast::compound("$c:" + h.name, std::move(args));
-}
-logic::Ast udef_fact(const std::string& name, size_t arity) {
-  std::vector<logic::Ast> xs;
-  for (size_t i = 0; i < arity; ++i) xs.push_back(logic::Ast::var("X" + std::to_string(i)));
-  logic::Ast head = arity ? logic::Ast::compound(name, xs) : logic::Ast::atom(name);
-  std::vector<logic::Ast> ys = xs;
-  ys.push_back(logic::Ast::var("B"));
-  return logic::Ast::compound("$udef", {head, logic::Ast::compound("$c:" + name, std::move(ys)), logic::Ast::var("B")});
-}
+// The program compiled for lineage (the interpreter above, partially evaluated): each user
+// predicate p/n becomes '$l:p'(X1..Xn, L0, L), whose clauses thread the list of probabilistic
+// choices a proof uses through their bodies; builtins are called directly. '$lc:p'/n+2 is the
+// call: for a predicate with rules, ground calls with atomic arguments (the subgoals that recur,
+// target_z(b4,z1)) go through the tabled '$la:p'(X1..Xn, Proofs), the others straight to '$l:p'. '$ucall'(p(X..), L0, L, Call)
+// lets the interpreter dispatch a goal it is given at run time.
+struct LineageCompiler {
+  const std::set<std::pair<std::string, size_t>>& user;
+  const std::set<std::pair<std::string, size_t>>& tabled;     // user predicates with rules
+  const std::set<std::pair<std::string, size_t>>& recursive;  // those on a cycle of calls
+  int fresh = 0;
+
+  logic::Ast var() { return logic::Ast::var("L$" + std::to_string(fresh++)); }
+  static logic::Ast eq(logic::Ast a, logic::Ast b) { return logic::Ast::compound("=", {std::move(a), std::move(b)}); }
+  static logic::Ast conj(logic::Ast a, logic::Ast b) { return logic::Ast::compound(",", {std::move(a), std::move(b)}); }
+  static logic::Ast unsupported(logic::Ast what) {
+    return logic::Ast::compound("throw", {logic::Ast::compound("$plan_unsupported", {std::move(what)})});
+  }
+  static bool control(const std::string& n, size_t a) {
+    static const std::set<std::pair<std::string, size_t>> fixed = {
+        {"findall", 3}, {"findall", 4}, {"forall", 2}, {"aggregate_all", 3}, {"aggregate_all", 4}, {"bagof", 3},
+        {"setof", 3},   {"once", 1},    {"ignore", 1}, {"catch", 3},         {"*->", 2},           {"include", 3},
+        {"exclude", 3}};
+    return n == "call" || n == "maplist" || n == "foldl" || fixed.count({n, a});
+  }
+  static logic::Ast with(const std::string& name, const logic::Ast& g, std::vector<logic::Ast> extra) {
+    std::vector<logic::Ast> args = g.kind == logic::Ast::Kind::Compound ? g.args : std::vector<logic::Ast>{};
+    for (auto& x : extra) args.push_back(std::move(x));
+    return args.empty() ? logic::Ast::atom(name) : logic::Ast::compound(name, std::move(args));
+  }
+
+  // The body goal b with the choices so far `in`: the goal to run, and the term the choices are
+  // after it (`in` itself when b adds none, so that no unification goal is needed).
+  struct Out {
+    logic::Ast goal, out;
+  };
+  static Out plain(logic::Ast g, const logic::Ast& in) { return {std::move(g), in}; }
+  Out body(const logic::Ast& b, const logic::Ast& in) {
+    using K = logic::Ast::Kind;
+    if (b.kind == K::Var) {
+      logic::Ast o = var();
+      return {logic::Ast::compound("$li", {b, in, o}), o};
+    }
+    if (b.is_atom("true") || b.is_atom("!")) return plain(logic::Ast::atom("true"), in);  // (a cut is not a choice: ignored, as ProbLog's grounding has none)
+    if (b.is_compound(",", 2)) {
+      Out x = body(b.args[0], in);
+      Out y = body(b.args[1], x.out);
+      if (x.goal.is_atom("true")) return y;
+      if (y.goal.is_atom("true")) return {std::move(x.goal), std::move(y.out)};
+      return {conj(std::move(x.goal), std::move(y.goal)), std::move(y.out)};
+    }
+    if ((b.is_compound(";", 2) && b.args[0].is_compound("->", 2)) || b.is_compound("->", 2))
+      return plain(unsupported(logic::Ast::atom("if-then-else")), in);
+    if (b.is_compound(";", 2)) {
+      logic::Ast o = var();
+      Out x = body(b.args[0], in), y = body(b.args[1], in);
+      return {logic::Ast::compound(";", {conj(std::move(x.goal), eq(x.out, o)), conj(std::move(y.goal), eq(y.out, o))}), o};
+    }
+    if (b.is_compound("$ch", 1))
+      return plain(logic::Ast::atom("true"), logic::Ast::list({b.args[0]}, std::make_unique<logic::Ast>(in)));
+    if (b.is_compound("\\+", 1) || b.is_compound("not", 1)) {
+      logic::Ast fs = var();
+      Out g = body(b.args[0], logic::Ast::atom("[]"));
+      logic::Ast all = logic::Ast::compound("findall", {g.out, std::move(g.goal), fs});
+      logic::Ast n = logic::Ast::compound("n", {fs});
+      return {conj(logic::Ast::compound("$li_ground", {b.args[0]}), std::move(all)),
+              logic::Ast::list({n}, std::make_unique<logic::Ast>(in))};
+    }
+    if (b.kind != K::Atom && b.kind != K::Compound) return plain(b, in);  // (a type error when run, as before)
+    if (user.count({b.name, b.arity()})) {
+      logic::Ast o = var();
+      // The call, specialised where the arguments show it: a predicate without rules, or a
+      // call with a compound argument, goes straight to '$l:p'; a ground atomic call of a
+      // predicate with rules to its table; the rest decides when it runs ('$lc:p').
+      if (!tabled.count({b.name, b.arity()})) return {with("$l:" + b.name, b, {in, o}), o};
+      bool atomic = true, compound = false;
+      for (const auto& a : b.args) {
+        atomic = atomic && (a.kind != K::Var && a.kind != K::Compound && a.kind != K::List);
+        compound = compound || a.kind == K::Compound || (a.kind == K::List && !a.is_nil());
+      }
+      if (compound) return {with("$l:" + b.name, b, {in, o}), o};
+      if (atomic && !recursive.count({b.name, b.arity()})) return {with("$lca:" + b.name, b, {in, o}), o};
+      if (atomic) {
+        logic::Ast f = var(), fs = var();
+        return {conj(with("$la:" + b.name, b, {fs}),
+                     conj(logic::Ast::compound("$li_mem", {f, fs}), logic::Ast::compound("$li_app", {f, in, o}))),
+                o};
+      }
+      return {with("$lc:" + b.name, b, {in, o}), o};
+    }
+    if (control(b.name, b.arity()))
+      return plain(unsupported(logic::Ast::compound("/", {logic::Ast::atom(b.name), logic::Ast::integer(int64_t(b.arity()))})), in);
+    return plain(b, in);
+  }
+  logic::Ast clause(const logic::Ast& h, const logic::Ast& b) {
+    fresh = 0;
+    logic::Ast l0 = var();
+    Out x = body(b, l0);
+    logic::Ast head = with("$l:" + h.name, h, {l0, std::move(x.out)});
+    if (x.goal.is_atom("true")) return head;
+    return logic::Ast::compound(":-", {std::move(head), std::move(x.goal)});
+  }
+  // The directives and clauses that call p/n: '$lc:p' (the call), '$ucall' (the interpreter's
+  // dispatch) and, for a predicate with rules, its memo of ground atomic calls:
+  //  - recursive (a call may meet itself: the least fixpoint is needed): the tabled
+  //    '$la:p'(X1..Xn, Proofs);
+  //  - otherwise facts asserted in the frame's layer the first time a call is made: a marker
+  //    '$lmk:p'(X1..Xn) and one '$lmd:p'(X1..Xn, Open-Tail) per proof, the proof's choices as an
+  //    open list, so that a later call is two indexed lookups. The memo is complete when made: no
+  //    call under p reaches a table still being evaluated without passing through p again.
+  struct Wrappers {
+    std::vector<logic::Ast> directives, clauses;
+  };
+  static Wrappers wrappers(const std::string& name, size_t arity, bool memo, bool recursive) {
+    std::vector<logic::Ast> xs;
+    for (size_t i = 0; i < arity; ++i) xs.push_back(logic::Ast::var("X" + std::to_string(i)));
+    logic::Ast g = arity ? logic::Ast::compound(name, xs) : logic::Ast::atom(name);
+    logic::Ast l0 = logic::Ast::var("L0"), l = logic::Ast::var("L"), f = logic::Ast::var("F"), fs = logic::Ast::var("Fs");
+    auto ind = [&](const std::string& p, size_t extra) {
+      return logic::Ast::compound("/", {logic::Ast::atom(p + name), logic::Ast::integer(int64_t(arity + extra))});
+    };
+    Wrappers w;
+    if (!memo) {  // facts and choices only: a call is one clause lookup, cheaper than a memo's
+      w.clauses.push_back(logic::Ast::compound(":-", {with("$lc:" + name, g, {l0, l}), with("$l:" + name, g, {l0, l})}));
+      w.clauses.push_back(logic::Ast::compound("$ucall", {g, l0, l, with("$l:" + name, g, {l0, l})}));
+      return w;
+    }
+    logic::Ast atomics = logic::Ast::atom("true");
+    for (size_t i = arity; i-- > 0;) {
+      logic::Ast a = logic::Ast::compound("atomic", {xs[i]});
+      atomics = atomics.is_atom("true") ? std::move(a) : conj(std::move(a), std::move(atomics));
+    }
+    logic::Ast all = logic::Ast::compound("findall", {f, with("$l:" + name, g, {logic::Ast::atom("[]"), f}), fs});
+    if (recursive) {
+      w.directives.push_back(logic::Ast::compound("table", {ind("$la:", 1)}));
+      w.clauses.push_back(logic::Ast::compound(":-", {with("$la:" + name, g, {fs}), std::move(all)}));
+    } else {
+      w.directives.push_back(logic::Ast::compound("dynamic", {ind("$lmk:", 0)}));
+      w.directives.push_back(logic::Ast::compound("dynamic", {ind("$lmd:", 1)}));
+      logic::Ast t = logic::Ast::var("T"), o = logic::Ast::var("O");
+      logic::Ast open = conj(logic::Ast::compound("$li_open", {f, t, o}),
+                             logic::Ast::compound("assertz", {with("$lmd:" + name, g, {logic::Ast::compound("-", {o, t})})}));
+      logic::Ast make = conj(logic::Ast::compound("forall", {with("$l:" + name, g, {logic::Ast::atom("[]"), f}), std::move(open)}),
+                             logic::Ast::compound("assertz", {with("$lmk:" + name, g, {})}));
+      w.clauses.push_back(logic::Ast::compound(":-", {with("$lmm:" + name, g, {}), std::move(make)}));
+      logic::Ast known = logic::Ast::compound(
+          ";", {logic::Ast::compound("->", {with("$lmk:" + name, g, {}), logic::Ast::atom("true")}), with("$lmm:" + name, g, {})});
+      w.clauses.push_back(logic::Ast::compound(
+          ":-", {with("$lca:" + name, g, {l0, l}),
+                 conj(std::move(known), with("$lmd:" + name, g, {logic::Ast::compound("-", {l, l0})}))}));
+    }
+    logic::Ast lookup = recursive ? conj(with("$la:" + name, g, {fs}),
+                                         conj(logic::Ast::compound("$li_mem", {f, fs}), logic::Ast::compound("$li_app", {f, l0, l})))
+                                  : with("$lca:" + name, g, {l0, l});
+    logic::Ast ite = logic::Ast::compound(
+        ";", {logic::Ast::compound("->", {std::move(atomics), std::move(lookup)}), with("$l:" + name, g, {l0, l})});
+    w.clauses.push_back(logic::Ast::compound(":-", {with("$lc:" + name, g, {l0, l}), std::move(ite)}));
+    w.clauses.push_back(logic::Ast::compound("$ucall", {g, l0, l, with("$lc:" + name, g, {l0, l})}));
+    return w;
+  }
+};
 
 struct Structure;
 Bdd proof_bdd(Structure& s, const logic::Ast& l);
@@ -336,8 +476,25 @@ struct Session::Impl {
 
   std::string lineage_unsupported;  // why the program cannot be ground by lineage ("" if it can)
   std::set<std::pair<std::string, size_t>> udefined;  // predicates of the program
+  std::vector<std::pair<logic::Ast, logic::Ast>> lclauses;  // the program's clauses (head, body), for lineage
+
+  size_t frame_mark = SIZE_MAX;  // the engine's layer holding the current frame (SIZE_MAX: none)
+  uint64_t engine_steps = 0;     // the max_steps the engine was made with
+
+  void begin_frame() {
+    if (!engine || engine_steps != opts.max_steps) {
+      load_engine();
+    } else if (frame_mark != SIZE_MAX) {
+      engine->pop_layer(frame_mark);
+      frame_mark = SIZE_MAX;
+    }
+    engine->prove("abolish_all_tables");  // memoised lineages of the previous frame
+    frame_mark = engine->push_layer();
+  }
 
   void load_engine() {
+    frame_mark = SIZE_MAX;
+    engine_steps = opts.max_steps;
     logic::EngineOptions eo;
     eo.limits.max_steps = opts.max_steps;
     eo.limits.max_depth = 200'000;
@@ -350,6 +507,7 @@ struct Session::Impl {
     }
     // The program once more as '$cl'(Head, Body) facts for the lineage interpreter.
     lineage_unsupported.clear();
+    lclauses.clear();
     logic::OpTable ops;
     std::vector<logic::ReadClause> clauses;
     try {
@@ -373,9 +531,8 @@ struct Session::Impl {
       }
       if (h.kind != logic::Ast::Kind::Atom && h.kind != logic::Ast::Kind::Compound) continue;
       defined.insert({h.name, h.arity()});
-      engine->add_clause(clause_fact(h, rule ? t.args[1] : logic::Ast::atom("true")));
+      lclauses.emplace_back(h, rule ? t.args[1] : logic::Ast::atom("true"));
     }
-    for (const auto& [nm, ar] : defined) engine->add_clause(udef_fact(nm, ar));
     udefined = defined;
     engine->consult_string(kLineageInterpreter, "<lineage interpreter>");
   }
@@ -462,10 +619,9 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
 
   // 1. Candidate towers in the union world (crisp engine).
   auto t0 = Clock::now();
-  // A fresh engine per scene structure: the frame's facts are added to a clean database.
-  // (Layers, push_layer/pop_layer, would be cheaper, but conjunctive queries stop finding
-  // answers after the first pop_layer in strata::logic as of this writing: reported.)
-  load_engine();
+  // The frame's facts, and the program compiled for lineage, go in a layer of the engine
+  // above the program; the previous frame's layer is removed first.
+  begin_frame();
   auto add_fact = [&](const std::string& atom, const std::string& cond) {
     std::string text = cond.empty() ? atom : "(" + atom + ") :- (" + cond + ")";
     engine->add_clause(parse_ast(text, "weighted atom " + atom));
@@ -585,14 +741,14 @@ void Session::Impl::ground_lineage(Structure& s, const std::vector<logic::Weight
                                    const std::vector<logic::CategoricalGroup>& groups,
                                    const std::vector<std::vector<std::vector<std::string>>>& towers) {
   if (!lineage_unsupported.empty()) throw Unsupported(lineage_unsupported);
-  engine->prove("abolish_all_tables");  // memoised lineages of the previous frame
   const size_t n = opts.heights.size();
   auto t0 = Clock::now();
   // Choices: one per weighted atom, one per head of each group (sequential encoding).
   s.mgr = std::make_unique<BddManager>(0);
   BddManager& m = *s.mgr;
   s.evidence = m.bdd_true();
-  std::set<std::pair<std::string, size_t>> preds;
+  std::set<std::pair<std::string, size_t>> preds = udefined;
+  std::vector<std::pair<logic::Ast, logic::Ast>> choice_clauses;  // (head, body ending in '$ch'(Id))
   auto add_choice = [&](const std::string& atom, const std::string& cond, double p, ChoiceSource src, uint32_t head) {
     uint32_t id = uint32_t(s.choice_head.size());
     s.choice_head.push_back(head);
@@ -606,7 +762,7 @@ void Session::Impl::ground_lineage(Structure& s, const std::vector<logic::Weight
       preds.insert({h.name, h.arity()});
       logic::Ast ch = logic::Ast::compound("$ch", {logic::Ast::integer(id)});
       logic::Ast body = cond.empty() ? ch : logic::Ast::compound(",", {parse_ast(cond, "condition " + cond), ch});
-      engine->add_clause(clause_fact(h, body));
+      choice_clauses.emplace_back(std::move(h), std::move(body));
     }
   };
   for (size_t i = 0; i < atoms.size(); ++i) add_choice(atoms[i].atom, "", atoms[i].p, {ChoiceSource::weighted, i, 0}, 0);
@@ -614,8 +770,59 @@ void Session::Impl::ground_lineage(Structure& s, const std::vector<logic::Weight
     for (size_t h = 0; h < groups[gi].atoms.size(); ++h)
       add_choice(groups[gi].atoms[h].atom, groups[gi].condition, groups[gi].atoms[h].p, {ChoiceSource::group, gi, h},
                  uint32_t(h));
-  for (const auto& pa : preds)
-    if (!udefined.count(pa)) engine->add_clause(udef_fact(pa.first, pa.second));
+  // The program and the frame's choices, compiled for lineage (see LineageCompiler).
+  try {
+    std::set<std::pair<std::string, size_t>> rules;  // predicates with a clause that has a body
+    for (const auto& [h, b] : lclauses)
+      if (!b.is_atom("true")) rules.insert({h.name, h.arity()});
+    // Predicates on a cycle of calls (all of them when a body calls a variable goal).
+    std::set<std::pair<std::string, size_t>> recursive;
+    {
+      std::map<std::pair<std::string, size_t>, std::set<std::pair<std::string, size_t>>> calls;
+      bool dynamic_goal = false;
+      std::function<void(const logic::Ast&, std::set<std::pair<std::string, size_t>>&)> goals =
+          [&](const logic::Ast& b, std::set<std::pair<std::string, size_t>>& out) {
+            if (b.kind == logic::Ast::Kind::Var) dynamic_goal = true;
+            if (b.kind != logic::Ast::Kind::Atom && b.kind != logic::Ast::Kind::Compound) return;
+            if (b.is_compound(",", 2) || b.is_compound(";", 2) || b.is_compound("->", 2) ||
+                b.is_compound("\\+", 1) || b.is_compound("not", 1)) {
+              for (const auto& a : b.args) goals(a, out);
+              return;
+            }
+            if (preds.count({b.name, b.arity()})) out.insert({b.name, b.arity()});
+          };
+      for (const auto& [h, b] : lclauses) goals(b, calls[{h.name, h.arity()}]);
+      for (const auto& [p, direct] : calls) {
+        if (dynamic_goal) {
+          recursive.insert(p);
+          continue;
+        }
+        std::set<std::pair<std::string, size_t>> seen;
+        std::vector<std::pair<std::string, size_t>> todo(direct.begin(), direct.end());
+        while (!todo.empty()) {
+          auto q = todo.back();
+          todo.pop_back();
+          if (q == p) {
+            recursive.insert(p);
+            break;
+          }
+          if (!seen.insert(q).second) continue;
+          auto it = calls.find(q);
+          if (it != calls.end()) todo.insert(todo.end(), it->second.begin(), it->second.end());
+        }
+      }
+    }
+    LineageCompiler lc{preds, rules, recursive};
+    for (const auto& [nm, ar] : preds) {
+      auto w = LineageCompiler::wrappers(nm, ar, rules.count({nm, ar}) > 0, recursive.count({nm, ar}) > 0);
+      for (const auto& d : w.directives) engine->prove(d);  // before the clauses
+      for (const auto& c : w.clauses) engine->add_clause(c);
+    }
+    for (const auto& [h, b] : lclauses) engine->add_clause(lc.clause(h, b));
+    for (const auto& [h, b] : choice_clauses) engine->add_clause(lc.clause(h, b));
+  } catch (const logic::PrologError& e) {
+    throw Unsupported(std::string("the program could not be compiled for lineage: ") + e.what());
+  }
   s.choice_bdd.resize(s.choice_head.size());
   {
     Bdd prefix = m.bdd_true();
