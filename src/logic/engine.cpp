@@ -174,6 +174,49 @@ Ast Engine::Query::binding(const std::string& var_name) const {
   throw std::out_of_range("strata: no variable " + var_name + " in the query");
 }
 
+namespace {
+// Walks the proper list bound to a query variable, calling each(cell) per element.
+template <class F>
+bool walk_list(Machine& m, const std::string& var_name, F each) {
+  for (auto& [n, c] : m.query_vars) {
+    if (n != var_name) continue;
+    Cell l = deref(c);
+    size_t guard = 0;
+    while (tag_of(l) == TAG_LST) {
+      if (++guard > (size_t(1) << 28)) return false;  // (a cyclic list)
+      if (!each(deref(ptr_of(l)[0]))) return false;
+      l = deref(ptr_of(l)[1]);
+    }
+    return tag_of(l) == TAG_ATM && atom_of(l) == A_NIL;
+  }
+  throw std::out_of_range("strata: no variable " + var_name + " in the query");
+}
+}  // namespace
+
+bool Engine::Query::atom_list(const std::string& var_name, std::vector<std::string>& out) const {
+  Machine& m = *engine_->m_;
+  std::vector<std::string> items;
+  bool ok = walk_list(m, var_name, [&](Cell x) {
+    if (tag_of(x) != TAG_ATM || atom_of(x) == A_NIL) return false;
+    items.emplace_back(m.syms.name(atom_of(x)));
+    return true;
+  });
+  if (ok) out = std::move(items);
+  return ok;
+}
+
+bool Engine::Query::int_list(const std::string& var_name, std::vector<int64_t>& out) const {
+  Machine& m = *engine_->m_;
+  std::vector<int64_t> items;
+  bool ok = walk_list(m, var_name, [&](Cell x) {
+    if (tag_of(x) != TAG_INT) return false;
+    items.push_back(int_of(x));
+    return true;
+  });
+  if (ok) out = std::move(items);
+  return ok;
+}
+
 const std::vector<std::string>& Engine::Query::var_names() const { return names_; }
 
 void Engine::Query::close() {

@@ -1,6 +1,7 @@
 // The probabilistic planner: candidates, grounding, BDD compilation, best-first search,
 // explanations (see strata/plan/plan.hpp).
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -75,6 +76,20 @@ std::vector<std::string> list_items(const logic::Ast& a) {
   return out;
 }
 
+// The items of a list answer (as list_items), through the engine's bulk path when every item
+// is an atom that needs no quotes.
+std::vector<std::string> list_items(const logic::Engine::Query& q, const std::string& var) {
+  std::vector<std::string> out;
+  auto plain = [](const std::string& a) {
+    if (a.empty() || !(a[0] >= 'a' && a[0] <= 'z')) return false;
+    for (char ch : a)
+      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_')) return false;
+    return true;
+  };
+  if (q.atom_list(var, out) && std::all_of(out.begin(), out.end(), plain)) return out;
+  return list_items(q.binding(var));
+}
+
 // Top-level queries are one goal: '$plan_q'((A, B, ...)) runs the conjunction from a clause.
 std::string one_goal(const std::string& conj) { return "'$plan_q'((" + conj + "))"; }
 
@@ -126,6 +141,9 @@ struct LineageCompiler {
   const std::set<std::pair<std::string, size_t>>& user;
   const std::set<std::pair<std::string, size_t>>& tabled;     // user predicates with rules
   const std::set<std::pair<std::string, size_t>>& recursive;  // those on a cycle of calls
+  // Whether a call from a clause of the first to the second is on a cycle (same component).
+  std::function<bool(const std::pair<std::string, size_t>&, const std::pair<std::string, size_t>&)> cyclic;
+  std::pair<std::string, size_t> head_pred;  // of the clause being compiled
   int fresh = 0;
 
   logic::Ast var() { return logic::Ast::var("L$" + std::to_string(fresh++)); }
@@ -191,6 +209,10 @@ struct LineageCompiler {
       // call with a compound argument, goes straight to '$l:p'; a ground atomic call of a
       // predicate with rules to its table; the rest decides when it runs ('$lc:p').
       if (!tabled.count({b.name, b.arity()})) return {with("$l:" + b.name, b, {in, o}), o};
+      // A recursive call (within its component) on ground structures: the sub-structures recur
+      // under many entry calls (tower_from([b2,b3],z2) under every tower ending so), so such
+      // calls are tabled whatever their arguments; the entry calls from outside are not.
+      if (cyclic && cyclic(head_pred, {b.name, b.arity()})) return {with("$lcr:" + b.name, b, {in, o}), o};
       bool atomic = true, compound = false;
       for (const auto& a : b.args) {
         atomic = atomic && (a.kind != K::Var && a.kind != K::Compound && a.kind != K::List);
@@ -212,6 +234,7 @@ struct LineageCompiler {
   }
   logic::Ast clause(const logic::Ast& h, const logic::Ast& b) {
     fresh = 0;
+    head_pred = {h.name, h.arity()};
     logic::Ast l0 = var();
     Out x = body(b, l0);
     logic::Ast head = with("$l:" + h.name, h, {l0, std::move(x.out)});
@@ -274,6 +297,19 @@ struct LineageCompiler {
         ";", {logic::Ast::compound("->", {std::move(atomics), std::move(lookup)}), with("$l:" + name, g, {l0, l})});
     w.clauses.push_back(logic::Ast::compound(":-", {with("$lc:" + name, g, {l0, l}), std::move(ite)}));
     w.clauses.push_back(logic::Ast::compound("$ucall", {g, l0, l, with("$lc:" + name, g, {l0, l})}));
+    if (recursive) {
+      logic::Ast grounds = logic::Ast::atom("true");
+      for (size_t i = arity; i-- > 0;) {
+        logic::Ast a = logic::Ast::compound("ground", {xs[i]});
+        grounds = grounds.is_atom("true") ? std::move(a) : conj(std::move(a), std::move(grounds));
+      }
+      logic::Ast memo = conj(with("$la:" + name, g, {fs}),
+                             conj(logic::Ast::compound("$li_mem", {f, fs}), logic::Ast::compound("$li_app", {f, l0, l})));
+      w.clauses.push_back(logic::Ast::compound(
+          ":-", {with("$lcr:" + name, g, {l0, l}),
+                 logic::Ast::compound(";", {logic::Ast::compound("->", {std::move(grounds), std::move(memo)}),
+                                            with("$l:" + name, g, {l0, l})})}));
+    }
     return w;
   }
 };
@@ -285,7 +321,7 @@ struct Candidate {
   std::vector<std::string> items;  // blocks (towers) or sites
   uint32_t atom = 0;               // ground atom of its query
   Bdd bdd;
-  std::shared_ptr<prob::WmcCircuit> circuit;  // bdd & evidence, evaluated per frame
+  uint32_t root = 0;               // its root in the slot's circuit
   double p = 0;
   std::vector<uint64_t> mask;      // blocks used (towers)
 };
@@ -303,6 +339,7 @@ struct Structure {
   std::vector<Bdd> atom_bdd, choice_bdd;
   Bdd evidence;
   std::vector<std::vector<Candidate>> slots;  // 0: site lists; 1..n: towers per height
+  std::vector<prob::WmcCircuit> slot_circuit;  // per slot: one root per candidate (bdd & evidence)
   std::vector<std::string> blocks;            // block table for masks
   std::vector<std::string> levels;
   std::vector<std::pair<std::string, Bdd>> stage_atoms, tower_atoms, site_atoms;
@@ -604,8 +641,11 @@ void Session::Impl::set_weights(Structure& s, const std::vector<logic::WeightedA
   prob::WmcCircuit ce(s.evidence);
   s.p_evidence = ce.evaluate(s.w)[0];
   if (s.p_evidence <= 0) throw PlanError("the evidence has probability 0");
-  for (auto& slot : s.slots)
-    for (auto& c : slot) c.p = c.circuit->evaluate(s.w)[0] / s.p_evidence;
+  for (size_t i = 0; i < s.slots.size(); ++i) {
+    if (s.slots[i].empty()) continue;
+    const auto v = s.slot_circuit[i].evaluate(s.w);
+    for (auto& c : s.slots[i]) c.p = v[c.root] / s.p_evidence;
+  }
 }
 
 void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
@@ -710,8 +750,15 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
         c.mask[bi / 64] |= uint64_t(1) << (bi % 64);
       }
     }
-  for (auto& slot : s.slots)
-    for (auto& c : slot) c.circuit = std::make_shared<prob::WmcCircuit>(c.bdd & s.evidence);
+  for (auto& slot : s.slots) {
+    std::vector<Bdd> roots;
+    for (auto& c : slot) {
+      c.root = uint32_t(roots.size());
+      roots.push_back(c.bdd & s.evidence);
+    }
+    if (roots.empty()) roots.push_back(s.mgr->bdd_false());
+    s.slot_circuit.emplace_back(std::span<const Bdd>(roots));
+  }
   // Independence of the parts of any plan (see Structure::independent).
   s.independent = s.evidence.is_true();
   {
@@ -771,12 +818,14 @@ void Session::Impl::ground_lineage(Structure& s, const std::vector<logic::Weight
       add_choice(groups[gi].atoms[h].atom, groups[gi].condition, groups[gi].atoms[h].p, {ChoiceSource::group, gi, h},
                  uint32_t(h));
   // The program and the frame's choices, compiled for lineage (see LineageCompiler).
+  std::set<std::pair<std::string, size_t>> rules;  // predicates with a clause that has a body
+  std::set<std::pair<std::string, size_t>> recursive;
+  std::map<std::pair<std::string, size_t>, std::set<std::pair<std::string, size_t>>> reach;  // callees, transitively
+  LineageCompiler lc{preds, rules, recursive};
   try {
-    std::set<std::pair<std::string, size_t>> rules;  // predicates with a clause that has a body
     for (const auto& [h, b] : lclauses)
       if (!b.is_atom("true")) rules.insert({h.name, h.arity()});
     // Predicates on a cycle of calls (all of them when a body calls a variable goal).
-    std::set<std::pair<std::string, size_t>> recursive;
     {
       std::map<std::pair<std::string, size_t>, std::set<std::pair<std::string, size_t>>> calls;
       bool dynamic_goal = false;
@@ -793,26 +842,22 @@ void Session::Impl::ground_lineage(Structure& s, const std::vector<logic::Weight
           };
       for (const auto& [h, b] : lclauses) goals(b, calls[{h.name, h.arity()}]);
       for (const auto& [p, direct] : calls) {
-        if (dynamic_goal) {
-          recursive.insert(p);
-          continue;
-        }
-        std::set<std::pair<std::string, size_t>> seen;
+        std::set<std::pair<std::string, size_t>>& seen = reach[p];
         std::vector<std::pair<std::string, size_t>> todo(direct.begin(), direct.end());
         while (!todo.empty()) {
           auto q = todo.back();
           todo.pop_back();
-          if (q == p) {
-            recursive.insert(p);
-            break;
-          }
           if (!seen.insert(q).second) continue;
           auto it = calls.find(q);
           if (it != calls.end()) todo.insert(todo.end(), it->second.begin(), it->second.end());
         }
+        if (dynamic_goal || seen.count(p)) recursive.insert(p);
       }
     }
-    LineageCompiler lc{preds, rules, recursive};
+    lc.cyclic = [&](const std::pair<std::string, size_t>& p, const std::pair<std::string, size_t>& q) {
+      auto a = reach.find(p), b = reach.find(q);
+      return recursive.count(q) && a != reach.end() && b != reach.end() && a->second.count(q) && b->second.count(p);
+    };
     for (const auto& [nm, ar] : preds) {
       auto w = LineageCompiler::wrappers(nm, ar, rules.count({nm, ar}) > 0, recursive.count({nm, ar}) > 0);
       for (const auto& d : w.directives) engine->prove(d);  // before the clauses
@@ -833,17 +878,35 @@ void Session::Impl::ground_lineage(Structure& s, const std::vector<logic::Weight
       prefix &= ~m.var(v);
     }
   }
-  auto conj = [&](const logic::Ast& l) { return proof_bdd(s, l); };
+  std::vector<int64_t> ids;
+  // A proof's choices as a BDD: a plain list of choice ids without building its AST.
+  auto proof_of = [&](const logic::Engine::Query& q) {
+    if (!q.int_list("L", ids)) return proof_bdd(s, q.binding("L"));
+    Bdd c = m.bdd_true();
+    for (int64_t i : ids) {
+      c &= s.choice_bdd.at(size_t(i));
+      if (c.is_false()) break;
+    }
+    return c;
+  };
   size_t proofs = 0;
   // Every answer of '$li'(Goal, [], L) for the goal text (Q names the instantiated goal).
   // `crisp` (may be empty) runs first, natively in the union world (a generator).
   auto lineage = [&](const std::string& crisp, const std::string& goal, const std::string& var,
-                     const std::function<void(const logic::Ast&, Bdd)>& each) {
+                     const std::function<void(const logic::Engine::Query&, Bdd)>& each) {
     try {
-      auto q = engine->query(one_goal((crisp.empty() ? "" : crisp + ", ") + "Q = (" + goal + "), '$li'(Q, [], L)"));
+      // crisp, Q = Goal, Goal compiled for lineage with [] in and L out, as one clause body.
+      logic::Ast g = parse_ast(goal, "goal " + goal);
+      lc.head_pred = {};
+      LineageCompiler::Out c = lc.body(g, logic::Ast::atom("[]"));
+      logic::Ast run = LineageCompiler::conj(
+          LineageCompiler::eq(logic::Ast::var("Q"), g),
+          LineageCompiler::conj(std::move(c.goal), LineageCompiler::eq(logic::Ast::var("L"), std::move(c.out))));
+      if (!crisp.empty()) run = LineageCompiler::conj(parse_ast(crisp, "generator " + crisp), std::move(run));
+      auto q = engine->query(logic::Ast::compound("$plan_q", {std::move(run)}), {var, "Q", "L"});
       while (q.next()) {
         ++proofs;
-        each(q.binding(var), conj(q.binding("L")));
+        each(q, proof_of(q));
       }
     } catch (const logic::LimitExceeded& e) {
       throw Unsupported(std::string("a limit of the lineage interpreter was hit (") + e.what() + ")");
@@ -853,7 +916,7 @@ void Session::Impl::ground_lineage(Structure& s, const std::vector<logic::Weight
   };
   auto ground_goal = [&](const std::string& goal) {
     Bdd f = m.bdd_false();
-    lineage("", goal, "Q", [&](const logic::Ast&, Bdd c) { f |= c; });
+    lineage("", goal, "Q", [&](const logic::Engine::Query&, Bdd c) { f |= c; });
     return f;
   };
   // Site lists.
@@ -863,8 +926,8 @@ void Session::Impl::ground_lineage(Structure& s, const std::vector<logic::Weight
     std::map<std::string, std::pair<std::vector<std::string>, Bdd>> by;
     std::string goal = "length(S, " + std::to_string(n) + "), " + replace_all(opts.sites_goal, "%S", "S") + ", " +
                        replace_all(opts.distinct_goal, "%S", "S");
-    lineage("", goal, "S", [&](const logic::Ast& a, Bdd c) {
-      std::vector<std::string> items = list_items(a);
+    lineage("", goal, "S", [&](const logic::Engine::Query& q, Bdd c) {
+      std::vector<std::string> items = list_items(q, "S");
       std::string key = list_text(items);
       auto it = by.find(key);
       if (it == by.end()) {
@@ -890,8 +953,8 @@ void Session::Impl::ground_lineage(Structure& s, const std::vector<logic::Weight
                        std::map<std::string, std::pair<std::vector<std::string>, Bdd>>& by) {
     std::string h = std::to_string(height);
     lineage(replace_all(replace_all(opts.tower_generator, "%T", "T"), "%H", h),
-            replace_all(replace_all(templ, "%T", "T"), "%H", h), "T", [&](const logic::Ast& a, Bdd c) {
-      std::vector<std::string> items = list_items(a);
+            replace_all(replace_all(templ, "%T", "T"), "%H", h), "T", [&](const logic::Engine::Query& q, Bdd c) {
+      std::vector<std::string> items = list_items(q, "T");
       if (items.size() != size_t(height)) return;
       std::string key = list_text(items);
       auto it = by.find(key);
@@ -928,7 +991,8 @@ void Session::Impl::ground_lineage(Structure& s, const std::vector<logic::Weight
   for (const auto& sq : opts.stage_queries) {
     std::vector<std::string> order;
     std::map<std::string, Bdd> by;
-    lineage("", sq, "Q", [&](const logic::Ast& a, Bdd c) {
+    lineage("", sq, "Q", [&](const logic::Engine::Query& q, Bdd c) {
+      const logic::Ast a = q.binding("Q");
       if (!is_ground(a)) return;  // (a non-ground answer is deterministic or an error in ProbLog)
       std::string key = logic::format_term(a, default_ops());
       auto it = by.find(key);

@@ -125,6 +125,10 @@ class Engine {
     std::string goal_text() const;
     /// The binding of a named variable of the goal text (as an AST), or a Var node if unbound.
     Ast binding(const std::string& var_name) const;
+    /// Bulk answers without building ASTs: when the named variable is bound to a proper list of
+    /// atoms (their names, unquoted) or of integers, fills `out` and returns true; else false.
+    bool atom_list(const std::string& var_name, std::vector<std::string>& out) const;
+    bool int_list(const std::string& var_name, std::vector<int64_t>& out) const;
     const std::vector<std::string>& var_names() const;
     void close();
 
