@@ -196,8 +196,15 @@ double Calibration::p_correct(const Detection& d) const {
   return sigmoid(z);
 }
 
-double Calibration::p_blocked(double f) const {
-  return std::clamp(sigmoid(marker[0] + marker[1] * f), 0.005, 0.995);
+std::array<double, kMarkerFeatures> marker_features(double f, double v, double r) {
+  return {1.0, f, v, r, f * r, v * r};
+}
+
+double Calibration::p_blocked(double f, double visible, double registered) const {
+  auto x = marker_features(f, visible, registered);
+  double z = 0;
+  for (size_t k = 0; k < x.size(); ++k) z += marker[k] * x[k];
+  return std::clamp(sigmoid(z), 0.005, 0.995);
 }
 
 std::string Calibration::to_json() const {
@@ -206,7 +213,7 @@ std::string Calibration::to_json() const {
   j["detection"] = {{"features", detection_feature_names()}, {"weights", det_weights},
                     {"fitted", det_fitted}};
   j["blocked_prior"] = blocked_prior;
-  j["marker"] = {{"features", {"bias", "marker_fraction"}}, {"weights", marker}, {"fitted", marker_fitted}};
+  j["marker"] = {{"features", {"bias", "marker_fraction", "visible", "registered", "marker_fraction*registered", "visible*registered"}}, {"weights", marker}, {"fitted", marker_fitted}};
   json a;
   for (int k = 0; k < kAttributes; ++k) a[attribute_name(Attribute(k))] = model_json(attributes.model(Attribute(k)));
   j["attributes"] = a;
@@ -230,8 +237,10 @@ Calibration Calibration::from_json(const std::string& text, const std::string& p
     c.blocked_prior = j.at("blocked_prior").get<double>();
     if (j.contains("marker")) {
       auto mw = j.at("marker").at("weights").get<std::vector<double>>();
-      if (mw.size() != 2) throw PerceptionError(path, "marker model: expected 2 weights");
-      c.marker = {mw[0], mw[1]};
+      if (mw.size() != 2 && mw.size() != size_t(kMarkerFeatures))
+        throw PerceptionError(path, "marker model: expected " + std::to_string(kMarkerFeatures) + " weights");
+      c.marker.fill(0.0);
+      std::copy(mw.begin(), mw.end(), c.marker.begin());
       c.marker_fitted = j.at("marker").value("fitted", true);
     }
     std::array<NaiveBayesClassifier::Model, kAttributes> ms;
@@ -314,15 +323,19 @@ void label_scene(const World& world, const Catalogue& cat, const RenderedScene& 
 namespace {
 // The seen sites of a scene on which no block stands, with their marker fraction (the camera
 // the robot believes in: the nominal one) and whether a marker is there.
-void label_sites(const World& world, const RenderedScene& scene, CalibrationSet& out) {
+void label_sites(const World& world, const Catalogue& cat, const RenderedScene& scene, const std::vector<Detection>& dets,
+                 CalibrationSet& out) {
+  std::vector<Detection> faces;  // as the pipeline: every detection of a catalogue id
+  for (const Detection& d : dets)
+    if (cat.find(d.id)) faces.push_back(d);
   for (const Site& s : world.sites) {
     bool occupied = false;
     for (const TrueBlock& b : scene.blocks) occupied = occupied || b.site == s.name;
     if (occupied) continue;
-    auto f = site_marker_fraction(world, scene.image, scene.nominal_camera, s.name);
-    if (!f) continue;
+    auto v = site_view(world, scene.image, scene.nominal_camera, s.name, faces);
+    if (!v) continue;
     bool blocked = std::find(scene.blocked.begin(), scene.blocked.end(), s.name) != scene.blocked.end();
-    out.sites.push_back({*f, blocked ? 1 : 0});
+    out.sites.push_back({v->marker_fraction, v->visible, v->registered, blocked ? 1 : 0});
   }
 }
 }  // namespace
@@ -363,7 +376,7 @@ CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, co
     RenderedScene scene = render_scene(world, cat, spec, opts.seed * 7777ull + uint64_t(i));
     auto dets = det.detect(scene.image, scene.camera);
     label_scene(world, cat, scene, dets, scene.image, per_scene[size_t(i)]);
-    label_sites(world, scene, per_scene[size_t(i)]);
+    label_sites(world, cat, scene, dets, per_scene[size_t(i)]);
     std::lock_guard<std::mutex> lock(mu);
     ++done;
     if (opts.progress) opts.progress(done, opts.scenes);
@@ -469,13 +482,16 @@ Calibration fit_calibration(const World& world, const Catalogue& cat, const Cali
   std::vector<int> sy;
   for (const CalibrationSet* set : {&train, &fit})
     for (const SiteSample& s : set->sites) {
-      sx.push_back({1.0, s.marker_fraction});
+      auto f = marker_features(s.marker_fraction, s.visible, s.registered);
+      sx.emplace_back(f.begin(), f.end());
       sy.push_back(s.blocked);
     }
   const long blocked = std::count(sy.begin(), sy.end(), 1);
   if (blocked > 0 && blocked < long(sy.size())) {
-    std::array<double, 2> w = c.marker;
-    minimize(new LogisticNll(sx, sy), w.data());
+    std::array<double, kMarkerFeatures> w = c.marker;
+    // A weak prior (weights of order 10, not the 1e-3 ridge of the other fits): the marker and
+    // the registration separate the sites well, and a strong ridge would flatten the model.
+    minimize(new LogisticNll(sx, sy, 1.0 / (100.0 * double(sx.size()))), w.data());
     c.marker = w;
     c.marker_fitted = true;
   }
@@ -570,8 +586,8 @@ std::vector<Reliability> reliability(const Calibration& c, const CalibrationSet&
     Reliability b{"blocked", {}, {}, {}};
     const Calibration before;  // the marker model before fitting
     for (const SiteSample& s : set.sites) {
-      b.p_raw.push_back(before.p_blocked(s.marker_fraction));
-      b.p_cal.push_back(c.p_blocked(s.marker_fraction));
+      b.p_raw.push_back(before.p_blocked(s.marker_fraction, s.visible, s.registered));
+      b.p_cal.push_back(c.p_blocked(s.marker_fraction, s.visible, s.registered));
       b.y.push_back(s.blocked);
     }
     out.push_back(b);

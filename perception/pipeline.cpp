@@ -20,6 +20,13 @@ Perceiver::Perceiver(World world, Catalogue cat, Calibration cal, PerceiveOption
 
 std::optional<double> site_marker_fraction(const World& world, const cv::Mat& image, const Camera& cam,
                                            const std::string& site) {
+  auto v = site_view(world, image, cam, site, {});
+  if (!v) return std::nullopt;
+  return v->marker_fraction;
+}
+
+std::optional<SiteView> site_view(const World& world, const cv::Mat& image, const Camera& cam, const std::string& site,
+                                  const std::vector<Detection>& occluders) {
   const Site* s = nullptr;
   for (const Site& x : world.sites)
     if (x.name == site) s = &x;
@@ -46,26 +53,91 @@ std::optional<double> site_marker_fraction(const World& world, const cv::Mat& im
   cv::cvtColor(image(bb), hsv, cv::COLOR_BGR2HSV);
   for (cv::Point& p : poly) p -= bb.tl();
   cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
-  int n = 0, hit = 0;
+  // The detected blocks' faces over the region (face corners through each tag's homography).
+  cv::Mat covered(bb.size(), CV_8UC1, cv::Scalar(0));
+  const double h = 0.4 * world.tag_fraction;
+  for (const Detection& d : occluders) {
+    std::vector<cv::Point> q;
+    for (auto [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
+      const double tx = (u - world.tag_center[0]) / h, ty = (v - world.tag_center[1]) / h;
+      const double w = d.H[6] * tx + d.H[7] * ty + d.H[8];
+      if (!(std::abs(w) > 1e-12)) break;
+      q.emplace_back(int(std::lround((d.H[0] * tx + d.H[1] * ty + d.H[2]) / w)) - bb.x,
+                     int(std::lround((d.H[3] * tx + d.H[4] * ty + d.H[5]) / w)) - bb.y);
+    }
+    if (q.size() == 4) cv::fillConvexPoly(covered, q, cv::Scalar(255));
+  }
+  int n = 0, hit = 0, seen = 0;
   for (int y = 0; y < bb.height; ++y)
     for (int x = 0; x < bb.width; ++x) {
       if (!mask.at<uint8_t>(y, x)) continue;
       ++n;
+      seen += !covered.at<uint8_t>(y, x);
       auto p = hsv.at<cv::Vec3b>(y, x);
       hit += std::abs(int(p[0]) - marker_hue) <= 5 && p[1] > 110 && p[2] > 90;
     }
   if (n <= 20) return std::nullopt;
-  return double(hit) / n;
+  // Registration: where the camera is what it is believed to be, the site's dark outline lies
+  // where its square projects. Points along the four edges (darkest of three offsets around
+  // the edge, for a pixel's error) against the table just outside them, where no face covers.
+  cv::Mat grey;
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  std::vector<std::vector<cv::Point2f>> quads;
+  for (const Detection& d : occluders) {
+    std::vector<cv::Point2f> q;
+    for (auto [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
+      const double tx = (u - world.tag_center[0]) / h, ty = (v - world.tag_center[1]) / h;
+      const double w = d.H[6] * tx + d.H[7] * ty + d.H[8];
+      if (!(std::abs(w) > 1e-12)) break;
+      q.emplace_back(float((d.H[0] * tx + d.H[1] * ty + d.H[2]) / w), float((d.H[3] * tx + d.H[4] * ty + d.H[5]) / w));
+    }
+    if (q.size() == 4) quads.push_back(std::move(q));
+  }
+  auto sample = [&](double x, double y, double& g) {
+    double u, v;
+    if (!cam.project({x, y, 0}, u, v)) return false;
+    u *= sx, v *= sy;
+    if (u < 0 || v < 0 || u > image.cols - 2 || v > image.rows - 2) return false;
+    for (const auto& q : quads)
+      if (cv::pointPolygonTest(q, cv::Point2f(float(u), float(v)), false) >= 0) return false;
+    const int x0 = int(u), y0 = int(v);
+    const double fx = u - x0, fy = v - y0;
+    g = (1 - fy) * ((1 - fx) * grey.at<uint8_t>(y0, x0) + fx * grey.at<uint8_t>(y0, x0 + 1)) +
+        fy * ((1 - fx) * grey.at<uint8_t>(y0 + 1, x0) + fx * grey.at<uint8_t>(y0 + 1, x0 + 1));
+    return true;
+  };
+  double line = 0, table = 0;
+  int pairs = 0;
+  const double half = world.site_size / 2;
+  for (int e = 0; e < 4; ++e)
+    for (int k = 0; k < 9; ++k) {
+      const double t = (k - 4) / 10.0 * world.site_size;
+      const double nx = e == 0 ? 1 : e == 1 ? -1 : 0, ny = e == 2 ? 1 : e == 3 ? -1 : 0;
+      const double px = s->center[0] + (nx != 0 ? 0 : t), py = s->center[1] + (ny != 0 ? 0 : t);
+      double best = 1e9, g = 0, out = 0;
+      for (double off : {0.96, 1.0, 1.04})
+        if (sample(px + nx * half * off, py + ny * half * off, g)) best = std::min(best, g);
+      if (best > 1e8 || !sample(px + nx * half * 1.25, py + ny * half * 1.25, out)) continue;
+      line += best, table += out, ++pairs;
+    }
+  const double registered = pairs >= 8 ? (table - line) / (table + 1) : 0;
+  return SiteView{double(hit) / n, double(seen) / n, registered};
 }
 
 std::vector<SiteObservation> Perceiver::observe_sites(const cv::Mat& image, const Camera& cam,
                                                       const std::vector<Detection>& dets) const {
+  return observe_sites(image, cam, dets, dets);
+}
+
+std::vector<SiteObservation> Perceiver::observe_sites(const cv::Mat& image, const Camera& cam,
+                                                      const std::vector<Detection>& dets,
+                                                      const std::vector<Detection>& occluders) const {
   std::vector<SiteObservation> out;
   for (const Site& s : world_.sites) {
     SiteObservation o{s.name, false, cal_.blocked_prior};
-    if (auto f = site_marker_fraction(world_, image, cam, s.name)) {
+    if (auto v = site_view(world_, image, cam, s.name, occluders)) {
       o.seen = true;
-      o.p_blocked = cal_.p_blocked(*f);
+      o.p_blocked = cal_.p_blocked(v->marker_fraction, v->visible, v->registered);
       for (const Detection& d : dets)
         if (d.site == s.name) o.p_blocked = std::min(o.p_blocked, 0.02);  // a block stands there
     }
@@ -96,11 +168,14 @@ SceneResult Perceiver::perceive_detections(const cv::Mat& image, const Camera& c
     }
     r.blocks.push_back(std::move(pb));
   }
-  std::vector<Detection> located;
+  std::vector<Detection> located, faces;
   // A site with a block standing on it has no marker showing; only likely-correct detections count.
-  for (const PerceivedBlock& b : r.blocks)
+  // Any detection is a face in front of what lies behind it.
+  for (const PerceivedBlock& b : r.blocks) {
     if (b.p_correct >= 0.5) located.push_back(b.det);
-  if (!image.empty()) r.sites = observe_sites(image, cam, located);
+    faces.push_back(b.det);
+  }
+  if (!image.empty()) r.sites = observe_sites(image, cam, located, faces);
   GroundOptions go;
   go.mode = opts_.mode;
   go.state = opts_.state;

@@ -30,6 +30,12 @@ std::array<double, kDetectionFeatures> detection_features(const Detection& d);
 /// Their names, as written in calibration JSON.
 const std::array<const char*, kDetectionFeatures>& detection_feature_names();
 
+/// The obstacle-marker model's features of a seen site: 1, f, v, r, f r, v r (marker fraction,
+/// visible share, registration: SiteView). The products let the marker's colour count for more
+/// where the site is seen where it is expected.
+inline constexpr int kMarkerFeatures = 6;
+std::array<double, kMarkerFeatures> marker_features(double marker_fraction, double visible, double registered);
+
 struct Calibration {
   /// Logistic weights of detection_features; overwritten by fitting or loading.
   std::array<double, kDetectionFeatures> det_weights{2.0, 0.0, -2.0, -4.0, 0.0, 0.0};
@@ -37,13 +43,18 @@ struct Calibration {
   NaiveBayesClassifier attributes;
   double blocked_prior = 0.3;  ///< P(blocked(S)) when site S cannot be seen
   /// P(blocked(S)) of a seen site from the fraction f of its region in the obstacle marker's
-  /// colour: sigmoid(marker[0] + marker[1] * f), fitted on the calibration sets' sites (the
-  /// initial values are the model before fitting, used by calibration files that lack it).
-  std::array<double, 2> marker{-2.52, 14.0};
+  /// colour, the share v of that region no detected block's face covers and the site's
+  /// registration r (SiteView): sigmoid(marker . marker_features(f, v, r)),
+  /// fitted on the calibration sets' sites (the initial values are the model before fitting,
+  /// used by calibration files that lack it; files with two weights predate v and r). A site in
+  /// full view, where it is expected, without the marker's colour is confidently free; one
+  /// hidden behind blocks or seen through a camera that is not where it is believed to be stays
+  /// near the rate of markers missed that way.
+  std::array<double, 6> marker{-2.52, 14.0, 0.0, 0.0, 0.0, 0.0};
   bool marker_fitted = false;
 
   double p_correct(const Detection& d) const;
-  double p_blocked(double marker_fraction) const;
+  double p_blocked(double marker_fraction, double visible = 1, double registered = 0) const;
   /// JSON round trip; load throws PerceptionError naming the path.
   std::string to_json() const;
   static Calibration from_json(const std::string& text, const std::string& path = "");
@@ -67,6 +78,8 @@ struct FaceSample {
 /// an obstacle marker stands there.
 struct SiteSample {
   double marker_fraction = 0;
+  double visible = 1;     ///< share of the site's region not covered by a detected block's face
+  double registered = 0;  ///< SiteView::registered
   int blocked = 0;
 };
 
@@ -104,6 +117,18 @@ Calibration fit_calibration(const World& world, const Catalogue& cat, const Cali
 /// or the image is not BGR.
 std::optional<double> site_marker_fraction(const World& world, const cv::Mat& image, const Camera& cam,
                                            const std::string& site);
+/// What the image shows of a site: the marker fraction as above, and the share of the same region
+/// that no face of `occluders` covers (each detection's face: its tag's quad scaled to the
+/// world's face layout, tag_fraction and tag_center); nullopt as above.
+struct SiteView {
+  double marker_fraction = 0, visible = 1;
+  /// How well the site's drawn outline lies where its square projects: (table - outline) /
+  /// (table + 1) in grey levels along the edges, where no face covers them (0 when too little
+  /// of the outline is seen); drops when the camera is not where it is believed to be.
+  double registered = 0;
+};
+std::optional<SiteView> site_view(const World& world, const cv::Mat& image, const Camera& cam, const std::string& site,
+                                  const std::vector<Detection>& occluders);
 
 /// Metrics of probabilities `p` for binary outcomes `y`.
 double nll(const std::vector<double>& p, const std::vector<int>& y);

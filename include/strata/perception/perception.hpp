@@ -52,11 +52,15 @@ class Perceiver {
   /// detection and replaces the built-in classifier.
   SceneResult perceive_detections(const cv::Mat& image, const Camera& cam, std::vector<Detection> dets,
                                   const std::vector<std::array<Distribution, kAttributes>>& dists = {}) const;
-  /// Obstacle markers: p_blocked per site from the marker colour in the site's image region
-  /// (at most 0.02 where one of `dets` stands; perceive passes those with p_correct >= 0.5).
-  /// Sites out of view get the calibration's blocked_prior.
+  /// Obstacle markers: p_blocked per site from the marker colour in the site's image region and
+  /// the share of it no face of `occluders` covers (Calibration::p_blocked; at most 0.02 where
+  /// one of `dets` stands; perceive passes those with p_correct >= 0.5, and every detection of a
+  /// catalogue id as occluders). Sites out of view get the calibration's blocked_prior. The
+  /// three-argument form takes `dets` as the occluders.
   std::vector<SiteObservation> observe_sites(const cv::Mat& image, const Camera& cam,
                                              const std::vector<Detection>& dets) const;
+  std::vector<SiteObservation> observe_sites(const cv::Mat& image, const Camera& cam, const std::vector<Detection>& dets,
+                                             const std::vector<Detection>& occluders) const;
 
   const World& world() const { return world_; }
   const Catalogue& catalogue() const { return cat_; }
