@@ -67,6 +67,36 @@ std::optional<SiteView> site_view(const World& world, const cv::Mat& image, cons
     }
     if (q.size() == 4) cv::fillConvexPoly(covered, q, cv::Scalar(255));
   }
+  // A marker pixel has the marker's hue and a chroma (max - min channel) well above the table's
+  // around the site: above the geometric mean of the table's and the marker's as the world's
+  // colours would give them at the table's observed chroma. Chroma, unlike saturation, does not
+  // move with the exposure, and the ratio does not move with the contrast.
+  auto chroma = [](const cv::Vec3b& p) { return std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]}); };
+  double ratio = 1;
+  {
+    const auto& m = world.marker_rgb;
+    const auto& t = world.table_rgb;
+    const double cm = std::max({m[0], m[1], m[2]}) - std::min({m[0], m[1], m[2]});
+    const double ct = std::max({t[0], t[1], t[2]}) - std::min({t[0], t[1], t[2]});
+    ratio = std::sqrt(std::max(cm, 1.0) / std::max(ct, 1.0));
+  }
+  std::vector<int> around;
+  {
+    const cv::Rect rb = cv::Rect(bb.x - bb.width / 2, bb.y - bb.height / 2, 2 * bb.width, 2 * bb.height) &
+                        cv::Rect(0, 0, image.cols, image.rows);
+    for (int y = rb.y; y < rb.y + rb.height; ++y)
+      for (int x = rb.x; x < rb.x + rb.width; ++x) {
+        const int bx = x - bb.x, by = y - bb.y;
+        if (bx >= 0 && by >= 0 && bx < bb.width && by < bb.height && mask.at<uint8_t>(by, bx)) continue;
+        around.push_back(chroma(image.at<cv::Vec3b>(y, x)));
+      }
+  }
+  double table_chroma = 1;
+  if (!around.empty()) {
+    std::nth_element(around.begin(), around.begin() + long(around.size() / 2), around.end());
+    table_chroma = std::max(1, around[around.size() / 2]);
+  }
+  const double min_chroma = table_chroma * ratio;
   int n = 0, hit = 0, seen = 0;
   for (int y = 0; y < bb.height; ++y)
     for (int x = 0; x < bb.width; ++x) {
@@ -74,7 +104,7 @@ std::optional<SiteView> site_view(const World& world, const cv::Mat& image, cons
       ++n;
       seen += !covered.at<uint8_t>(y, x);
       auto p = hsv.at<cv::Vec3b>(y, x);
-      hit += std::abs(int(p[0]) - marker_hue) <= 5 && p[1] > 110 && p[2] > 90;
+      hit += std::abs(int(p[0]) - marker_hue) <= 5 && chroma(image(bb).at<cv::Vec3b>(y, x)) > min_chroma;
     }
   if (n <= 20) return std::nullopt;
   // Registration: where the camera is what it is believed to be, the site's dark outline lies
