@@ -208,7 +208,7 @@ bool Lang::valid(const Clause& c, int clause_index) const {
 }
 
 void Lang::encode(const Clause& c, const std::array<uint8_t, kMaxVars>& map, std::string& out) const {
-  std::array<Lit, 64> buf;
+  std::array<Lit, 16> buf;  // (small: every Lit of it is initialised on each call)
   size_t n = c.body.size();
   std::vector<Lit> big;
   Lit* ls = buf.data();

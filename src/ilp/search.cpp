@@ -99,6 +99,7 @@ struct PoolClause {
   std::vector<int> gens;  ///< pool ids of its immediate generalisations
   IdSet pc;               ///< bases: positives proved covered alone
   IdSet reach;            ///< bases: positives possibly covered alone; recursive: by the clause without its call
+  bool reach_known = false;  ///< recursive clauses: reach was computed (see Search::reach)
   bool valid1 = false, valid2 = false;  ///< recursive clauses: valid as clause 1 / clause 2 (bans)
 };
 
@@ -130,6 +131,7 @@ class Search {
     for (uint32_t i = 0; i < nneg_; ++i) neg_w_.push_back(tester_.neg_weight(i));
     for (double w : pos_w_) total_pos_w_ += w;
     best_score_ = opts_.noisy ? total_pos_w_ : 1e300;
+    for (const LPred& p : lang_.preds) max_arity_ = std::max(max_arity_, p.arity);
   }
 
   LearnResult run() {
@@ -150,12 +152,14 @@ class Search {
     int rec_done = 1;  // recursive programs of every size <= rec_done were tested
     for (int s = 2;; ++s) {
       if (!useful_size(s)) break;
-      // Recursive programs of total size up to s + 2 first: when one of them is a solution, the
-      // non-recursive clauses of size s need only be generated where they may cover every
-      // positive alone (see expand's need_all), and the larger ones not at all.
+      // Recursive programs of total size up to s + 1 first, and s + 2 when the pools' growth for
+      // them promises to cost less than this level (see lookahead_cheap): when one of them is a
+      // solution, the non-recursive clauses of size s need only be generated where they may
+      // cover every positive alone (see expand's need_all), and the larger ones not at all.
       if (lang_.rec_pred >= 0) {
         auto t = Clock::now();
         for (int n = rec_done + 1; n <= std::min(s + 2, max_rec_size) && !stop_ && useful_size(n); ++n) {
+          if (n == s + 2 && !lookahead_cheap()) break;
           recursive_programs(n);
           rec_done = n;
           if (!stop_) combine();
@@ -188,6 +192,7 @@ class Search {
   LearnResult res_;
   Tester tester_;
   uint32_t npos_ = 0, nneg_ = 0;
+  int max_arity_ = 0;  ///< of the body predicates
   std::vector<double> pos_w_, neg_w_;
   double total_pos_w_ = 0;
 
@@ -371,8 +376,18 @@ class Search {
       if (n.closed) continue;
       if (need_all && !covers_all(n)) continue;
       if (opts_.noisy && s >= n.limit) continue;
+      // On the last level the new literal must use every variable that would otherwise leave
+      // the clause invalid (an unused head variable, a body variable occurring once) and, without
+      // allow_singletons, bring no new one.
+      uint32_t need = last ? last_literal_needs(n.c) : 0;
+      if (__builtin_popcount(need) > max_arity_) continue;
       lang_.refine(n.c, 0, false, [&](const Lit& l) {
         if (stop_ || tick()) return;
+        if (last) {
+          uint32_t m = 0;
+          for (int i = 0; i < l.arity; ++i) m |= 1u << l.v[i];
+          if ((m & need) != need || (!lang_.singletons_ok && (m >> n.c.nvars) != 0)) return;
+        }
         Clause ch = extend(n.c, l);
         if (lang_.dead(ch, 0)) return;
         if (last && !lang_.valid(ch, 0)) return;
@@ -428,6 +443,7 @@ class Search {
     for (uint32_t oi : order) {
       Node& m = next.nodes[oi];
       if (!m.closed && !opts_.noisy && best_score_ <= s) m.closed = true;  // cannot beat the best any more
+      if (!m.closed && need_all && m.pu.size() < npos_) m.closed = true;  // a generalisation misses a positive
       if (m.closed) {
         ++res_.stats.pruned_spec;
       } else {
@@ -449,6 +465,28 @@ class Search {
     res_.stats.levels.push_back(lv);
     level_ = std::move(next);
     return open && s - 1 < lang_.max_body;
+  }
+
+  /// Whether the pools' next levels are likely cheaper to build than the next non-recursive
+  /// level: their frontiers (which the growth extends) hold no more clauses than the open
+  /// clauses of the current level (which expand extends).
+  bool lookahead_cheap() const {
+    size_t open = 0;
+    for (const Node& n : level_.nodes) open += !n.closed;
+    return bases_.frontier.nodes.size() + recs_.frontier.nodes.size() <= open;
+  }
+
+  /// The variables of `c` that a last literal must use for `c` with it to be valid (see expand).
+  uint32_t last_literal_needs(const Clause& c) const {
+    VarInfo vi = lang_.info(c);
+    uint32_t need = 0;
+    if (lang_.datalog)
+      for (int x = 0; x < lang_.head_arity; ++x)
+        if (vi.occ[x] == 0) need |= 1u << x;
+    if (!lang_.singletons_ok)
+      for (int x = lang_.head_arity; x < c.nvars; ++x)
+        if (vi.occ[x] < 2) need |= 1u << x;
+    return need;
   }
 
   /// Whether open clause `n` may entail every positive example. Its test may have stopped early
@@ -684,7 +722,7 @@ class Search {
       for (Node& m : next.nodes) {
         if (limited()) return;
         if (!recursive) add_base(pool, m);
-        else if (s > pool.built || !pool.ids.count(hash_key(lang_.canonical_key(m.c)))) add_rec(pool, m);
+        else add_rec(pool, m, partial);
       }
       // Immediate generalisations within the pool.
       for (size_t id = first; id < pool.items.size(); ++id) {
@@ -748,26 +786,57 @@ class Search {
     pool.items.push_back(std::move(pc));
   }
 
-  void add_rec(Pool& pool, Node& m) {
+  // Recursive clauses valid as clause 1 or 2 join the pool. Positives a clause can add to any
+  // program are among those its body without the recursive call covers (its reach). When that
+  // is none, no specialisation of the clause adds any either: it is not extended (m.closed).
+  // `lazy` (a partial level, whose clauses are not extended): the reach is found when a program
+  // needs it (most are never tried).
+  void add_rec(Pool& pool, Node& m, bool lazy) {
     if (!lang_.is_recursive(m.c)) return;
+    Key key = hash_key(lang_.canonical_key(m.c));
+    auto known = pool.ids.find(key);
+    if (known != pool.ids.end()) {
+      // Added by a partial level, now generated whole.
+      if (!lazy && reach(pool.items[size_t(known->second)]).empty()) m.closed = true;
+      return;
+    }
     PoolClause pc;
     pc.valid1 = lang_.valid(m.c, 1);
     pc.valid2 = lang_.valid(m.c, 2);
     pc.c = m.c;
     pc.size = m.c.size();
-    // Positives the clause can add to any program are among those its body without the
-    // recursive call covers. When that is none, no specialisation of the clause adds any
-    // either: it is not extended (m.closed).
+    if (!pc.valid1 && !pc.valid2) {
+      // An invalid clause is not tested for this (its body may leave inputs unbound and run
+      // long); it stays open unless a test already showed its reach empty.
+      if (!lazy) {
+        auto it = reach_cache_.find(lang_.canonical_key(rest_of(m.c)));
+        if (it != reach_cache_.end() && it->second.empty()) m.closed = true;
+      }
+      return;
+    }
+    if (!lazy && reach(pc).empty()) {
+      m.closed = true;
+      return;
+    }
+    pool.ids.emplace(key, int(pool.items.size()));
+    pool.items.push_back(std::move(pc));
+  }
+
+  /// A recursive clause without its recursive call.
+  Clause rest_of(const Clause& c) const {
     size_t ri = 0;
-    for (size_t i = 0; i < m.c.body.size(); ++i)
-      if (lang_.preds[m.c.body[i].pred].is_head) ri = i;
-    Clause rest = lang_.without(m.c, ri);
+    for (size_t i = 0; i < c.body.size(); ++i)
+      if (lang_.preds[c.body[i].pred].is_head) ri = i;
+    return lang_.without(c, ri);
+  }
+
+  /// The reach of a pool's recursive clause (see add_rec), tested once per body.
+  const IdSet& reach(PoolClause& pc) {
+    if (pc.reach_known) return pc.reach;
+    Clause rest = rest_of(pc.c);
     std::string rk = lang_.canonical_key(rest);
     auto it = reach_cache_.find(rk);
     if (it == reach_cache_.end()) {
-      // An invalid clause is not tested for this (its body may leave inputs unbound and run
-      // long); it stays open unless a test already showed its reach empty.
-      if (!pc.valid1 && !pc.valid2) return;
       ++res_.stats.tested;
       tester_.load({&rest});
       Probe pp = probe(true, all_ids(npos_));
@@ -775,13 +844,8 @@ class Search {
       it = reach_cache_.emplace(rk, pp.upper()).first;
     }
     pc.reach = it->second;
-    if (pc.reach.empty()) {
-      m.closed = true;
-      return;
-    }
-    if (!pc.valid1 && !pc.valid2) return;
-    pool.ids.emplace(hash_key(lang_.canonical_key(pc.c)), int(pool.items.size()));
-    pool.items.push_back(std::move(pc));
+    pc.reach_known = true;
+    return pc.reach;
   }
 
   /// The ids of the pool clauses of one size (pools grow by size).
@@ -819,6 +883,7 @@ class Search {
   void check_pair(int b, int r) {
     uint64_t key = pair_key(b, r);
     if (pairs_.count(key)) return;
+    reach(recs_.items[size_t(r)]);
     const PoolClause& B = bases_.items[b];
     const PoolClause& R = recs_.items[r];
     PairState st;
@@ -856,13 +921,25 @@ class Search {
     ++res_.stats.tested;
     ++res_.stats.generated;
     tester_.load({&B.c, &R.c});
-    Probe np = opts_.noisy ? probe(false, st.nu) : probe(false, st.nu, first_covered);
+    // Negatives up to the first entailed, or the first cut off by the quick bound: a recursive
+    // program that runs that long on one negative mostly does on all (increment(B,D),f(A,D,C)
+    // with no base case reached), and the rest counts as cut off too (not covered unless the
+    // program proves a positive its base does not; then settle() decides them with the full bound).
+    Probe np = opts_.noisy ? probe(false, st.nu)
+                           : probe(false, st.nu, [](uint32_t, Outcome o) { return o != Outcome::no; });
     bool consistent = np.cov.empty();
     const IdSet& bpc = B.pc;
     auto beyond = [&](uint32_t i) { return !std::binary_search(bpc.begin(), bpc.end(), i); };
-    Probe pp = consistent || opts_.noisy
-                   ? probe(true, st.pu)
-                   : probe(true, st.pu, [&](uint32_t i, Outcome o) { return o != Outcome::no && beyond(i); });
+    // Positives (smallest first): all of them for a consistent program, unless one is cut off by
+    // the quick bound before the program proved any its base does not (as with the negatives:
+    // it then runs as long on the rest).
+    bool added = false;
+    Probe pp = opts_.noisy ? probe(true, st.pu)
+               : consistent ? probe(true, st.pu, [&](uint32_t i, Outcome o) {
+                   added |= o == Outcome::yes && beyond(i);
+                   return o == Outcome::unknown && !added;
+                 })
+                            : probe(true, st.pu, [&](uint32_t i, Outcome o) { return o != Outcome::no && beyond(i); });
     // Examples cut off by the quick step bound are decided with the full one only for a program
     // that may be a candidate: one that proves, within the quick bound, a positive its base
     // clause does not (a program that loops on every example is not retested).

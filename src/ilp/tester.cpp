@@ -195,9 +195,17 @@ Ast clause_ast(const Lang& lang_, const Clause& c, bool ground_head) {
     lits.push_back(atom(lang_.preds[l.pred].name, std::move(args)));
   }
   if (lits.empty()) return head;
+  // Arguments are moved in (an initializer list would copy the whole body at every level).
+  auto pair = [](const char* op, Ast a, Ast b) {
+    std::vector<Ast> args;
+    args.reserve(2);
+    args.push_back(std::move(a));
+    args.push_back(std::move(b));
+    return Ast::compound(op, std::move(args));
+  };
   Ast body = std::move(lits.back());
-  for (size_t i = lits.size() - 1; i-- > 0;) body = Ast::compound(",", {std::move(lits[i]), std::move(body)});
-  return Ast::compound(":-", {std::move(head), std::move(body)});
+  for (size_t i = lits.size() - 1; i-- > 0;) body = pair(",", std::move(lits[i]), std::move(body));
+  return pair(":-", std::move(head), std::move(body));
 }
 
 std::string Tester::clause_text(const Clause& c) const {

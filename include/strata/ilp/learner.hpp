@@ -83,8 +83,9 @@ struct LearnOptions {
   uint64_t max_tested = 0;     ///< hypotheses tested; 0: no limit
   /// Inference steps of one example test; beyond it the example is not covered. A program with a
   /// recursive clause is first tested with a tenth of it (at least 1000); it is a candidate
-  /// solution only if it proves, within that, some positive its base clauses do not, and its
-  /// candidates' examples are then decided with the full bound.
+  /// solution only if it proves, within that, some positive its base clauses do not, before the
+  /// first example (smallest first) that the smaller bound cuts off — the rest then count as cut
+  /// off too — and its candidates' examples are then decided with the full bound.
   uint64_t max_steps = 20000;
   uint64_t max_depth = 2000;   ///< proof depth of one example test, likewise
   /// Memory for the clauses the search holds and their coverage bounds, estimated, in MiB
