@@ -153,12 +153,14 @@ struct PlanOptions {
   double timeout_s = 60;                 ///< wall time of one search
   size_t max_candidates = 200'000;       ///< candidate towers per height (PlanError "max_candidates")
   uint64_t max_steps = 200'000'000;      ///< inference steps of candidate generation and grounding
-  /// How candidates are ground: "lineage" (the crisp engine runs a meta-interpreter that
-  /// collects each proof's probabilistic choices, with negation of ground goals as the negated
-  /// disjunction of their proofs; no tabling, so programs with cycles hit max_steps), "problog"
-  /// (the ProbLog layer's tabled grounder: any ProbLog program, slower), or "auto": lineage,
-  /// and problog when the program has what lineage does not take (probabilistic clauses,
-  /// query/evidence, if-then-else, call/N, findall over uncertain goals, a step limit).
+  /// How candidates are ground: "lineage" (the program is compiled so that each clause threads
+  /// the list of probabilistic choices its proof uses, and the crisp engine runs it: negation of
+  /// a ground goal is the negated disjunction of its proofs; ground calls of rule predicates are
+  /// memoised, tabled for recursive predicates, so cycles through ground calls terminate, while
+  /// cycles through non-ground calls hit max_steps), "problog" (the ProbLog layer's tabled
+  /// grounder: any ProbLog program, slower), or "auto": lineage, and problog when the program
+  /// has what lineage does not take (probabilistic clauses, query/evidence, if-then-else,
+  /// call/N, findall over uncertain goals, a step limit).
   std::string grounding = "auto";
   // The objective's vocabulary (objective.pl) and the stage atoms reported. In the templates,
   // %T is a tower (list text), %H its height, %S the site list, %R the site list reversed.
