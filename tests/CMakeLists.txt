@@ -37,6 +37,11 @@ if(TARGET strata_plan AND TARGET strata_perception AND TARGET strata_domain)
   add_dependencies(robustness_check strata)
   add_test(NAME cli.robustness COMMAND robustness_check $<TARGET_FILE:strata> ${CMAKE_CURRENT_BINARY_DIR}/robustness-test)
   set_tests_properties(cli.robustness PROPERTIES TIMEOUT 600)
+  add_executable(batch_check cli/batch_check.cpp)
+  target_link_libraries(batch_check PRIVATE nlohmann_json::nlohmann_json)
+  add_dependencies(batch_check strata)
+  add_test(NAME cli.batch COMMAND batch_check $<TARGET_FILE:strata> ${CMAKE_CURRENT_BINARY_DIR}/batch-test)
+  set_tests_properties(cli.batch PROPERTIES TIMEOUT 600)
 endif()
 
 # find_package(strata) works after cmake --install.
