@@ -93,9 +93,9 @@ class Lang {
 
   /// Calls emit(lit) for every literal that may extend `c` (see the header comment). `clause_index`
   /// is Popper's clause index for bans (0 non-recursive/base, >= 1 recursive); `allow_rec` lets
-  /// the recursive call be added.
+  /// the recursive call be added; `calls` < 0 lists the recursive call alone, > 0 all but it.
   template <class F>
-  void refine(const Clause& c, int clause_index, bool allow_rec, F&& emit) const;
+  void refine(const Clause& c, int clause_index, bool allow_rec, F&& emit, int calls = 0) const;
 
   /// True when `c` may be a clause of a program (clause index as for refine()).
   bool valid(const Clause& c, int clause_index) const;
@@ -125,13 +125,14 @@ class Lang {
 };
 
 template <class F>
-void Lang::refine(const Clause& c, int clause_index, bool allow_rec, F&& emit) const {
+void Lang::refine(const Clause& c, int clause_index, bool allow_rec, F&& emit, int calls) const {
   if (int(c.body.size()) >= max_body) return;
   VarInfo vi = info(c);
   Lit lit;
   for (size_t pi = 0; pi < preds.size(); ++pi) {
     const LPred& p = preds[pi];
     if (p.is_head && (!allow_rec || vi.rec_lits > 0)) continue;
+    if ((calls < 0 && !p.is_head) || (calls > 0 && p.is_head)) continue;
     lit.pred = uint16_t(pi);
     lit.arity = uint8_t(p.arity);
     // Depth-first over argument positions: an existing variable, or the next new one.

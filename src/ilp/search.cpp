@@ -100,6 +100,7 @@ struct PoolClause {
   IdSet pc;               ///< bases: positives proved covered alone
   IdSet reach;            ///< bases: positives possibly covered alone; recursive: by the clause without its call
   bool reach_known = false;  ///< recursive clauses: reach was computed (see Search::reach)
+  bool gens_known = false;   ///< gens was computed (see Search::find_gens)
   bool valid1 = false, valid2 = false;  ///< recursive clauses: valid as clause 1 / clause 2 (bans)
 };
 
@@ -110,6 +111,8 @@ struct Pool {
   bool exhausted = false;
   int built = 1;     ///< every pool clause of size <= built is in items
   int complete = 1;  ///< the size of the frontier's clauses (built, or built - 1 after a partial level)
+  Level partial;     ///< recursive pools: the clauses of size built, when complete < built
+  std::vector<uint64_t> partial_order;  ///< their order keys (see grow_pool)
 };
 
 struct PairState {
@@ -688,18 +691,31 @@ class Search {
         break;
       }
       // The last level asked for is generated only as far as the pool needs it: its recursive
-      // clauses. Its non-recursive clauses, the prefixes of larger recursive clauses, are
-      // generated when a larger level is asked for (most searches end before).
+      // clauses. Its non-recursive clauses, the prefixes of larger recursive clauses, are added
+      // when a larger level is asked for (most searches end before).
       bool partial = recursive && s == upto;
+      bool completing = recursive && s <= pool.built;  // pool.partial holds the rest of level s
       Level next;
+      size_t reused = 0;
+      // With the two passes over a level, (parent, pass, emission) orders its clauses as one
+      // pass would have (the recursive call is the last predicate), so that the next level and
+      // the pairs come in the same order.
+      std::vector<uint64_t> order;
+      if (completing) {
+        next = std::move(pool.partial);
+        order = std::move(pool.partial_order);
+        pool.partial = Level();
+        reused = next.nodes.size();
+      }
       next.size = s;
-      for (Node& n : pool.frontier.nodes) {
+      for (uint32_t pi = 0; pi < pool.frontier.nodes.size(); ++pi) {
+        Node& n = pool.frontier.nodes[pi];
         if (n.closed) continue;
-        bool rec_parent = partial && lang_.is_recursive(n.c);
+        bool rec_parent = lang_.is_recursive(n.c);
+        if (completing && rec_parent) continue;  // its extensions are all in the partial level
         // Recursive clauses are checked against the bans of their clause index when complete.
         lang_.refine(n.c, recursive ? -1 : 0, recursive, [&](const Lit& l) {
           if (stop_ || tick()) return;
-          if (partial && !rec_parent && !lang_.preds[l.pred].is_head) return;
           Clause ch = extend(n.c, l);
           if (lang_.dead(ch, 0)) return;
           std::string key = lang_.canonical_key(ch);
@@ -714,30 +730,36 @@ class Search {
           m.c = std::move(ch);
           if (!recursive) m.nu = n.nu;
           next.nodes.push_back(std::move(m));
+          if (partial || completing) order.push_back((uint64_t(pi) << 32) | (partial ? 1u << 31 : 0) | uint32_t(order.size()));
           ++nodes_in_memory_;
-        });
+        }, rec_parent ? 0 : partial ? -1 : completing ? 1 : 0);
         if (limited()) return;
       }
       size_t first = pool.items.size();
-      for (Node& m : next.nodes) {
+      for (size_t k = 0; k < next.nodes.size(); ++k) {
         if (limited()) return;
-        if (!recursive) add_base(pool, m);
-        else add_rec(pool, m, partial);
+        if (!recursive) add_base(pool, next.nodes[k]);
+        else add_rec(pool, next.nodes[k], partial, k < reused);
       }
-      // Immediate generalisations within the pool.
-      for (size_t id = first; id < pool.items.size(); ++id) {
-        PoolClause& pc = pool.items[id];
-        for (size_t i = 0; i < pc.c.body.size(); ++i) {
-          if (recursive && lang_.preds[pc.c.body[i].pred].is_head) continue;
-          if (pc.c.body.size() < 2) continue;
-          auto g = pool.ids.find(hash_key(lang_.canonical_key(lang_.without(pc.c, i))));
-          if (g != pool.ids.end()) pc.gens.push_back(g->second);
-        }
-      }
+      // Immediate generalisations within the pool (of recursive clauses: when a pair needs them).
+      if (!recursive)
+        for (size_t id = first; id < pool.items.size(); ++id) find_gens(pool, pool.items[id]);
       pool.built = std::max(pool.built, s);
       if (partial) {
-        nodes_in_memory_ -= next.nodes.size();
+        pool.partial = std::move(next);
+        pool.partial_order = std::move(order);
         break;
+      }
+      if (completing) {
+        std::vector<uint32_t> perm(next.nodes.size());
+        for (uint32_t k = 0; k < perm.size(); ++k) perm[k] = k;
+        std::sort(perm.begin(), perm.end(), [&](uint32_t a, uint32_t b) { return order[a] < order[b]; });
+        std::vector<Node> sorted;
+        sorted.reserve(perm.size());
+        for (uint32_t k : perm) sorted.push_back(std::move(next.nodes[k]));
+        next.nodes = std::move(sorted);
+        next.index.clear();
+        for (uint32_t k = 0; k < next.nodes.size(); ++k) next.index.emplace(hash_key(lang_.canonical_key(next.nodes[k].c)), k);
       }
       if (next.nodes.empty()) pool.exhausted = true;
       nodes_in_memory_ -= pool.frontier.nodes.size();
@@ -790,11 +812,11 @@ class Search {
   // program are among those its body without the recursive call covers (its reach). When that
   // is none, no specialisation of the clause adds any either: it is not extended (m.closed).
   // `lazy` (a partial level, whose clauses are not extended): the reach is found when a program
-  // needs it (most are never tried).
-  void add_rec(Pool& pool, Node& m, bool lazy) {
+  // needs it (most are never tried). `maybe_known`: the level was built partially before.
+  void add_rec(Pool& pool, Node& m, bool lazy, bool maybe_known) {
     if (!lang_.is_recursive(m.c)) return;
     Key key = hash_key(lang_.canonical_key(m.c));
-    auto known = pool.ids.find(key);
+    auto known = maybe_known ? pool.ids.find(key) : pool.ids.end();
     if (known != pool.ids.end()) {
       // Added by a partial level, now generated whole.
       if (!lazy && reach(pool.items[size_t(known->second)]).empty()) m.closed = true;
@@ -820,6 +842,18 @@ class Search {
     }
     pool.ids.emplace(key, int(pool.items.size()));
     pool.items.push_back(std::move(pc));
+  }
+
+  /// Sets pc.gens: the pool ids of pc's immediate generalisations (one body literal fewer, the
+  /// recursive call kept).
+  void find_gens(Pool& pool, PoolClause& pc) {
+    pc.gens_known = true;
+    if (pc.c.body.size() < 2) return;
+    for (size_t i = 0; i < pc.c.body.size(); ++i) {
+      if (lang_.preds[pc.c.body[i].pred].is_head) continue;
+      auto g = pool.ids.find(hash_key(lang_.canonical_key(lang_.without(pc.c, i))));
+      if (g != pool.ids.end()) pc.gens.push_back(g->second);
+    }
   }
 
   /// A recursive clause without its recursive call.
@@ -884,6 +918,7 @@ class Search {
     uint64_t key = pair_key(b, r);
     if (pairs_.count(key)) return;
     reach(recs_.items[size_t(r)]);
+    if (!recs_.items[size_t(r)].gens_known) find_gens(recs_, recs_.items[size_t(r)]);
     const PoolClause& B = bases_.items[b];
     const PoolClause& R = recs_.items[r];
     PairState st;
