@@ -261,6 +261,19 @@ FaceFeatures face_features(const FacePatch& face, const World& world) {
   // the face's own brightness (stone and wood scale the colour).
   auto lg = [](double x) { return std::log(x + 1e-3); };
   const double sd = std::sqrt(spread / npx);
+  // A robust spread: the median colour distance from the region's median grey pixel's colour,
+  // which a thin strip of something else (an occluder beside the tag) does not move.
+  double mad = 0;
+  {
+    std::vector<double> dist;
+    for (int y = 0; y < s; ++y)
+      for (int x = 0; x < s; ++x)
+        if (at(x, y)) dist.push_back(cv::norm(px(x, y) - rm));
+    if (!dist.empty()) {
+      std::nth_element(dist.begin(), dist.begin() + long(dist.size() / 2), dist.end());
+      mad = dist[dist.size() / 2];
+    }
+  }
   out.f[1] = {lg(sd / contrast),
               lg(sd / (cv::norm(rm) + 0.05 * contrast)),
               lg(nhf ? hf / nhf / contrast : 0),
@@ -273,7 +286,8 @@ FaceFeatures face_features(const FacePatch& face, const World& world) {
               sat / npx,
               (bright / npx - face.black) / contrast,
               lg(highlight),
-              face.blockiness};
+              face.blockiness,
+              lg(mad / contrast)};
   for (double c : out.f[0]) out.f[1].push_back(c);
   // Shape: how much each corner differs from the middle of the same edge (the same distance from
   // the border, so edge darkening and texture cancel): high where the background shows.
@@ -302,7 +316,7 @@ FaceFeatures face_features(const FacePatch& face, const World& world) {
   // noise or blur are not a shift of its clean ones): their products with the noise and the
   // quality, and the squares of spread, fine-scale energy and noise.
   {
-    const std::vector<double> tex(out.f[1].begin(), out.f[1].begin() + 13);
+    const std::vector<double> tex(out.f[1].begin(), out.f[1].begin() + 14);
     const double mods[4] = {tex[3], tex[12], out.quality[0], out.quality[1]};
     out.f[1].push_back(out.quality[0]);
     out.f[1].push_back(out.quality[1]);

@@ -164,7 +164,8 @@ json model_json(const NaiveBayesClassifier::Model& m) {
 }
 
 // The multinomial logistic model of one attribute on faces `x` (feature vectors) with labels `y`
-// (Ceres, L-BFGS): features standardised by their mean and standard deviation, a ridge of 1e-3.
+// (Ceres, L-BFGS): features standardised by their mean and standard deviation, a ridge of 1e-4
+// (held-out NLL: 0.146 at 1e-3, 0.126 at 1e-4, 0.136 at 1e-5 with the default sets).
 void fit_logistic(NaiveBayesClassifier::Model& m, const std::vector<std::vector<double>>& x, const std::vector<int>& y) {
   if (x.empty()) return;
   const size_t D = x[0].size(), K = m.labels.size();
@@ -182,7 +183,7 @@ void fit_logistic(NaiveBayesClassifier::Model& m, const std::vector<std::vector<
     xs.push_back(std::move(z));
   }
   std::vector<double> w(K * (D + 1), 0.0);
-  minimize(new SoftmaxNll(std::move(xs), y, int(K), 1e-3), w.data(), 2000);
+  minimize(new SoftmaxNll(std::move(xs), y, int(K), 1e-4), w.data(), 2000);
   m.weights.assign(K, std::vector<double>(D + 1));
   for (size_t k = 0; k < K; ++k)
     for (size_t d = 0; d <= D; ++d) m.weights[k][d] = w[k * (D + 1) + d];
