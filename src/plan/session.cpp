@@ -273,8 +273,15 @@ struct LineageCompiler {
     }
     logic::Ast all = logic::Ast::compound("findall", {f, with("$l:" + name, g, {logic::Ast::atom("[]"), f}), fs});
     if (recursive) {
+      // Each proof as the sorted set of its choices, and the set of those: a proof around a cycle
+      // repeats choices a shorter one has, so the sets, unlike the proofs, are finitely many and
+      // the table reaches its fixpoint.
       w.directives.push_back(logic::Ast::compound("table", {ind("$la:", 1)}));
-      w.clauses.push_back(logic::Ast::compound(":-", {with("$la:" + name, g, {fs}), std::move(all)}));
+      logic::Ast st = logic::Ast::var("S"), fs0 = logic::Ast::var("Fs0");
+      logic::Ast sets = logic::Ast::compound(
+          "findall", {st, conj(with("$l:" + name, g, {logic::Ast::atom("[]"), f}), logic::Ast::compound("sort", {f, st})), fs0});
+      w.clauses.push_back(logic::Ast::compound(
+          ":-", {with("$la:" + name, g, {fs}), conj(std::move(sets), logic::Ast::compound("sort", {fs0, fs}))}));
     } else {
       w.directives.push_back(logic::Ast::compound("dynamic", {ind("$lmk:", 0)}));
       w.directives.push_back(logic::Ast::compound("dynamic", {ind("$lmd:", 1)}));
@@ -821,7 +828,7 @@ void Session::Impl::ground_lineage(Structure& s, const std::vector<logic::Weight
   std::set<std::pair<std::string, size_t>> rules;  // predicates with a clause that has a body
   std::set<std::pair<std::string, size_t>> recursive;
   std::map<std::pair<std::string, size_t>, std::set<std::pair<std::string, size_t>>> reach;  // callees, transitively
-  LineageCompiler lc{preds, rules, recursive};
+  LineageCompiler lc{preds, rules, recursive, {}, {}};
   try {
     for (const auto& [h, b] : lclauses)
       if (!b.is_atom("true")) rules.insert({h.name, h.arity()});

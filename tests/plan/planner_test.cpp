@@ -405,3 +405,42 @@ TEST(Planner, LineageAndProbLogGroundingAgree) {
   lo.grounding = "lineage";
   EXPECT_THROW(plan(rules() + "0.9::lit.\n", s.atoms, s.groups, lo), PlanError);
 }
+
+// Rules with a cycle through ground calls (a site reaches the anchor over uncertain links, which
+// go both ways) and a recursive predicate called on many towers: the compiled lineage (tabled
+// there) gives the ProbLog grounder's plans and stage probabilities.
+TEST(Planner, LineageOfCyclicRulesEqualsProbLogGrounding) {
+  std::string prog = rules();
+  const std::string old = "anchor_neighbour(S) :- adj_h(S,A), goal_anchor(A).\n"
+                          "anchor_neighbour(S) :- adj_v(S,A), goal_anchor(A).\n";
+  size_t at = prog.find(old);
+  ASSERT_NE(at, std::string::npos);
+  prog.replace(at, old.size(),
+               "anchor_neighbour(S) :- goal_anchor(A), S \\== A, reaches(S,A).\n"
+               "reaches(X,Y) :- link(X,Y).\n"
+               "reaches(X,Y) :- link(X,Z), reaches(Z,Y).\n");
+  std::mt19937 rng(29);
+  Scene s = scene(0.9, 0.8, 0.9, &rng);
+  const std::vector<std::pair<std::string, double>> links = {
+      {"link(s21,s22)", 0.8}, {"link(s22,s21)", 0.7}, {"link(s23,s21)", 0.9}, {"link(s21,s23)", 0.6},
+      {"link(s12,s23)", 0.5}, {"link(s23,s12)", 0.5}, {"link(s32,s22)", 0.3}, {"link(s22,s32)", 0.95}};
+  for (const auto& [a, p] : links) s.atoms.push_back({a, p});
+  PlanOptions lo, po;
+  lo.grounding = "lineage";
+  po.grounding = "problog";
+  Result a = plan(prog, s.atoms, s.groups, lo);
+  Result b = plan(prog, s.atoms, s.groups, po);
+  ASSERT_EQ(a.stats.grounding, "lineage") << a.stats.fallback;
+  ASSERT_TRUE(a.best && b.best) << a.reason << " / " << b.reason;
+  EXPECT_NEAR(a.best->probability, b.best->probability, 1e-12);
+  ASSERT_EQ(a.alternatives.size(), b.alternatives.size());
+  for (size_t i = 0; i < a.alternatives.size(); ++i)
+    EXPECT_NEAR(a.alternatives[i].probability, b.alternatives[i].probability, 1e-12) << i;
+  std::map<std::string, double> sb;
+  for (const auto& x : b.stages.sites) sb[x.atom] = x.p;
+  ASSERT_FALSE(a.stages.sites.empty());
+  for (const auto& x : a.stages.sites) {
+    ASSERT_TRUE(sb.count(x.atom)) << x.atom;
+    EXPECT_NEAR(x.p, sb[x.atom], 1e-12) << x.atom;
+  }
+}
