@@ -610,14 +610,21 @@ bool bi_code_type(Machine& m, Cell* a) {
 }
 
 // --- lists
-bool bi_length(Machine& m, Cell* a) {
-  // proper list, or partial list with a bound length; the library enumerates otherwise
-  Cell l = deref(a[0]);
-  int64_t n = 0;
+// The cells of list `l`: how many, and the tail after them (not a list cell).
+Cell list_skeleton(Cell l, int64_t& n) {
+  l = deref(l);
+  n = 0;
   while (tag_of(l) == TAG_LST) {
     ++n;
     l = deref(ptr_of(l)[1]);
   }
+  return l;
+}
+
+bool bi_length(Machine& m, Cell* a) {
+  // proper list, or partial list with a bound length; the library enumerates otherwise
+  int64_t n = 0;
+  Cell l = list_skeleton(a[0], n);
   if (tag_of(l) == TAG_ATM && atom_of(l) == A_NIL) return m.unify(a[1], mk_int(n));
   if (tag_of(l) != TAG_REF) return false;
   Cell len = deref(a[1]);
@@ -633,12 +640,8 @@ bool bi_length(Machine& m, Cell* a) {
 
 // '$list_skel'(L, K, T): L is K list cells ending in T (not a list cell).
 bool bi_list_skel(Machine& m, Cell* a) {
-  Cell l = deref(a[0]);
   int64_t n = 0;
-  while (tag_of(l) == TAG_LST) {
-    ++n;
-    l = deref(ptr_of(l)[1]);
-  }
+  Cell l = list_skeleton(a[0], n);
   return m.unify(a[1], mk_int(n)) && m.unify(a[2], l);
 }
 
