@@ -113,6 +113,7 @@ struct Pool {
   int complete = 1;  ///< the size of the frontier's clauses (built, or built - 1 after a partial level)
   Level partial;     ///< recursive pools: the clauses of size built, when complete < built
   std::vector<uint64_t> partial_order;  ///< their order keys (see grow_pool)
+  std::vector<Key> partial_keys;        ///< and canonical keys
 };
 
 struct PairState {
@@ -701,9 +702,11 @@ class Search {
       // pass would have (the recursive call is the last predicate), so that the next level and
       // the pairs come in the same order.
       std::vector<uint64_t> order;
+      std::vector<Key> keys;
       if (completing) {
         next = std::move(pool.partial);
         order = std::move(pool.partial_order);
+        keys = std::move(pool.partial_keys);
         pool.partial = Level();
         reused = next.nodes.size();
       }
@@ -730,7 +733,10 @@ class Search {
           m.c = std::move(ch);
           if (!recursive) m.nu = n.nu;
           next.nodes.push_back(std::move(m));
-          if (partial || completing) order.push_back((uint64_t(pi) << 32) | (partial ? 1u << 31 : 0) | uint32_t(order.size()));
+          if (partial || completing) {
+            order.push_back((uint64_t(pi) << 32) | (partial ? 1u << 31 : 0) | uint32_t(order.size()));
+            keys.push_back(it->first);
+          }
           ++nodes_in_memory_;
         }, rec_parent ? 0 : partial ? -1 : completing ? 1 : 0);
         if (limited()) return;
@@ -748,6 +754,7 @@ class Search {
       if (partial) {
         pool.partial = std::move(next);
         pool.partial_order = std::move(order);
+        pool.partial_keys = std::move(keys);
         break;
       }
       if (completing) {
@@ -759,7 +766,7 @@ class Search {
         for (uint32_t k : perm) sorted.push_back(std::move(next.nodes[k]));
         next.nodes = std::move(sorted);
         next.index.clear();
-        for (uint32_t k = 0; k < next.nodes.size(); ++k) next.index.emplace(hash_key(lang_.canonical_key(next.nodes[k].c)), k);
+        for (uint32_t k = 0; k < perm.size(); ++k) next.index.emplace(keys[perm[k]], k);
       }
       if (next.nodes.empty()) pool.exhausted = true;
       nodes_in_memory_ -= pool.frontier.nodes.size();
@@ -815,8 +822,7 @@ class Search {
   // needs it (most are never tried). `maybe_known`: the level was built partially before.
   void add_rec(Pool& pool, Node& m, bool lazy, bool maybe_known) {
     if (!lang_.is_recursive(m.c)) return;
-    Key key = hash_key(lang_.canonical_key(m.c));
-    auto known = maybe_known ? pool.ids.find(key) : pool.ids.end();
+    auto known = maybe_known ? pool.ids.find(hash_key(lang_.canonical_key(m.c))) : pool.ids.end();
     if (known != pool.ids.end()) {
       // Added by a partial level, now generated whole.
       if (!lazy && reach(pool.items[size_t(known->second)]).empty()) m.closed = true;
@@ -840,7 +846,7 @@ class Search {
       m.closed = true;
       return;
     }
-    pool.ids.emplace(key, int(pool.items.size()));
+    pool.ids.emplace(hash_key(lang_.canonical_key(pc.c)), int(pool.items.size()));
     pool.items.push_back(std::move(pc));
   }
 
