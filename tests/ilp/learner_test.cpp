@@ -382,6 +382,33 @@ TEST(Recursion, LearnsLastOfAList) {
   EXPECT_EQ(eng.answers("last([p,q,r],X)"), std::vector<std::string>{"last([p,q,r],r)"});
 }
 
+TEST(Recursion, LoopingRecursiveClausesDoNotHideTheSolution) {
+  // dropk: recursive clauses such as f(A,B,C):-increment(B,D),f(A,D,C) run every example to the
+  // quick step bound; their pairs stop at the first example cut off, and the optimal program is
+  // still found and proved optimal.
+  std::string bk =
+      "tail([_|T],T). head([H|_],H). increment(A,B):-succ(A,B). decrement(A,B):-succ(B,A).\n"
+      "one(1). zero(0). geq(A,B):-A>=B.\n";
+  std::string bias =
+      "head_pred(f,3). body_pred(head,2). body_pred(tail,2). body_pred(increment,2). body_pred(decrement,2).\n"
+      "body_pred(geq,2). body_pred(one,1). body_pred(zero,1). enable_recursion.\n"
+      "type(f,(list,element,list)). type(head,(list,element)). type(tail,(list,list)).\n"
+      "type(increment,(element,element)). type(decrement,(element,element)). type(geq,(element,element)).\n"
+      "type(one,(element,)). type(zero,(element,)).\n"
+      "direction(f,(in,in,out)). direction(head,(in,out)). direction(tail,(in,out)).\n"
+      "direction(increment,(in,out)). direction(decrement,(in,out)). direction(geq,(in,in)).\n"
+      "direction(one,(out,)). direction(zero,(out,)). max_body(4).\n";
+  std::string exs =
+      "pos(f([4,5,6],1,[5,6])). pos(f([4,5,6,7],2,[6,7])). pos(f([1,2,3,4,5],3,[4,5])). pos(f([9,8],2,[])).\n"
+      "neg(f([4,5,6],1,[6])). neg(f([4,5,6,7],2,[5,6,7])). neg(f([1,2,3,4,5],3,[5])). neg(f([9,8],1,[])).\n";
+  Task t = make_task(bk, bias, exs);
+  LearnResult r = learn(t);
+  ASSERT_TRUE(r.found) << join(r.program);
+  EXPECT_TRUE(r.complete_search);
+  EXPECT_EQ(r.train.fn + r.train.fp, 0u) << join(r.program);
+  EXPECT_EQ(r.size, 7) << join(r.program);
+}
+
 TEST(Recursion, TowerFromAsInTheBlockWorld) {
   // tower_from/2 of issue #4: a recursive program over lists whose clauses have 4 and 5 body
   // literals, the second with the recursive call last.
