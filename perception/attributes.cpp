@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
+#include <utility>
 
 #include <opencv2/imgproc.hpp>
 
@@ -33,23 +35,26 @@ std::vector<double> softmax(const std::vector<double>& s, double temperature) {
 namespace {
 // The sensor noise around a face, in grey levels: Immerkaer's estimator (the response to the
 // 3x3 kernel [1 -2 1; -2 4 -2; 1 -2 1], whose gain on white noise is 6) with the median of its
-// magnitude over a band of half a face around the face, outside it (the table is smooth at that
+// magnitude over a band of a face's size around the face, outside it (the table is smooth at that
 // scale, so what remains is the sensor's noise; the median ignores edges). Used to tell a
-// material's fine texture from noise.
-double surround_noise(const cv::Mat& image, const cv::Mat& Htag, const World& world) {
+// material's fine texture from noise. Also the JPEG blockiness over the same window (face
+// included): the log ratio of the mean grey step across the image's 8x8 block boundaries to the
+// mean step elsewhere, over steps of at most 6 grey levels (smooth regions, where the blocks
+// show; edges would drown them): about 0 uncompressed, rising with compression.
+std::pair<double, double> surround_noise(const cv::Mat& image, const cv::Mat& Htag, const World& world) {
   const double h = 0.4 * world.tag_fraction;
   std::vector<cv::Point2f> quad;
   for (auto [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
     cv::Mat p = Htag * (cv::Mat_<double>(3, 1) << (u - world.tag_center[0]) / h, (v - world.tag_center[1]) / h, 1.0);
     const double w = p.at<double>(2);
-    if (!(std::abs(w) > 1e-12)) return 0;
+    if (!(std::abs(w) > 1e-12)) return {0, 0};
     quad.emplace_back(float(p.at<double>(0) / w), float(p.at<double>(1) / w));
   }
   const cv::Rect face = cv::boundingRect(quad);
-  const int m = std::max(3, std::max(face.width, face.height) / 2);
+  const int m = std::max(3, std::max(face.width, face.height));
   const cv::Rect win = cv::Rect(face.x - m, face.y - m, face.width + 2 * m, face.height + 2 * m) &
                        cv::Rect(0, 0, image.cols, image.rows);
-  if (win.width < 3 || win.height < 3) return 0;
+  if (win.width < 3 || win.height < 3) return {0, 0};
   cv::Mat g;
   if (image.type() == CV_8UC3) cv::cvtColor(image(win), g, cv::COLOR_BGR2GRAY);
   else image(win).copyTo(g);
@@ -60,51 +65,38 @@ double surround_noise(const cv::Mat& image, const cv::Mat& Htag, const World& wo
   cv::dilate(inside, inside, cv::Mat(), cv::Point(-1, -1), 1);
   std::vector<float> r;
   r.reserve(size_t(win.area()));
-  for (int y = 1; y + 1 < g.rows; ++y) {
+  for (int y = 1; y + 1 < g.rows; y += 2) {  // every other pixel each way: plenty for a median
     const uint8_t *a = g.ptr<uint8_t>(y - 1), *b = g.ptr<uint8_t>(y), *c = g.ptr<uint8_t>(y + 1);
     const uint8_t* in = inside.ptr<uint8_t>(y);
-    for (int x = 1; x + 1 < g.cols; ++x) {
+    for (int x = 1; x + 1 < g.cols; x += 2) {
       if (in[x]) continue;
       int v = a[x - 1] - 2 * a[x] + a[x + 1] - 2 * b[x - 1] + 4 * b[x] - 2 * b[x + 1] + c[x - 1] - 2 * c[x] + c[x + 1];
       r.push_back(float(std::abs(v)));
     }
   }
-  if (r.size() < 16) return 0;
-  std::nth_element(r.begin(), r.begin() + long(r.size() / 2), r.end());
-  return r[r.size() / 2] / (0.6745 * 6);
-}
-}  // namespace
-
-ImageStats image_stats(const cv::Mat& image) {
-  ImageStats st;
-  if (image.empty()) return st;
-  cv::Mat g;
-  if (image.channels() == 3) cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
-  else if (image.type() == CV_8UC1) g = image;
-  else return st;
-  // Steps of at most 6 grey levels only (smooth regions, where the blocks show; edges would
-  // drown them).
   double on = 0, off = 0, non = 0, noff = 0;
-  auto add = [&](int d, bool boundary) {
+  auto step = [&](int d, bool boundary) {
     d = std::abs(d);
     if (d > 6) return;
     if (boundary) on += d, non += 1;
     else off += d, noff += 1;
   };
   for (int y = 0; y < g.rows; ++y) {
-    const uint8_t* r = g.ptr<uint8_t>(y);
-    const uint8_t* n = y + 1 < g.rows ? g.ptr<uint8_t>(y + 1) : nullptr;
+    const uint8_t* a = g.ptr<uint8_t>(y);
+    const uint8_t* b = y + 1 < g.rows ? g.ptr<uint8_t>(y + 1) : nullptr;
     for (int x = 0; x < g.cols; ++x) {
-      if (x + 1 < g.cols) add(r[x + 1] - r[x], x % 8 == 7);
-      if (n) add(n[x] - r[x], y % 8 == 7);
+      if (x + 1 < g.cols) step(a[x + 1] - a[x], (win.x + x) % 8 == 7);
+      if (b) step(b[x] - a[x], (win.y + y) % 8 == 7);
     }
   }
-  if (non > 0 && noff > 0) st.blockiness = std::log((on / non + 0.01) / (off / noff + 0.01));
-  return st;
+  const double blockiness = non > 0 && noff > 0 ? std::log((on / non + 0.01) / (off / noff + 0.01)) : 0;
+  if (r.size() < 16) return {0, blockiness};
+  std::nth_element(r.begin(), r.begin() + long(r.size() / 2), r.end());
+  return {r[r.size() / 2] / (0.6745 * 6), blockiness};
 }
+}  // namespace
 
-FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& Hd, const World& world, int size,
-                       const ImageStats* stats) {
+FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& Hd, const World& world, int size) {
   cv::Mat H(3, 3, CV_64F);
   for (int i = 0; i < 9; ++i) H.at<double>(i / 3, i % 3) = Hd[size_t(i)];
   const double h = 0.4 * world.tag_fraction;
@@ -135,8 +127,7 @@ FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& Hd, co
     }
   if (nw) f.white = sw / nw;
   if (nb) f.black = sb / nb;
-  f.noise = surround_noise(image, H, world);
-  f.blockiness = (stats ? *stats : image_stats(image)).blockiness;
+  std::tie(f.noise, f.blockiness) = surround_noise(image, H, world);
   return f;
 }
 
@@ -187,8 +178,20 @@ FaceFeatures face_features(const FacePatch& face, const World& world) {
   cv::cvtColor(m, g, cv::COLOR_BGR2GRAY);
   const double cc = world.corner_cut, ct = 1.3 * cc, mg = 0.06;
   enum : uint8_t { kOut = 0, kTop = 1, kSide = 2, kBottom = 3 };
-  std::vector<uint8_t> where(size_t(s * s), kOut);
-  for (int y = 0; y < s; ++y)
+  // The region's layout depends on the patch size and the world's face layout only: computed
+  // once per thread and kept while those stay the same.
+  struct Layout {
+    int s = 0;
+    double cc = -1, tf = -1, tcx = -1, tcy = -1;
+    std::vector<uint8_t> where;
+  };
+  thread_local Layout layout;
+  const bool fresh = layout.s != s || layout.cc != cc || layout.tf != world.tag_fraction ||
+                     layout.tcx != world.tag_center[0] || layout.tcy != world.tag_center[1];
+  if (fresh) layout = Layout{s, cc, world.tag_fraction, world.tag_center[0], world.tag_center[1],
+                             std::vector<uint8_t>(size_t(s * s), kOut)};
+  std::vector<uint8_t>& where = layout.where;
+  for (int y = 0; y < s && fresh; ++y)
     for (int x = 0; x < s; ++x) {
       const double u = (x + 0.5) / s, v = (y + 0.5) / s;
       bool in = u >= mg && u <= 1 - mg && v >= mg && v <= 1 - mg;                // cube

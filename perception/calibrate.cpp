@@ -299,7 +299,6 @@ void label_scene(const World& world, const Catalogue& cat, const RenderedScene& 
   out.scenes += 1;
   out.true_tags += int(scene.blocks.size());
   const std::string noise = noise_to_string(scene.noise);
-  const ImageStats stats = image_stats(image);
   for (const Detection& d : dets) {
     const TrueBlock* match = nullptr;
     for (const TrueBlock& b : scene.blocks) {
@@ -312,7 +311,7 @@ void label_scene(const World& world, const Catalogue& cat, const RenderedScene& 
     if (!match) continue;
     const BlockInfo& info = *cat.find(d.id);
     FaceSample fs;
-    fs.feats = face_features(extract_face(image, d.H, world, 64, &stats), world);
+    fs.feats = face_features(extract_face(image, d.H, world), world);
     fs.label[0] = cat.index_of(0, info.color);
     fs.label[1] = match->distractor ? int(cat.materials.size()) : cat.index_of(1, info.material);
     fs.label[2] = cat.index_of(2, info.shape);

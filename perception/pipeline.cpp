@@ -110,9 +110,12 @@ std::optional<SiteView> site_view(const World& world, const cv::Mat& image, cons
   // Registration: where the camera is what it is believed to be, the site's dark outline lies
   // where its square projects. Points along the four edges (darkest of three offsets around
   // the edge, for a pixel's error) against the table just outside them, where no face covers.
-  cv::Mat grey;
-  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  auto grey_at = [&](int x, int y) {
+    const cv::Vec3b& p = image.at<cv::Vec3b>(y, x);
+    return 0.114 * p[0] + 0.587 * p[1] + 0.299 * p[2];
+  };
   std::vector<std::vector<cv::Point2f>> quads;
+  std::vector<cv::Rect2f> boxes;
   for (const Detection& d : occluders) {
     std::vector<cv::Point2f> q;
     for (auto [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
@@ -121,19 +124,25 @@ std::optional<SiteView> site_view(const World& world, const cv::Mat& image, cons
       if (!(std::abs(w) > 1e-12)) break;
       q.emplace_back(float((d.H[0] * tx + d.H[1] * ty + d.H[2]) / w), float((d.H[3] * tx + d.H[4] * ty + d.H[5]) / w));
     }
-    if (q.size() == 4) quads.push_back(std::move(q));
+    if (q.size() == 4) {
+      boxes.push_back(cv::Rect2f(cv::boundingRect(q)));
+      quads.push_back(std::move(q));
+    }
   }
   auto sample = [&](double x, double y, double& g) {
     double u, v;
     if (!cam.project({x, y, 0}, u, v)) return false;
     u *= sx, v *= sy;
     if (u < 0 || v < 0 || u > image.cols - 2 || v > image.rows - 2) return false;
-    for (const auto& q : quads)
-      if (cv::pointPolygonTest(q, cv::Point2f(float(u), float(v)), false) >= 0) return false;
+    const cv::Point2f pt{float(u), float(v)};
+    for (size_t k = 0; k < quads.size(); ++k)
+      if (pt.x >= boxes[k].x && pt.y >= boxes[k].y && pt.x <= boxes[k].x + boxes[k].width &&
+          pt.y <= boxes[k].y + boxes[k].height && cv::pointPolygonTest(quads[k], pt, false) >= 0)
+        return false;
     const int x0 = int(u), y0 = int(v);
     const double fx = u - x0, fy = v - y0;
-    g = (1 - fy) * ((1 - fx) * grey.at<uint8_t>(y0, x0) + fx * grey.at<uint8_t>(y0, x0 + 1)) +
-        fy * ((1 - fx) * grey.at<uint8_t>(y0 + 1, x0) + fx * grey.at<uint8_t>(y0 + 1, x0 + 1));
+    g = (1 - fy) * ((1 - fx) * grey_at(x0, y0) + fx * grey_at(x0 + 1, y0)) +
+        fy * ((1 - fx) * grey_at(x0, y0 + 1) + fx * grey_at(x0 + 1, y0 + 1));
     return true;
   };
   double line = 0, table = 0;
@@ -182,7 +191,6 @@ SceneResult Perceiver::perceive_detections(const cv::Mat& image, const Camera& c
     throw PerceptionError("", "perceive_detections: one distribution triple per detection is needed");
   SceneResult r;
   const bool classify = dists.empty() && opts_.mode == GroundingMode::perceived && !image.empty() && !cal_.attributes.empty();
-  const ImageStats stats = classify ? image_stats(image) : ImageStats{};
   for (size_t i = 0; i < dets.size(); ++i) {
     Detection& d = dets[i];
     if (!cat_.find(d.id)) continue;
@@ -193,7 +201,7 @@ SceneResult Perceiver::perceive_detections(const cv::Mat& image, const Camera& c
     if (!dists.empty()) {
       pb.attrs = dists[i];
     } else if (classify) {
-      FaceFeatures f = face_features(extract_face(image, d.H, world_, 64, &stats), world_);
+      FaceFeatures f = face_features(extract_face(image, d.H, world_), world_);
       for (int a = 0; a < kAttributes; ++a) pb.attrs[size_t(a)] = cal_.attributes.classify(Attribute(a), f);
     }
     r.blocks.push_back(std::move(pb));

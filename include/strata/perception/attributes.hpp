@@ -41,23 +41,14 @@ struct FacePatch {
   double white = 255, black = 0;  ///< grey levels of the tag's white border and black square
   /// The sensor noise (grey levels, standard deviation) estimated in the image around the face.
   double noise = 0;
-  double blockiness = 0;  ///< ImageStats::blockiness of the image
-};
-
-/// Whole-image statistics the faces' features use, computed once per image.
-struct ImageStats {
-  /// JPEG blockiness: log of the mean grey step (steps of at most 6 levels, smooth regions)
-  /// across the image's 8x8 block boundaries over the mean step elsewhere (about 0 for an
-  /// uncompressed image, rising with compression).
+  /// JPEG blockiness around the face: log of the mean grey step across the image's 8x8 block
+  /// boundaries over the mean step elsewhere (steps of at most 6 levels; about 0 uncompressed).
   double blockiness = 0;
 };
-ImageStats image_stats(const cv::Mat& image);
 
 /// Rectifies the face around a tag with homography `H` (tag coords -> image px). Pixels outside
-/// the image are black. `size` is the patch side in pixels. `stats`: image_stats(image) when the
-/// caller has it (one per image), else computed here.
-FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& H, const World& world, int size = 64,
-                       const ImageStats* stats = nullptr);
+/// the image are black. `size` is the patch side in pixels.
+FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& H, const World& world, int size = 64);
 
 /// Feature vectors per attribute, computed from a face patch.
 struct FaceFeatures {
