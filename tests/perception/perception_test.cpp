@@ -1,3 +1,4 @@
+#include <algorithm>
 // Tests of the perception layer: renderer, detector, attributes, calibration, grounding, CLI.
 #include <gtest/gtest.h>
 
@@ -205,6 +206,65 @@ TEST(Perceiver, DefaultCalibrationGroundsANoiseFreeStateScene) {
       EXPECT_LT(o.p_blocked, 0.5) << o.site;
     }
   }
+}
+
+// The acceptance's noise-free case: every material right and confident (the planner needs all
+// nine towers' blocks), and a free site in full view confidently free.
+TEST(Perceiver, NoiseFreeWorkspaceMaterialsAndFreeSitesAreConfident) {
+  sp::Perceiver perc(kData);
+  for (uint64_t seed : {61, 62, 63}) {
+    sp::SceneSpec spec;
+    auto s = sp::render_scene(perc.world(), perc.catalogue(), spec, seed);
+    auto r = perc.perceive(s.image, s.camera);
+    int checked = 0;
+    for (const sp::PerceivedBlock& b : r.blocks) {
+      const sp::TrueBlock* t = nullptr;
+      for (const sp::TrueBlock& x : s.blocks)
+        if (x.id == b.det.id) t = &x;
+      if (!t || b.p_correct < 0.5) continue;
+      const sp::Distribution& d = b.attrs[size_t(sp::Attribute::material)];
+      const std::string truth = t->distractor ? "none" : perc.catalogue().find(b.det.id)->material;
+      EXPECT_EQ(d.labels[d.argmax()], truth) << "seed " << seed << " b" << b.det.id;
+      if (!t->distractor) EXPECT_GT(d.p[d.argmax()], 0.95) << "seed " << seed << " b" << b.det.id;
+      ++checked;
+    }
+    EXPECT_EQ(checked, 12) << seed;
+    for (const sp::SiteObservation& o : r.sites) {
+      const bool blocked = std::find(s.blocked.begin(), s.blocked.end(), o.site) != s.blocked.end();
+      ASSERT_TRUE(o.seen) << o.site;
+      if (blocked) EXPECT_GT(o.p_blocked, 0.9) << o.site;
+      else EXPECT_LT(o.p_blocked, 0.01) << o.site;
+    }
+  }
+}
+
+// A site hidden behind detected faces is not confidently free, and the visible share and the
+// registration come out as documented.
+TEST(Perceiver, SiteViewMeasuresCoverAndRegistration) {
+  sp::Perceiver perc(kData);
+  sp::SceneSpec spec;
+  auto s = sp::render_scene(perc.world(), perc.catalogue(), spec, 61);
+  auto dets = perc.detector().detect(s.image, s.camera);
+  for (const sp::Site& site : perc.world().sites) {
+    auto v = sp::site_view(perc.world(), s.image, s.camera, site.name, {});
+    ASSERT_TRUE(v) << site.name;
+    EXPECT_DOUBLE_EQ(v->visible, 1.0);
+    EXPECT_GT(v->registered, 0.1) << site.name;  // the outline is where the site projects
+    auto m = sp::site_marker_fraction(perc.world(), s.image, s.camera, site.name);
+    ASSERT_TRUE(m);
+    EXPECT_DOUBLE_EQ(*m, v->marker_fraction);
+  }
+  // Every detected face laid over one site: all of it covered.
+  sp::Detection big = dets.at(0);
+  const sp::Site& s22 = *perc.world().find_site("s22");
+  double u = 0, w = 0;
+  ASSERT_TRUE(s.camera.project({s22.center[0], s22.center[1], 0}, u, w));
+  big.H = {400, 0, u, 0, 400, w, 0, 0, 1};  // a huge face centred on the site
+  auto v = sp::site_view(perc.world(), s.image, s.camera, "s22", {big});
+  ASSERT_TRUE(v);
+  EXPECT_EQ(v->visible, 0.0);
+  const auto& cal = perc.calibration();
+  EXPECT_GT(cal.p_blocked(0, 0, v->registered), 2 * cal.p_blocked(0, 1, 0.3));
 }
 
 TEST(Cli, PerceiveSurvivesBadFiles) {
