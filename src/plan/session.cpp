@@ -134,9 +134,8 @@ const char* const kLineageInterpreter = R"PL(
 // The program compiled for lineage (the interpreter above, partially evaluated): each user
 // predicate p/n becomes '$l:p'(X1..Xn, L0, L), whose clauses thread the list of probabilistic
 // choices a proof uses through their bodies; builtins are called directly. '$lc:p'/n+2 is the
-// call: for a predicate with rules, ground calls with atomic arguments (the subgoals that recur,
-// target_z(b4,z1)) go through the tabled '$la:p'(X1..Xn, Proofs), the others straight to '$l:p'. '$ucall'(p(X..), L0, L, Call)
-// lets the interpreter dispatch a goal it is given at run time.
+// call (memoised for predicates with rules, see wrappers()); '$ucall'(p(X..), L0, L, Call) lets
+// the interpreter dispatch a goal it is given at run time.
 struct LineageCompiler {
   const std::set<std::pair<std::string, size_t>>& user;
   const std::set<std::pair<std::string, size_t>>& tabled;     // user predicates with rules
@@ -209,9 +208,10 @@ struct LineageCompiler {
       // call with a compound argument, goes straight to '$l:p'; a ground atomic call of a
       // predicate with rules to its table; the rest decides when it runs ('$lc:p').
       if (!tabled.count({b.name, b.arity()})) return {with("$l:" + b.name, b, {in, o}), o};
-      // A recursive call (within its component) on ground structures: the sub-structures recur
-      // under many entry calls (tower_from([b2,b3],z2) under every tower ending so), so such
-      // calls are tabled whatever their arguments; the entry calls from outside are not.
+      // A recursive call (within its component) goes through the predicate's table whatever its
+      // arguments (see wrappers()): that ends cycles, and the sub-structures it is called on recur
+      // under many entry calls (tower_from([b2,b3],z2) under every tower ending so). An entry call
+      // from outside goes through '$lc:p', tabled only when its arguments are atomic.
       if (cyclic && cyclic(head_pred, {b.name, b.arity()})) return {with("$lcr:" + b.name, b, {in, o}), o};
       bool atomic = true, compound = false;
       for (const auto& a : b.args) {
@@ -219,13 +219,7 @@ struct LineageCompiler {
         compound = compound || a.kind == K::Compound || (a.kind == K::List && !a.is_nil());
       }
       if (compound) return {with("$l:" + b.name, b, {in, o}), o};
-      if (atomic && !recursive.count({b.name, b.arity()})) return {with("$lca:" + b.name, b, {in, o}), o};
-      if (atomic) {
-        logic::Ast f = var(), fs = var();
-        return {conj(with("$la:" + b.name, b, {fs}),
-                     conj(logic::Ast::compound("$li_mem", {f, fs}), logic::Ast::compound("$li_app", {f, in, o}))),
-                o};
-      }
+      if (atomic) return {with((recursive.count({b.name, b.arity()}) ? "$lcr:" : "$lca:") + b.name, b, {in, o}), o};
       return {with("$lc:" + b.name, b, {in, o}), o};
     }
     if (control(b.name, b.arity()))
@@ -242,10 +236,11 @@ struct LineageCompiler {
     return logic::Ast::compound(":-", {std::move(head), std::move(x.goal)});
   }
   // The directives and clauses that call p/n: '$lc:p' (the call), '$ucall' (the interpreter's
-  // dispatch) and, for a predicate with rules, its memo of ground atomic calls:
-  //  - recursive (a call may meet itself: the least fixpoint is needed): the tabled
-  //    '$la:p'(X1..Xn, Proofs);
-  //  - otherwise facts asserted in the frame's layer the first time a call is made: a marker
+  // dispatch) and, for a predicate with rules, its memo:
+  //  - recursive (a call may meet itself: the least fixpoint is needed): every call through the
+  //    table '$lt:p' (below), whatever its arguments;
+  //  - otherwise, for ground atomic calls (target_z(b4,z1): the subgoals that recur), facts
+  //    asserted in the frame's layer the first time a call is made: a marker
   //    '$lmk:p'(X1..Xn) and one '$lmd:p'(X1..Xn, Open-Tail) per proof, the proof's choices as an
   //    open list, so that a later call is two indexed lookups. The memo is complete when made: no
   //    call under p reaches a table still being evaluated without passing through p again.
@@ -273,16 +268,31 @@ struct LineageCompiler {
     }
     logic::Ast all = logic::Ast::compound("findall", {f, with("$l:" + name, g, {logic::Ast::atom("[]"), f}), fs});
     if (recursive) {
-      // Each proof as the sorted set of its choices, and the set of those: a proof around a cycle
-      // repeats choices a shorter one has, so the sets, unlike the proofs, are finitely many and
-      // the table reaches its fixpoint.
-      w.directives.push_back(logic::Ast::compound("table", {ind("$la:", 1)}));
-      logic::Ast st = logic::Ast::var("S"), fs0 = logic::Ast::var("Fs0");
-      logic::Ast sets = logic::Ast::compound(
-          "findall", {st, conj(with("$l:" + name, g, {logic::Ast::atom("[]"), f}), logic::Ast::compound("sort", {f, st})), fs0});
+      // '$lt:p'(X1..Xn, Answers): for the call's variant, its answers t(X1..Xn) with the set of
+      // each proof's choices (sorted), as a sorted list of t(..)-Set. A proof around a cycle
+      // repeats choices a shorter one has: the sets, unlike the proofs, are finitely many, so
+      // the table reaches its fixpoint even when the call is not ground (reaches(s21,Y)).
+      w.directives.push_back(logic::Ast::compound("table", {ind("$lt:", 1)}));
+      logic::Ast tup = arity ? logic::Ast::compound("t", xs) : logic::Ast::atom("t");
+      logic::Ast st = logic::Ast::var("S"), ps = logic::Ast::var("Ps"), as = logic::Ast::var("As");
+      logic::Ast pairs = logic::Ast::compound(
+          "findall", {logic::Ast::compound("-", {tup, st}),
+                      conj(with("$l:" + name, g, {logic::Ast::atom("[]"), f}), logic::Ast::compound("sort", {f, st})), ps});
       w.clauses.push_back(logic::Ast::compound(
-          ":-", {with("$la:" + name, g, {fs}), conj(std::move(sets), logic::Ast::compound("sort", {fs0, fs}))}));
-    } else {
+          ":-", {with("$lt:" + name, g, {as}), conj(std::move(pairs), logic::Ast::compound("sort", {ps, as}))}));
+      w.clauses.push_back(logic::Ast::compound(
+          ":-", {with("$lcr:" + name, g, {l0, l}),
+                 conj(with("$lt:" + name, g, {as}),
+                      conj(logic::Ast::compound("$li_mem", {logic::Ast::compound("-", {tup, st}), as}),
+                           logic::Ast::compound("$li_app", {st, l0, l})))}));
+      w.clauses.push_back(logic::Ast::compound(
+          ":-", {with("$lc:" + name, g, {l0, l}),
+                 logic::Ast::compound(";", {logic::Ast::compound("->", {atomics, with("$lcr:" + name, g, {l0, l})}),
+                                            with("$l:" + name, g, {l0, l})})}));
+      w.clauses.push_back(logic::Ast::compound("$ucall", {g, l0, l, with("$lc:" + name, g, {l0, l})}));
+      return w;
+    }
+    {
       w.directives.push_back(logic::Ast::compound("dynamic", {ind("$lmk:", 0)}));
       w.directives.push_back(logic::Ast::compound("dynamic", {ind("$lmd:", 1)}));
       logic::Ast t = logic::Ast::var("T"), o = logic::Ast::var("O");
@@ -297,26 +307,10 @@ struct LineageCompiler {
           ":-", {with("$lca:" + name, g, {l0, l}),
                  conj(std::move(known), with("$lmd:" + name, g, {logic::Ast::compound("-", {l, l0})}))}));
     }
-    logic::Ast lookup = recursive ? conj(with("$la:" + name, g, {fs}),
-                                         conj(logic::Ast::compound("$li_mem", {f, fs}), logic::Ast::compound("$li_app", {f, l0, l})))
-                                  : with("$lca:" + name, g, {l0, l});
     logic::Ast ite = logic::Ast::compound(
-        ";", {logic::Ast::compound("->", {std::move(atomics), std::move(lookup)}), with("$l:" + name, g, {l0, l})});
+        ";", {logic::Ast::compound("->", {std::move(atomics), with("$lca:" + name, g, {l0, l})}), with("$l:" + name, g, {l0, l})});
     w.clauses.push_back(logic::Ast::compound(":-", {with("$lc:" + name, g, {l0, l}), std::move(ite)}));
     w.clauses.push_back(logic::Ast::compound("$ucall", {g, l0, l, with("$lc:" + name, g, {l0, l})}));
-    if (recursive) {
-      logic::Ast grounds = logic::Ast::atom("true");
-      for (size_t i = arity; i-- > 0;) {
-        logic::Ast a = logic::Ast::compound("ground", {xs[i]});
-        grounds = grounds.is_atom("true") ? std::move(a) : conj(std::move(a), std::move(grounds));
-      }
-      logic::Ast memo = conj(with("$la:" + name, g, {fs}),
-                             conj(logic::Ast::compound("$li_mem", {f, fs}), logic::Ast::compound("$li_app", {f, l0, l})));
-      w.clauses.push_back(logic::Ast::compound(
-          ":-", {with("$lcr:" + name, g, {l0, l}),
-                 logic::Ast::compound(";", {logic::Ast::compound("->", {std::move(grounds), std::move(memo)}),
-                                            with("$l:" + name, g, {l0, l})})}));
-    }
     return w;
   }
 };
@@ -513,7 +507,7 @@ struct Session::Impl {
     for (int h : opts.heights) o << h << ",";
     o << "|" << opts.tower_goal << "|" << opts.sites_goal << "|" << opts.distinct_goal << "|" << opts.tower_generator
       << "|" << opts.tower_atom << "|" << opts.site_atom << "|" << opts.base_level << "|" << opts.level_successor
-      << "|" << opts.max_candidates << "|" << opts.max_steps << "|" << opts.grounding;
+      << "|" << opts.max_candidates << "|" << opts.max_steps << "|" << opts.lineage_steps << "|" << opts.grounding;
     for (const auto& q : opts.stage_queries) o << "|" << q;
     return o.str();
   }
@@ -722,15 +716,27 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
   // the lineage interpreter does not take) the ProbLog layer's grounding.
   bool grounded = false;
   if (opts.grounding != "problog") {
+    // In auto mode each lineage query gets at most lineage_steps (a program whose lineage
+    // recursion does not end, a cycle through non-ground calls, goes to the ProbLog grounder
+    // soon rather than after max_steps).
+    auto& limits = engine->options().limits;
+    const uint64_t steps = limits.max_steps;
+    if (opts.grounding == "auto" && opts.lineage_steps && (!steps || opts.lineage_steps < steps))
+      limits.max_steps = opts.lineage_steps;
     try {
       Structure tmp;
       tmp.levels = s.levels;
       ground_lineage(tmp, atoms, groups, towers);
       s = std::move(tmp);  // s holds no BDDs yet
       grounded = true;
+      limits.max_steps = steps;
     } catch (const Unsupported& u) {
+      limits.max_steps = steps;
       if (opts.grounding == "lineage") throw PlanError(std::string("lineage grounding: ") + u.what());
       s.fallback = u.what();
+    } catch (...) {
+      limits.max_steps = steps;
+      throw;
     }
   }
   if (!grounded) {

@@ -443,4 +443,25 @@ TEST(Planner, LineageOfCyclicRulesEqualsProbLogGrounding) {
     ASSERT_TRUE(sb.count(x.atom)) << x.atom;
     EXPECT_NEAR(x.p, sb[x.atom], 1e-12) << x.atom;
   }
+  // The same cycle through a non-ground call (reaches(S,A) before A is known): its table's
+  // answers are the A's with their proofs' choice sets, finitely many.
+  std::string open = prog;
+  const std::string ground = "anchor_neighbour(S) :- goal_anchor(A), S \\== A, reaches(S,A).\n";
+  at = open.find(ground);
+  ASSERT_NE(at, std::string::npos);
+  open.replace(at, ground.size(), "anchor_neighbour(S) :- reaches(S,A), goal_anchor(A), S \\== A.\n");
+  Result c = plan(open, s.atoms, s.groups, lo);
+  ASSERT_TRUE(c.best) << c.reason;
+  EXPECT_NEAR(c.best->probability, b.best->probability, 1e-12);
+  ASSERT_EQ(c.alternatives.size(), b.alternatives.size());
+  for (size_t i = 0; i < c.alternatives.size(); ++i)
+    EXPECT_NEAR(c.alternatives[i].probability, b.alternatives[i].probability, 1e-12) << i;
+  // A lineage query that takes more than lineage_steps hands the program to the ProbLog grounder.
+  PlanOptions ao;
+  ao.lineage_steps = 1000;
+  Result d = plan(prog, s.atoms, s.groups, ao);
+  EXPECT_EQ(d.stats.grounding, "problog");
+  EXPECT_NE(d.stats.fallback.find("limit"), std::string::npos) << d.stats.fallback;
+  ASSERT_TRUE(d.best) << d.reason;
+  EXPECT_NEAR(d.best->probability, b.best->probability, 1e-12);
 }

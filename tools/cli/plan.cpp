@@ -109,7 +109,8 @@ void print_towers(const plan::Plan& p) {
 int cmd_plan(const std::vector<std::string>& argv) {
   Args a(argv, {"json", "stages"});
   a.check_known({"rules", "atoms", "bk", "objective", "heights", "k", "min-prob", "json", "stages", "timeout",
-                 "max-expansions", "max-candidates", "max-steps", "data", "calibration", "explain", "grounding"});
+                 "max-expansions", "max-candidates", "max-steps", "lineage-steps", "data", "calibration", "explain",
+                 "grounding"});
   if (!a.positional().empty()) throw UsageError("unexpected argument " + a.positional()[0]);
   if (!a.has("rules")) throw UsageError("--rules H.pl is required");
   if (!a.has("atoms")) throw UsageError("--atoms ATOMS.pl|IMAGE is required");
@@ -124,6 +125,7 @@ int cmd_plan(const std::vector<std::string>& argv) {
   o.max_expansions = a.get_u64("max-expansions", o.max_expansions);
   o.max_candidates = a.get_u64("max-candidates", o.max_candidates);
   o.max_steps = a.get_u64("max-steps", o.max_steps);
+  o.lineage_steps = a.get_u64("lineage-steps", o.lineage_steps);
   o.grounding = a.get_or("grounding", "auto");
   if (o.grounding != "auto" && o.grounding != "lineage" && o.grounding != "problog")
     throw UsageError("--grounding takes auto, lineage or problog");
@@ -308,7 +310,8 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   }
   Args a(argv, {"resume", "strict", "quiet"});
   a.check_known({"rules", "bk", "objective", "calibration", "out", "j", "resume", "strict", "shard", "heights", "k",
-                 "min-prob", "data", "quiet", "timeout", "max-candidates", "max-expansions", "max-steps", "grounding"});
+                 "min-prob", "data", "quiet", "timeout", "max-candidates", "max-expansions", "max-steps", "lineage-steps",
+                 "grounding"});
   if (a.positional().size() != 1) throw UsageError("expected one DIR");
   if (!a.has("out")) throw UsageError("--out results.jsonl is required");
   std::string rules_path, out_path = *a.get("out");
@@ -329,6 +332,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   o.max_expansions = a.get_u64("max-expansions", o.max_expansions);
   o.max_candidates = a.get_u64("max-candidates", o.max_candidates);
   o.max_steps = a.get_u64("max-steps", o.max_steps);
+  o.lineage_steps = a.get_u64("lineage-steps", o.lineage_steps);
   o.grounding = a.get_or("grounding", "auto");
   size_t jobs = a.get_u64("j", std::max(1u, std::thread::hardware_concurrency()));
   if (jobs == 0) throw UsageError("-j takes a positive number");

@@ -162,6 +162,9 @@ struct PlanOptions {
   /// has what lineage does not take (probabilistic clauses, query/evidence, if-then-else,
   /// call/N, findall over uncertain goals, a step limit).
   std::string grounding = "auto";
+  /// With grounding "auto": the inference steps one lineage query may take before the ProbLog
+  /// grounder takes over (stats.fallback says so); 0: max_steps.
+  uint64_t lineage_steps = 20'000'000;
   // The objective's vocabulary (objective.pl) and the stage atoms reported. In the templates,
   // %T is a tower (list text), %H its height, %S the site list, %R the site list reversed.
   std::string tower_goal = "objective_tower(%T,%H)";
