@@ -42,6 +42,24 @@ std::vector<int> parse_heights(const std::string& s) {
   return out;
 }
 
+// The options strata plan and strata batch share: goal, alternatives, floor, limits, grounding.
+plan::PlanOptions plan_options(const Args& a, size_t default_k) {
+  plan::PlanOptions o;
+  if (auto h = a.get("heights")) o.heights = parse_heights(*h);
+  o.k = a.get_u64("k", default_k);
+  o.min_prob = a.get_double("min-prob", 0);
+  if (o.min_prob < 0 || o.min_prob > 1) throw UsageError("--min-prob takes a probability in [0,1]");
+  o.timeout_s = a.get_double("timeout", o.timeout_s);
+  o.max_expansions = a.get_u64("max-expansions", o.max_expansions);
+  o.max_candidates = a.get_u64("max-candidates", o.max_candidates);
+  o.max_steps = a.get_u64("max-steps", o.max_steps);
+  o.lineage_steps = a.get_u64("lineage-steps", o.lineage_steps);
+  o.grounding = a.get_or("grounding", "auto");
+  if (o.grounding != "auto" && o.grounding != "lineage" && o.grounding != "problog")
+    throw UsageError("--grounding takes auto, lineage or problog");
+  return o;
+}
+
 // bk.pl / objective.pl: the option, else next to the rules, else the data directory.
 std::string companion(const Args& a, const std::string& opt, const std::string& file, const std::string& rules) {
   if (auto v = a.get(opt)) return *v == "none" ? "" : *v;
@@ -58,7 +76,7 @@ std::string companion(const Args& a, const std::string& opt, const std::string& 
 // The rules `strata train` learns from the embedded demonstrations, learned on first use and
 // cached in $XDG_CACHE_HOME/strata (or ~/.cache/strata) under a name that changes with the
 // world's data, so that a different world is never served stale rules.
-std::string learned_rules_cached(bool quiet) {
+[[maybe_unused]] std::string learned_rules_cached(bool quiet) {  // (strata batch only)
   const domain::World& w = domain::embedded_world();
   std::string key = w.bk + '\x1f' + w.h_gt + '\x1f' + w.objective;
   for (const auto& st : w.stages) key += '\x1f' + st.target + '\x1f' + st.bias;
@@ -115,20 +133,8 @@ int cmd_plan(const std::vector<std::string>& argv) {
   if (!a.has("rules")) throw UsageError("--rules H.pl is required");
   if (!a.has("atoms")) throw UsageError("--atoms ATOMS.pl|IMAGE is required");
   std::string rules_path = *a.get("rules");
-  plan::PlanOptions o;
-  if (auto h = a.get("heights")) o.heights = parse_heights(*h);
-  o.k = a.get_u64("k", 3);
-  o.min_prob = a.get_double("min-prob", 0);
-  if (o.min_prob < 0 || o.min_prob > 1) throw UsageError("--min-prob takes a probability in [0,1]");
+  plan::PlanOptions o = plan_options(a, 3);
   o.explain_atoms = a.get_u64("explain", o.explain_atoms);
-  o.timeout_s = a.get_double("timeout", o.timeout_s);
-  o.max_expansions = a.get_u64("max-expansions", o.max_expansions);
-  o.max_candidates = a.get_u64("max-candidates", o.max_candidates);
-  o.max_steps = a.get_u64("max-steps", o.max_steps);
-  o.lineage_steps = a.get_u64("lineage-steps", o.lineage_steps);
-  o.grounding = a.get_or("grounding", "auto");
-  if (o.grounding != "auto" && o.grounding != "lineage" && o.grounding != "problog")
-    throw UsageError("--grounding takes auto, lineage or problog");
 
   std::string program;
   for (const std::string& f : {companion(a, "bk", "bk.pl", rules_path), rules_path,
@@ -324,16 +330,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
     throw UsageError("--rules H.pl is required (this strata has no learner to learn them)");
 #endif
   }
-  plan::PlanOptions o;
-  if (auto h = a.get("heights")) o.heights = parse_heights(*h);
-  o.k = a.get_u64("k", 1);
-  o.min_prob = a.get_double("min-prob", 0);
-  o.timeout_s = a.get_double("timeout", o.timeout_s);
-  o.max_expansions = a.get_u64("max-expansions", o.max_expansions);
-  o.max_candidates = a.get_u64("max-candidates", o.max_candidates);
-  o.max_steps = a.get_u64("max-steps", o.max_steps);
-  o.lineage_steps = a.get_u64("lineage-steps", o.lineage_steps);
-  o.grounding = a.get_or("grounding", "auto");
+  plan::PlanOptions o = plan_options(a, 1);
   size_t jobs = a.get_u64("j", std::max(1u, std::thread::hardware_concurrency()));
   if (jobs == 0) throw UsageError("-j takes a positive number");
   size_t shard = 0, shards = 1;
