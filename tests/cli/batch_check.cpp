@@ -21,20 +21,12 @@
 #include <thread>
 #include <vector>
 
+#include "check.hpp"
+
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-static std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-static int fail(const std::string& why) {
-  std::cerr << "batch_check: " << why << "\n";
-  return 1;
-}
+const char* const kCheckName = "batch_check";
 
 static std::vector<std::string> lines_of(const fs::path& p) {
   std::vector<std::string> out;

@@ -9,17 +9,9 @@
 #include <sstream>
 #include <string>
 
-static std::string slurp(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+#include "check.hpp"
 
-static int fail(const std::string& why) {
-  std::cerr << "robustness_check: " << why << "\n";
-  return 1;
-}
+const char* const kCheckName = "robustness_check";
 
 int main(int argc, char** argv) {
   if (argc != 3) return fail("usage: robustness_check STRATA OUTDIR");
