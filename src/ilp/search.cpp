@@ -55,11 +55,16 @@ inline Key hash_key(const std::string& s) {
   return {a, b};
 }
 
+/// The outcome of running a hypothesis on a set of examples (see Search::probe).
 struct Probe {
-  IdSet cov;  ///< proved
-  IdSet unk;  ///< cut off by a limit, raised an error, or not tested (early stop)
+  ExSet asked;  ///< the examples asked for
+  IdSet cov;    ///< proved
+  IdSet unk;    ///< cut off by a limit or raised an error (and those asked >= rest: not tested)
+  IdSet no;     ///< not entailed
+  uint32_t rest = UINT32_MAX;  ///< the examples asked from this one on were not tested (early stop)
   bool complete = true;  ///< every example asked for was tested
-  IdSet upper() const { return unite(cov, unk); }
+  /// What the hypothesis may entail: the examples asked for but those not entailed.
+  ExSet upper() const { return asked.minus(no); }
 };
 
 /// Probe stop conditions: after the first example entailed (or possibly entailed).
@@ -78,11 +83,12 @@ struct Unit {
 /// A clause of the breadth-first search.
 struct Node {
   Clause c;
-  IdSet pu, nu;  ///< upper bounds of the positives / negatives it covers
+  ExSet pu, nu;  ///< upper bounds of the positives / negatives it covers (shared with a generalisation when equal)
   std::vector<uint32_t> gens;  ///< open generalisations in the previous level, until bounds() runs
   double limit = 1e300;  ///< noisy mode: specialisations of this size or more are dominated
   bool closed = false;   ///< its specialisations need not be generated
   bool pu_exact = false; ///< pu holds exactly the positives proved or cut off by a limit
+  bool no_cover = false; ///< it or a generalisation could not be tested whole (Tester::cover)
 };
 
 /// A breadth-first level: nodes of one clause size, by canonical key.
@@ -97,8 +103,8 @@ struct PoolClause {
   Clause c;
   int size = 0;
   std::vector<int> gens;  ///< pool ids of its immediate generalisations
-  IdSet pc;               ///< bases: positives proved covered alone
-  IdSet reach;            ///< bases: positives possibly covered alone; recursive: by the clause without its call
+  ExSet pc;               ///< bases: positives proved covered alone
+  ExSet reach;            ///< bases: positives possibly covered alone; recursive: by the clause without its call
   bool reach_known = false;  ///< recursive clauses: reach was computed (see Search::reach)
   bool gens_known = false;   ///< gens was computed (see Search::find_gens)
   bool valid1 = false, valid2 = false;  ///< recursive clauses: valid as clause 1 / clause 2 (bans)
@@ -118,7 +124,7 @@ struct Pool {
 
 struct PairState {
   bool closed = false;
-  IdSet pu, nu;
+  ExSet pu, nu;
 };
 
 class Search {
@@ -134,6 +140,8 @@ class Search {
     for (uint32_t i = 0; i < npos_; ++i) pos_w_.push_back(tester_.pos_weight(i));
     for (uint32_t i = 0; i < nneg_; ++i) neg_w_.push_back(tester_.neg_weight(i));
     for (double w : pos_w_) total_pos_w_ += w;
+    all_pos_ = ExSet::all(npos_, &meter_);
+    all_neg_ = ExSet::all(nneg_, &meter_);
     best_score_ = opts_.noisy ? total_pos_w_ : 1e300;
     for (const LPred& p : lang_.preds) max_arity_ = std::max(max_arity_, p.arity);
   }
@@ -146,8 +154,8 @@ class Search {
     }
     Node root;
     root.c.nvars = uint8_t(lang_.head_arity);
-    root.pu = all_ids(npos_);
-    root.nu = all_ids(nneg_);
+    root.pu = all_pos_;
+    root.nu = all_neg_;
     level_.nodes.push_back(std::move(root));
     level_.index.emplace(hash_key(std::string()), 0);
     ++nodes_in_memory_;
@@ -191,6 +199,7 @@ class Search {
  private:
   const Task& task_;
   LearnOptions opts_;
+  ExSet::Meter meter_;  ///< bytes of the example sets held (declared before every set)
   Lang lang_;
   Clock::time_point t0_;
   LearnResult res_;
@@ -199,16 +208,16 @@ class Search {
   int max_arity_ = 0;  ///< of the body predicates
   std::vector<double> pos_w_, neg_w_;
   double total_pos_w_ = 0;
+  ExSet all_pos_, all_neg_;
 
   bool stop_ = false;
   std::string limit_;
-  // Clauses held by the breadth-first levels and pools, and the example ids of their coverage
-  // bounds; beyond LearnOptions::max_memory_mb (estimated) the search stops (limit "memory")
-  // rather than exhaust the machine.
+  // Clauses held by the breadth-first levels and pools, and the example sets of their coverage
+  // bounds (meter_, shared sets once); beyond LearnOptions::max_memory_mb (estimated) the search
+  // stops (limit "memory") rather than exhaust the machine.
   size_t nodes_in_memory_ = 0;
-  size_t ids_in_memory_ = 0;
   size_t memory_estimate() const {
-    return nodes_in_memory_ * (sizeof(Node) + 8 * sizeof(Lit) + 64) + ids_in_memory_ * sizeof(uint32_t);
+    return nodes_in_memory_ * (sizeof(Node) + 8 * sizeof(Lit) + 64) + meter_.bytes;
   }
   uint64_t gen_tick_ = 0;
   bool tick() { return (++gen_tick_ & 4095) == 0 && limited(); }
@@ -225,7 +234,7 @@ class Search {
   /// recursive clauses, they and their specialisations are not generated.
   std::unordered_set<Key, KeyHash> no_pos_keys_;
   std::unordered_map<uint64_t, PairState> pairs_;
-  std::unordered_map<std::string, IdSet> reach_cache_;
+  std::unordered_map<std::string, ExSet> reach_cache_;
   std::vector<std::vector<int>> cons_by_rec_, cons_by_base_;  // consistent 2-clause programs
   std::unordered_set<std::string> tried_programs_;
   std::unordered_map<std::string, bool> verified_;
@@ -256,56 +265,111 @@ class Search {
     for (uint32_t i : s) x += w[i];
     return x;
   }
+  double weight(const ExSet& s, const std::vector<double>& w) const {
+    double x = 0;
+    s.each([&](uint32_t i) { x += w[i]; });
+    return x;
+  }
 
   /// Runs the loaded hypothesis on examples `ids`; stops once `stop(i, outcome)` is true (the
   /// untested rest then counts as unknown and the probe is not complete).
   template <class Stop>
-  Probe probe(bool pos, const IdSet& ids, Stop&& stop) {
+  Probe probe(bool pos, const ExSet& ids, Stop&& stop) {
     auto t = Clock::now();
     Probe p;
-    for (size_t k = 0; k < ids.size(); ++k) {
-      uint32_t i = ids[k];
+    p.asked = ids;
+    bool stopped = false;
+    ids.each_while([&](uint32_t i) {
+      if (stopped) {
+        p.rest = i;
+        p.complete = false;
+        return false;
+      }
       Outcome o = tester_.run(pos, i);
       if (o == Outcome::yes) p.cov.push_back(i);
       else if (o == Outcome::unknown) p.unk.push_back(i);
-      if (stop(i, o)) {
-        if (k + 1 < ids.size()) {
-          p.unk.insert(p.unk.end(), ids.begin() + long(k) + 1, ids.end());
-          p.complete = false;
-        }
-        break;
-      }
-    }
+      else p.no.push_back(i);
+      stopped = stop(i, o);
+      return true;
+    });
     res_.stats.t_test += seconds_since(t);
     return p;
   }
-  Probe probe(bool pos, const IdSet& ids) {
+  Probe probe(bool pos, const ExSet& ids) {
     return probe(pos, ids, [](uint32_t, Outcome) { return false; });
   }
 
   /// Decides with the full step bound the examples of `p` that a quick run (see Tester::run)
   /// left unknown; with `first`, stops at the first one entailed.
   void settle(Probe& p, bool pos, bool first = false) {
-    if (!tester_.quick() || p.unk.empty()) return;
+    if (!tester_.quick() || (p.unk.empty() && p.rest == UINT32_MAX)) return;
     auto t = Clock::now();
-    IdSet still;
+    IdSet still, yes, no;
     bool stopped = false;
-    for (uint32_t i : p.unk) {
+    auto one = [&](uint32_t i) {
       if (stopped) {
         still.push_back(i);
-        continue;
+        return;
       }
       Outcome o = tester_.run_full(pos, i);
       if (o == Outcome::yes) {
-        p.cov.insert(std::lower_bound(p.cov.begin(), p.cov.end(), i), i);
+        yes.push_back(i);
         stopped = first;
       } else if (o == Outcome::unknown) {
         still.push_back(i);
+      } else {
+        no.push_back(i);
       }
-    }
+    };
+    for (uint32_t i : p.unk) one(i);
+    if (p.rest != UINT32_MAX)
+      p.asked.each([&](uint32_t i) {
+        if (i >= p.rest) one(i);
+      });
     if (stopped) p.complete = false;
+    p.rest = UINT32_MAX;
     p.unk = std::move(still);
+    if (!yes.empty()) {
+      IdSet c;
+      std::set_union(p.cov.begin(), p.cov.end(), yes.begin(), yes.end(), std::back_inserter(c));
+      p.cov = std::move(c);
+    }
+    if (!no.empty()) {
+      IdSet c;
+      std::set_union(p.no.begin(), p.no.end(), no.begin(), no.end(), std::back_inserter(c));
+      p.no = std::move(c);
+    }
     res_.stats.t_test += seconds_since(t);
+  }
+
+  /// Examples tested one by one before a clause is tested whole (cover_exact), and the fewest
+  /// examples for which that is tried at all.
+  static constexpr uint32_t kCoverTry = 32, kCoverMin = 64;
+
+  /// The exact coverage within the bounds pu, nu of the loaded hypothesis, in one engine query
+  /// (Tester::cover): true when the tester could, with pp and np set as complete probes. The
+  /// query gets about the steps testing the examples one by one would take at least.
+  bool cover_exact(const ExSet& pu, const ExSet& nu, Probe& pp, Probe& np) {
+    if (!tester_.can_cover()) return false;
+    auto t = Clock::now();
+    IdSet pc, nc;
+    bool ok = tester_.cover(std::max<uint64_t>(1000, 4 * (uint64_t(pu.size()) + nu.size())), pc, nc);
+    if (ok) {
+      exact_probe(pp, pu, pc);
+      exact_probe(np, nu, nc);
+    }
+    res_.stats.t_test += seconds_since(t);
+    return ok;
+  }
+  static void exact_probe(Probe& p, const ExSet& asked, const IdSet& covered) {
+    p = Probe();
+    p.asked = asked;
+    size_t k = 0;
+    asked.each([&](uint32_t i) {
+      while (k < covered.size() && covered[k] < i) ++k;
+      if (k < covered.size() && covered[k] == i) p.cov.push_back(i);
+      else p.no.push_back(i);
+    });
   }
 
   /// Would a clause (or recursive program) of size s be part of a better program?
@@ -424,16 +488,11 @@ class Search {
     lv.size = s;
     lv.generated = next.nodes.size();
     uint64_t cands0 = res_.stats.candidates;
-    size_t ids_before = ids_in_memory_;
     for (size_t k = 0; k < next.nodes.size(); ++k) {
       Node& m = next.nodes[k];
       if (!m.closed) bounds(m);
-      ids_in_memory_ += m.pu.size() + m.nu.size();
       if ((k & 1023) == 1023 && limited()) return false;
     }
-    // The previous level's coverage is dropped with it below.
-    size_t ids_level = ids_in_memory_ - ids_before;
-    ids_in_memory_ = ids_level;
     // Promising clauses first (those that may cover every positive and few negatives): a
     // solution of this size found early ends the level.
     std::vector<uint32_t> order(next.nodes.size());
@@ -458,8 +517,8 @@ class Search {
       if (m.closed) {
         ++res_.stats.constraints;
         m.c = Clause();
-        m.pu = IdSet();
-        m.nu = IdSet();
+        m.pu = ExSet();
+        m.nu = ExSet();
       } else {
         open = true;
         ++lv.open;
@@ -512,11 +571,13 @@ class Search {
     m.pu = first.pu;
     m.nu = first.nu;
     m.limit = first.limit;
+    m.no_cover = first.no_cover;
     for (size_t k = 1; k < m.gens.size(); ++k) {
       const Node& gn = level_.nodes[m.gens[k]];
       m.pu = intersect(m.pu, gn.pu);
       m.nu = intersect(m.nu, gn.nu);
       m.limit = std::min(m.limit, gn.limit);
+      m.no_cover = m.no_cover || gn.no_cover;
     }
     m.gens = std::vector<uint32_t>();
   }
@@ -525,18 +586,58 @@ class Search {
     ++res_.stats.tested;
     tester_.load({&m.c});
     bool valid = lang_.valid(m.c, 0);
+    Probe pp, np;
+    // Testing the clause whole (Tester::cover) where it can; when that hits its step bound, its
+    // specialisations (whose answers mostly take longer) are tested example by example.
+    bool can_cover = tester_.can_cover() && !m.no_cover;
+    auto cover = [&](Probe& p, Probe& n) {
+      if (!can_cover) return false;
+      if (cover_exact(m.pu, m.nu, p, n)) return true;
+      m.no_cover = true;
+      can_cover = false;
+      return false;
+    };
     if (opts_.noisy) {
-      Probe pp = probe(true, m.pu);
-      test_clause_noisy(m, s, pp, pp.upper(), valid);
+      // Every example of the bounds is tested: in one query where the tester can.
+      bool exact = m.pu.size() + m.nu.size() >= kCoverMin && cover(pp, np);
+      if (!exact) pp = probe(true, m.pu);
+      test_clause_noisy(m, s, pp, pp.upper(), valid, exact ? &np : nullptr);
       tester_.unload();
       return;
     }
-    // Negatives first, up to the first one entailed: most clauses are refuted at once.
-    Probe np = probe(false, m.nu, first_covered);
+    // Negatives first, up to the first one entailed: most clauses are refuted at once. One that
+    // the first few do not refute is tested whole in one query where the tester can: the exact
+    // coverage costs less than the rest of the examples one by one, and bounds its
+    // specialisations tightly.
+    bool exact = false;
+    if (m.nu.size() > m.pu.size()) {
+      // With more negatives to test than positives, the positives up to the first one the
+      // clause may entail first: a clause entailing none is closed without its negatives (and
+      // the positives before that one leave its bound).
+      Probe p0 = probe(true, m.pu, [](uint32_t, Outcome o) { return o != Outcome::no; });
+      m.pu = p0.upper();
+      if (m.pu.empty()) {
+        tester_.unload();
+        m.closed = true;
+        if (lang_.rec_pred >= 0) no_pos_keys_.insert(hash_key(lang_.canonical_key(m.c)));
+        return;
+      }
+    }
+    if (can_cover && m.nu.size() > kCoverTry) {
+      uint32_t tried = 0;
+      np = probe(false, m.nu, [&](uint32_t, Outcome o) { return o == Outcome::yes || ++tried >= kCoverTry; });
+      if (np.cov.empty()) {
+        exact = cover(pp, np);
+        if (!exact) np = probe(false, m.nu, first_covered);
+      }
+    } else {
+      np = probe(false, m.nu, first_covered);
+    }
     bool consistent = np.cov.empty();
     if (valid && consistent) {
       // A candidate: its positives exactly.
-      Probe pp = probe(true, m.pu, [&](uint32_t, Outcome o) { return need_all && o != Outcome::yes; });
+      if (!exact && m.pu.size() >= kCoverMin) exact = cover(pp, np);
+      if (!exact) pp = probe(true, m.pu, [&](uint32_t, Outcome o) { return need_all && o != Outcome::yes; });
       tester_.unload();
       m.closed = true;
       if (pp.cov.empty() || (need_all && pp.cov.size() < npos_)) return;
@@ -558,14 +659,40 @@ class Search {
     std::vector<const Unit*> alive;
     for (const Unit& u : units_)
       if (!u.recursive && u.size <= s + 1) alive.push_back(&u);
-    Probe pp = probe(true, m.pu, [&](uint32_t i, Outcome o) {
-      if (o == Outcome::no) return need_all;
+    auto still_alive = [&](uint32_t i) {
       alive.erase(std::remove_if(alive.begin(), alive.end(), [&](const Unit* u) { return !u->pos.test(i); }),
                   alive.end());
+    };
+    auto stop_pos = [&](uint32_t i, Outcome o) {
+      if (o == Outcome::no) return need_all;
+      still_alive(i);
       return alive.empty() && !need_all;
-    });
+    };
+    if (!exact && can_cover && m.pu.size() > kCoverTry) {
+      // As with the negatives: past the first few, the rest in one query.
+      std::vector<const Unit*> alive0 = alive;
+      uint32_t tried = 0;
+      bool done = false;
+      pp = probe(true, m.pu, [&](uint32_t i, Outcome o) {
+        done = stop_pos(i, o);
+        return done || ++tried >= kCoverTry;
+      });
+      if (!done) {
+        Probe np2;
+        exact = cover(pp, np2);
+        alive = std::move(alive0);
+        if (exact) np = std::move(np2);
+        else pp = probe(true, m.pu, stop_pos);
+      }
+    } else if (!exact) {
+      pp = probe(true, m.pu, stop_pos);
+    }
+    if (exact) {
+      for (uint32_t i : pp.cov)
+        if (!alive.empty()) still_alive(i);
+    }
     tester_.unload();
-    IdSet pup = pp.upper();
+    ExSet pup = pp.upper();
     if (pup.empty() || (need_all && pup.size() < npos_)) {
       m.closed = true;
       if (pup.empty() && lang_.rec_pred >= 0) no_pos_keys_.insert(hash_key(lang_.canonical_key(m.c)));
@@ -581,14 +708,14 @@ class Search {
     m.nu = np.upper();
   }
 
-  void test_clause_noisy(Node& m, int s, const Probe& pp, const IdSet& pup, bool valid) {
+  void test_clause_noisy(Node& m, int s, const Probe& pp, const ExSet& pup, bool valid, const Probe* negs) {
     // Specialisations cover at most pup: they are useful only while smaller than its weight.
     double wup = weight(pup, pos_w_);
     if (wup <= s) {
       m.closed = true;
       return;
     }
-    Probe np = probe(false, m.nu);
+    Probe np = negs ? *negs : probe(false, m.nu);
     double wp = weight(pp.cov, pos_w_);
     double wn = weight(np.cov, neg_w_);
     if (valid) {
@@ -638,7 +765,7 @@ class Search {
     tester_.load(ptrs);
     bool ok = true;
     if (!opts_.noisy) {
-      Probe np = probe(false, all_ids(nneg_), first_covered);
+      Probe np = probe(false, all_neg_, first_covered);
       if (np.cov.empty()) settle(np, false, true);
       ok = np.cov.empty();
     }
@@ -679,8 +806,8 @@ class Search {
     if (pool.frontier.nodes.empty() && pool.complete == 1) {
       Node root;
       root.c.nvars = uint8_t(lang_.head_arity);
-      root.pu = all_ids(npos_);
-      root.nu = all_ids(nneg_);
+      root.pu = all_pos_;
+      root.nu = all_neg_;
       pool.frontier.nodes.push_back(std::move(root));
       pool.frontier.index.emplace(hash_key(std::string()), 0);
       ++nodes_in_memory_;
@@ -785,7 +912,7 @@ class Search {
       // With noise a base clause may entail some negatives: it is kept while it entails more
       // positive weight than negative.
       Probe np = probe(false, m.nu);
-      Probe pp = probe(true, all_ids(npos_));
+      Probe pp = probe(true, all_pos_);
       tester_.unload();
       m.nu = np.upper();
       if (weight(pp.cov, pos_w_) <= weight(np.cov, neg_w_)) return;
@@ -798,7 +925,7 @@ class Search {
       m.nu = np.upper();
       return;
     }
-    Probe pp = probe(true, all_ids(npos_));
+    Probe pp = probe(true, all_pos_);
     tester_.unload();
     m.nu = np.upper();
     add_to_pool(pool, m.c, pp);
@@ -809,7 +936,7 @@ class Search {
     PoolClause pc;
     pc.c = c;
     pc.size = c.size();
-    pc.pc = pp.cov;
+    pc.pc = ExSet::of(pp.cov, npos_, &meter_);
     pc.reach = pp.upper();
     pool.ids.emplace(hash_key(lang_.canonical_key(pc.c)), int(pool.items.size()));
     pool.items.push_back(std::move(pc));
@@ -871,7 +998,7 @@ class Search {
   }
 
   /// The reach of a pool's recursive clause (see add_rec), tested once per body.
-  const IdSet& reach(PoolClause& pc) {
+  const ExSet& reach(PoolClause& pc) {
     if (pc.reach_known) return pc.reach;
     Clause rest = rest_of(pc.c);
     std::string rk = lang_.canonical_key(rest);
@@ -879,7 +1006,7 @@ class Search {
     if (it == reach_cache_.end()) {
       ++res_.stats.tested;
       tester_.load({&rest});
-      Probe pp = probe(true, all_ids(npos_));
+      Probe pp = probe(true, all_pos_);
       tester_.unload();
       it = reach_cache_.emplace(rk, pp.upper()).first;
     }
@@ -929,12 +1056,7 @@ class Search {
     const PoolClause& R = recs_.items[r];
     PairState st;
     // What the recursive clause may add lies among the positives its body reaches.
-    bool useful = false;
-    for (uint32_t i : R.reach)
-      if (!std::binary_search(B.pc.begin(), B.pc.end(), i)) {
-        useful = true;
-        break;
-      }
+    bool useful = !R.reach.each_while([&](uint32_t i) { return B.pc.contains(i); });
     if (!useful) {
       st.closed = true;
       pairs_.emplace(key, std::move(st));
@@ -942,7 +1064,7 @@ class Search {
       return;
     }
     st.pu = unite(B.reach, R.reach);
-    st.nu = all_ids(nneg_);
+    st.nu = all_neg_;
     auto merge = [&](uint64_t k) {
       auto it = pairs_.find(k);
       if (it == pairs_.end()) return;
@@ -969,8 +1091,8 @@ class Search {
     Probe np = opts_.noisy ? probe(false, st.nu)
                            : probe(false, st.nu, [](uint32_t, Outcome o) { return o != Outcome::no; });
     bool consistent = np.cov.empty();
-    const IdSet& bpc = B.pc;
-    auto beyond = [&](uint32_t i) { return !std::binary_search(bpc.begin(), bpc.end(), i); };
+    const ExSet& bpc = B.pc;
+    auto beyond = [&](uint32_t i) { return !bpc.contains(i); };
     // Positives (smallest first): all of them for a consistent program, unless one is cut off by
     // the quick bound before the program proved any its base does not (as with the negatives:
     // it then runs as long on the rest).
@@ -991,9 +1113,9 @@ class Search {
       if (consistent || opts_.noisy) settle(pp, true);
     }
     tester_.unload();
-    IdSet pup = pp.upper();
+    ExSet pup = pp.upper();
     bool adds = std::any_of(pp.cov.begin(), pp.cov.end(), beyond);
-    bool may_add = std::any_of(pup.begin(), pup.end(), beyond);
+    bool may_add = !pup.each_while([&](uint32_t i) { return !beyond(i); });
     int size = B.size + R.size;
     if (consistent) {
       cons_by_rec_[size_t(r)].push_back(b);
@@ -1019,8 +1141,8 @@ class Search {
       st.pu = std::move(pup);
       st.nu = np.upper();
     } else {
-      st.pu = IdSet();
-      st.nu = IdSet();
+      st.pu = ExSet();
+      st.nu = ExSet();
     }
     pairs_.emplace(key, std::move(st));
   }
@@ -1068,12 +1190,12 @@ class Search {
     ++res_.stats.tested;
     ++res_.stats.generated;
     tester_.load(prog);
-    Probe np = opts_.noisy ? probe(false, all_ids(nneg_)) : probe(false, all_ids(nneg_), first_covered);
+    Probe np = opts_.noisy ? probe(false, all_neg_) : probe(false, all_neg_, first_covered);
     if (!opts_.noisy && !np.cov.empty()) {
       tester_.unload();
       return;
     }
-    Probe pp = probe(true, all_ids(npos_));
+    Probe pp = probe(true, all_pos_);
     if (!pp.cov.empty()) {  // as in check_pair: only a possible candidate is retested
       settle(np, false, !opts_.noisy);
       if (!opts_.noisy && !np.cov.empty()) {
@@ -1117,8 +1239,8 @@ class Search {
     std::vector<const Clause*> ptrs;
     for (const Clause& c : prog) ptrs.push_back(&c);
     tester_.load(ptrs);
-    Probe pp = probe(true, all_ids(npos_));
-    Probe np = probe(false, all_ids(nneg_));
+    Probe pp = probe(true, all_pos_);
+    Probe np = probe(false, all_neg_);
     settle(pp, true);
     settle(np, false);
     tester_.unload();

@@ -1,6 +1,7 @@
 #include "tester.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <numeric>
 
 #include "prolog_reader.hpp"
@@ -36,6 +37,83 @@ bool existence_error_for(const Ast& ball, const std::string& name, int arity) {
          pi.args[1].kind == Ast::Kind::Int && pi.args[1].ival == arity;
 }
 
+std::string pred_key(const Ast& head) {
+  if (head.kind == Ast::Kind::Atom) return head.name + "/0";
+  if (head.kind == Ast::Kind::Compound) return head.name + "/" + std::to_string(head.args.size());
+  return std::string();
+}
+
+bool is_ground(const Ast& t) {
+  if (t.kind == Ast::Kind::Var) return false;
+  for (const Ast& a : t.args)
+    if (!is_ground(a)) return false;
+  return !t.tail || is_ground(*t.tail);
+}
+
+void put_text(const std::string& s, std::string& out) {
+  out += std::to_string(s.size());
+  out += ':';
+  out += s;
+}
+
+// A ground term's key: equal exactly for equal terms (lists as List nodes or '[|]'/2 cells alike).
+void ground_key(const Ast& t, std::string& out) {
+  switch (t.kind) {
+    case Ast::Kind::Var:
+      out += '?';
+      return;
+    case Ast::Kind::Atom:
+      if (t.name == "[]") {
+        out += ']';
+      } else {
+        out += 'a';
+        put_text(t.name, out);
+      }
+      return;
+    case Ast::Kind::Int:
+      out += 'i';
+      out += std::to_string(t.ival);
+      out += ';';
+      return;
+    case Ast::Kind::Float: {
+      uint64_t bits;
+      std::memcpy(&bits, &t.fval, 8);
+      out += 'f';
+      out += std::to_string(bits);
+      out += ';';
+      return;
+    }
+    case Ast::Kind::String:
+      out += 's';
+      put_text(t.name, out);
+      return;
+    case Ast::Kind::List:
+      for (const Ast& e : t.args) {
+        out += 'l';
+        ground_key(e, out);
+      }
+      if (t.tail) ground_key(*t.tail, out);
+      else out += ']';
+      return;
+    case Ast::Kind::Compound:
+      if (t.name == "[|]" && t.args.size() == 2) {
+        out += 'l';
+        ground_key(t.args[0], out);
+        ground_key(t.args[1], out);
+        return;
+      }
+      out += 'c';
+      put_text(t.name, out);
+      out += std::to_string(t.args.size());
+      out += '(';
+      for (const Ast& a : t.args) ground_key(a, out);
+      return;
+  }
+}
+
+// An argument of an answer tuple is bound when it has a key (ground keys are never empty).
+bool x_bound(const std::vector<std::string>& keys, int a) { return !keys[size_t(a)].empty(); }
+
 }  // namespace
 
 Tester::Tester(const Task& task, const Lang& lang, const LearnOptions& opts, LearnStats& stats)
@@ -65,6 +143,156 @@ Tester::Tester(const Task& task, const Lang& lang, const LearnOptions& opts, Lea
       engine_->add_clause(Ast::compound(":-", {xs[i].call, xs[i].goal}));
     }
   }
+  prepare_cover();
+}
+
+int64_t Tester::count_answers(const std::string& name, int arity, uint64_t max_steps) {
+  std::vector<Ast> args;
+  for (int i = 0; i < arity; ++i) args.push_back(Ast::var("_V" + std::to_string(i)));
+  Ast goal = arity ? Ast::compound(name, std::move(args)) : Ast::atom(name);
+  Ast q = Ast::compound("findall", {Ast::integer(1), goal, Ast::var("L")});
+  logic::Limits& lim = engine_->options().limits;
+  uint64_t saved = lim.max_steps;
+  lim.max_steps = max_steps;
+  int64_t n = -1;
+  try {
+    auto query = engine_->query(q, {"L"});
+    std::vector<int64_t> ones;
+    if (query.next() && query.int_list("L", ones)) n = int64_t(ones.size());
+  } catch (const logic::LimitExceeded&) {
+  } catch (const logic::PrologError&) {
+  } catch (const logic::HaltRequest&) {
+  }
+  lim.max_steps = saved;
+  return n;
+}
+
+void Tester::prepare_cover() {
+  fact_pred_.assign(lang_.preds.size(), false);
+  int arity = lang_.head_arity;
+  if (arity == 0 || full_steps_ <= 16 || facts_.count(lang_.head.name + "/" + std::to_string(arity)))
+    return;  // the background defines the head predicate: its clauses would join the answers
+  // No answers of the head before a hypothesis is added (no library or built-in definition).
+  if (count_answers(lang_.head.name, arity, 1000) != 0) return;
+  bool any = false;
+  for (size_t pi = 0; pi < lang_.preds.size(); ++pi) {
+    const LPred& p = lang_.preds[pi];
+    if (p.is_head) continue;
+    auto it = facts_.find(p.name + "/" + std::to_string(p.arity));
+    if (it == facts_.end() || it->second <= 0) continue;
+    // Exactly the facts read (no clauses from elsewhere: a library, a directive).
+    if (count_answers(p.name, p.arity, uint64_t(it->second) * 2 + 1000) != it->second) continue;
+    fact_pred_[pi] = true;
+    any = true;
+  }
+  if (!any) return;
+  // Per head argument position, an index from the argument's key (ground_key) to the examples
+  // with it (positives 0..P-1, negatives P + i).
+  uint32_t P = uint32_t(pos_.size()), N = uint32_t(neg_.size());
+  for (uint32_t code = 0; code < P + N; ++code) {
+    const Ast& g = code < P ? pos_[code].goal : neg_[code - P].goal;
+    if (g.kind != Ast::Kind::Compound || int(g.args.size()) != arity) return;
+  }
+  ex_keys_.assign(P + N, {});
+  ex_index_.assign(size_t(arity), {});
+  for (uint32_t code = 0; code < P + N; ++code) {
+    const Ast& g = code < P ? pos_[code].goal : neg_[code - P].goal;
+    std::vector<std::string>& ks = ex_keys_[code];
+    ks.resize(size_t(arity));
+    for (int a = 0; a < arity; ++a) {
+      ground_key(g.args[size_t(a)], ks[size_t(a)]);
+      ex_index_[size_t(a)][ks[size_t(a)]].push_back(code);
+    }
+  }
+  cover_ready_ = true;
+}
+
+bool Tester::cover(uint64_t max_steps, IdSet& pos, IdSet& neg) {
+  pos.clear();
+  neg.clear();
+  if (!can_cover()) return false;
+  ++stats_.example_tests;
+  int arity = lang_.head_arity;
+  std::vector<Ast> vars;
+  for (int i = 0; i < arity; ++i) {
+    std::string name(1, 'V');
+    name += std::to_string(i);
+    vars.push_back(Ast::var(std::move(name)));
+  }
+  // findall('$t'(V..), head(V..), L0), sort(L0, L): the head's answers, each once.
+  Ast tuple = Ast::compound("$t", vars);
+  Ast head = Ast::compound(lang_.head.name, std::move(vars));
+  std::vector<Ast> two;
+  two.push_back(Ast::compound("findall", {std::move(tuple), std::move(head), Ast::var("L0")}));
+  two.push_back(Ast::compound("sort", {Ast::var("L0"), Ast::var("L")}));
+  Ast goal = Ast::compound(",", std::move(two));
+  logic::Limits& lim = engine_->options().limits;
+  // An example test takes a few steps more than its clause's proof (the example's clause, the
+  // head), and this query more than the clause's answers: within this bound none of the example
+  // tests would have been cut off.
+  lim.max_steps = std::max<uint64_t>(1, std::min(max_steps, full_steps_ - 8));
+  Ast list;
+  bool ok = false;
+  try {
+    auto q = engine_->query(goal, {"L"});
+    if (q.next()) {
+      list = q.binding("L");
+      ok = true;
+    }
+  } catch (const logic::LimitExceeded&) {
+  } catch (const logic::PrologError&) {
+  } catch (const logic::HaltRequest&) {
+    lim.max_steps = full_steps_;
+    throw TaskError("the background knowledge called halt/0,1 while testing a hypothesis");
+  }
+  lim.max_steps = full_steps_;
+  if (!ok) return false;
+  if (list.is_nil()) return true;
+  if (list.kind != Ast::Kind::List || list.tail) return false;
+  uint32_t P = uint32_t(pos_.size()), N = uint32_t(neg_.size());
+  hit_.assign(P + N, 0);
+  std::vector<std::string> keys(static_cast<size_t>(arity));
+  std::vector<const std::string*> vnames;
+  for (const Ast& t : list.args) {
+    if (t.kind != Ast::Kind::Compound || int(t.args.size()) != arity) return false;
+    int best = -1;
+    size_t best_n = SIZE_MAX;
+    vnames.clear();
+    for (int a = 0; a < arity; ++a) {
+      const Ast& x = t.args[size_t(a)];
+      keys[size_t(a)].clear();
+      if (x.kind == Ast::Kind::Var) {
+        // A head argument the body leaves unbound matches anything (each a variable of its own).
+        for (const std::string* v : vnames)
+          if (*v == x.name) return false;
+        vnames.push_back(&x.name);
+        continue;
+      }
+      if (!is_ground(x)) return false;
+      ground_key(x, keys[size_t(a)]);
+      auto it = ex_index_[size_t(a)].find(keys[size_t(a)]);
+      size_t n = it == ex_index_[size_t(a)].end() ? 0 : it->second.size();
+      if (n < best_n) {
+        best_n = n;
+        best = a;
+      }
+    }
+    if (best < 0) {
+      std::fill(hit_.begin(), hit_.end(), uint8_t(1));
+      break;
+    }
+    if (best_n == 0) continue;
+    for (uint32_t code : ex_index_[size_t(best)].at(keys[size_t(best)])) {
+      if (hit_[code]) continue;
+      bool m = true;
+      for (int a = 0; a < arity && m; ++a)
+        if (a != best && x_bound(keys, a)) m = ex_keys_[code][size_t(a)] == keys[size_t(a)];
+      if (m) hit_[code] = 1;
+    }
+  }
+  for (uint32_t code = 0; code < P + N; ++code)
+    if (hit_[code]) (code < P ? pos : neg).push_back(code < P ? code : code - P);
+  return true;
 }
 
 void Tester::load_background(const Task& task) {
@@ -80,6 +308,12 @@ void Tester::load_background(const Task& task) {
         e.consult_string(logic::format_term(t, e.ops(), wo) + " .", task.background_name);
       } else {
         e.add_clause(t);
+        // What cover() needs to know: the predicates defined by ground facts alone.
+        bool rule = t.is_compound(":-", 2);
+        std::string k = pred_key(rule ? t.args[0] : t);
+        int64_t& n = facts_[k];
+        if (rule || !is_ground(t) || n < 0) n = -1;
+        else ++n;
       }
     } catch (const logic::ParseError& err) {
       // As SWI-Prolog: report the clause (e.g. one redefining a built-in predicate) and go on.
@@ -90,6 +324,7 @@ void Tester::load_background(const Task& task) {
     }
   }, &warnings_);
   for (const Ast& c : task.background_clauses) {
+    facts_[pred_key(c.is_compound(":-", 2) ? c.args[0] : c)] = -1;
     try {
       e.add_clause(c);
     } catch (const logic::ParseError& err) {
@@ -128,9 +363,11 @@ void Tester::load(const std::vector<const Clause*>& prog) {
   mark_ = engine_->push_layer();
   loaded_ = true;
   quick_ = false;
+  cover_ok_ = cover_ready_;
   for (const Clause* c : prog) {
     engine_->add_clause(clause_ast(*c, true));
     quick_ |= lang_.is_recursive(*c);
+    for (const Lit& l : c->body) cover_ok_ = cover_ok_ && fact_pred_[l.pred];
   }
   quick_ = quick_ && quick_steps_ < full_steps_;
   engine_->options().limits.max_steps = quick_ ? quick_steps_ : full_steps_;
@@ -151,6 +388,7 @@ void Tester::unload() {
   engine_->pop_layer(mark_);
   loaded_ = false;
   quick_ = false;
+  cover_ok_ = false;
   engine_->options().limits.max_steps = full_steps_;
 }
 

@@ -4,6 +4,14 @@
 // the examples as prepared goals, and adds a hypothesis (one clause or a whole recursive
 // program) in an engine layer that is dropped in O(1) after the test.
 //
+// run() tests one example per engine query. cover() finds every example a hypothesis entails in
+// one query when that gives the same answers: its clauses are not recursive and each body
+// predicate is defined by ground facts alone (checked once: only ground facts of it were read and
+// a query of it with unbound arguments finds as many answers), so the head's answers with
+// unbound arguments are ground where bound, and an example is entailed exactly when it matches
+// one of them; within a step bound no larger than an example test's, no example test would
+// have been cut off either (binding the head only prunes the facts-only proof tree).
+//
 // Example:
 //   Tester t(task, lang, opts);
 //   t.load({&clause});
@@ -13,6 +21,7 @@
 
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "exset.hpp"
@@ -53,6 +62,14 @@ class Tester {
   /// True when the loaded hypothesis is run with the smaller bound.
   bool quick() const { return quick_; }
 
+  /// True when cover() applies to the loaded hypothesis (see the header comment).
+  bool can_cover() const { return loaded_ && cover_ok_; }
+  /// The positives and negatives (sorted indices) the loaded hypothesis entails, found in one
+  /// engine query of at most `max_steps` inference steps (capped below the per-example bound).
+  /// False, with nothing learned, when it does not apply or hits the bound. Counts as one
+  /// example test.
+  bool cover(uint64_t max_steps, IdSet& pos, IdSet& neg);
+
   /// The clause as a term `Head :- Body` with variables named A, B, ... in order of appearance,
   /// body literals in the order to run them (`ground_head`: every head argument is bound).
   logic::Ast clause_ast(const Clause& c, bool ground_head) const;
@@ -76,8 +93,22 @@ class Tester {
   bool quick_ = false;
   uint64_t full_steps_ = 0, quick_steps_ = 0;
 
+  // cover(): ground facts read per predicate ("name/arity"; -1: it has a rule or a non-ground
+  // fact), the body predicates defined by ground facts alone, and per head argument position an
+  // index from the argument's key (ground_key) to the examples with it (positives 0..P-1,
+  // negatives P + i).
+  std::unordered_map<std::string, int64_t> facts_;
+  std::vector<bool> fact_pred_;
+  bool cover_ready_ = false;
+  bool cover_ok_ = false;
+  std::vector<std::vector<std::string>> ex_keys_;  ///< per example code, per position
+  std::vector<std::unordered_map<std::string, std::vector<uint32_t>>> ex_index_;
+  std::vector<uint8_t> hit_;  ///< cover(): the examples matched, by code
+
   void load_background(const Task& task);
   void check_body_preds(const std::string& bk_name);
+  void prepare_cover();
+  int64_t count_answers(const std::string& name, int arity, uint64_t max_steps);
 };
 
 }  // namespace strata::ilp::detail
