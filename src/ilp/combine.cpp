@@ -1,6 +1,7 @@
 #include "combine.hpp"
 
 #include <algorithm>
+#include <map>
 #include <numeric>
 
 namespace strata::ilp::detail {
@@ -127,85 +128,278 @@ class Cover {
   }
 };
 
+// The exact MDL combiner. min_mdl first shrinks the instance without changing its optimum:
+//  - an item covering no more positive weight than its size never lowers the cost, nor does one
+//    whose size and negatives alone (with the positives no item covers) reach the bound;
+//  - without an accept callback, an item is dropped when another is no larger, covers every
+//    positive it covers and no negative it does not (swapping it in is never worse);
+//  - examples covered by the same items are merged into one, weighted by their sum, and
+//    positives no item covers become a constant.
+// Then a depth-first branch and bound over the items. At a node (chosen items S, covering
+// positives P and negatives N; candidates R, the items not decided), a set T of candidates adds
+//   size(T) + w(neg(T) \ N) - w(pos(T) \ P).
+// Its gain is bounded by the costliest item of T, whose size and new negatives T pays at least:
+// with a_k = size_k + w(neg_k \ N) and R_t the candidates with a_k <= t,
+//   gain(T) <= max over t of [ w(pos(R_t) \ P) - t ].
+// Branching is on the item attaining that maximum (included first, then excluded), which
+// lowers the bound fastest; a greedy descent gives the first incumbent.
 class Mdl {
  public:
   Mdl(const std::vector<CoverItem>& items, const std::vector<double>& pw, const std::vector<double>& nw,
       const AcceptFn& accept, const StopFn& stop)
-      : items_(items), pw_(pw), nw_(nw), accept_(accept), stop_(stop) {
-    order_.resize(items.size());
-    std::iota(order_.begin(), order_.end(), 0);
-    auto gain = [&](int k) { return weight(items_[k].pos, pw_) - weight(items_[k].neg, nw_) - items_[k].size; };
-    std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) { return gain(a) > gain(b); });
-    uint32_t np = uint32_t(pw.size());
-    suffix_.assign(order_.size() + 1, Bits(np));
-    for (size_t i = order_.size(); i-- > 0;) {
-      suffix_[i] = suffix_[i + 1];
-      suffix_[i] |= items_[order_[i]].pos;
-    }
-    total_pos_ = 0;
-    for (double w : pw) total_pos_ += w;
-  }
+      : accept_(accept), stop_(stop), items_(&items), pw_(&pw), nw_(&nw) {}
+
+  uint64_t max_work_ = 0;  ///< candidate evaluations allowed, 0: no limit
+  bool budget_hit_ = false;
 
   CombineResult solve(double bound) {
-    best_ = bound;
-    Bits p(uint32_t(pw_.size())), n(uint32_t(nw_.size()));
-    std::vector<int> chosen;
-    dfs(0, p, n, 0, 0, chosen);
-    return make_result(found_, best_items_, best_, stopped_, nodes_);
+    const std::vector<CoverItem>& items = *items_;
+    const std::vector<double>& pw = *pw_;
+    Bits reach(uint32_t(pw.size()));
+    for (const CoverItem& it : items) reach |= it.pos;
+    for (uint32_t e = 0; e < pw.size(); ++e)
+      if (!reach.test(e)) unreachable_ += pw[e];
+    for (double w : pw) total_ += w;
+    for (size_t k = 0; k < items.size(); ++k)
+      if (weight(items[k].pos, pw) > items[k].size + kEps &&
+          items[k].size + weight(items[k].neg, *nw_) + unreachable_ < bound - kEps)
+        keep_.push_back(int(k));
+    if (!accept_) drop_dominated();
+    compress();
+    constant_ = total_ - reach_w_;  // positives no kept item covers
+    best_ = bound - constant_;
+    std::vector<int> cand(it_.size());
+    std::iota(cand.begin(), cand.end(), 0);
+    greedy();
+    if (!stopped_) dfs(cand, false, Bits(uint32_t(pw_c_.size())), Bits(uint32_t(nw_c_.size())), 0, 0);
+    std::vector<int> out;
+    for (int k : best_items_) out.push_back(keep_[size_t(k)]);
+    CombineResult r = make_result(found_, out, best_ + constant_, stopped_, nodes_);
+    r.budget_hit = budget_hit_;
+    return r;
   }
 
  private:
-  const std::vector<CoverItem>& items_;
-  const std::vector<double>& pw_;
-  const std::vector<double>& nw_;
+  static constexpr double kEps = 1e-9;
   const AcceptFn& accept_;
   const StopFn& stop_;
-  std::vector<int> order_;
-  std::vector<Bits> suffix_;
-  double total_pos_ = 0;
+  const std::vector<CoverItem>* items_ = nullptr;
+  const std::vector<double>* pw_ = nullptr;
+  const std::vector<double>* nw_ = nullptr;
+  double unreachable_ = 0, total_ = 0, reach_w_ = 0, constant_ = 0;
+  bool unit_ = false;  // every example weighs 1
+  std::vector<int> keep_;                // original index of each compressed item
+  std::vector<CoverItem> it_;            // the kept items over merged examples
+  std::vector<double> pw_c_, nw_c_;      // weights of the merged examples
   double best_ = 0;
-  std::vector<int> best_items_;
+  std::vector<int> best_items_, chosen_;
   bool found_ = false, stopped_ = false;
-  uint64_t nodes_ = 0;
+  uint64_t nodes_ = 0, work_ = 0;
 
   static double weight(const Bits& b, const std::vector<double>& w) {
     double s = 0;
     b.each([&](uint32_t i) { s += w[i]; });
     return s;
   }
+  /// w(a \ b) over the merged examples (a popcount when every example weighs 1).
+  double weight_minus(const Bits& a, const Bits& b, const std::vector<double>& w) const {
+    const auto& x = a.words();
+    const auto& y = b.words();
+    if (unit_) {
+      uint64_t c = 0;
+      for (size_t i = 0; i < x.size(); ++i) c += uint64_t(__builtin_popcountll(x[i] & ~y[i]));
+      return double(c);
+    }
+    double s = 0;
+    for (size_t i = 0; i < x.size(); ++i)
+      for (uint64_t m = x[i] & ~y[i]; m; m &= m - 1) s += w[i * 64 + size_t(__builtin_ctzll(m))];
+    return s;
+  }
 
-  // covered: positives covered so far (weight cw); negs: negatives covered (weight nwsum).
-  void dfs(size_t i, const Bits& covered, const Bits& negs, double cw, double cost_sn, std::vector<int>& chosen) {
+  // Drops each kept item another kept item dominates: no larger, covering every positive it
+  // covers and no negative it does not (of equal ones, all but the first). Candidates come from
+  // the items covering its positive covered by the fewest.
+  void drop_dominated() {
+    const std::vector<CoverItem>& items = *items_;
+    std::vector<std::vector<uint32_t>> by(pw_->size());
+    for (uint32_t i = 0; i < keep_.size(); ++i) items[size_t(keep_[i])].pos.each([&](uint32_t e) { by[e].push_back(i); });
+    std::vector<int> kept;
+    for (uint32_t i = 0; i < keep_.size(); ++i) {
+      const CoverItem& b = items[size_t(keep_[i])];
+      uint32_t rare = 0;
+      size_t fewest = SIZE_MAX;
+      b.pos.each([&](uint32_t e) {
+        if (by[e].size() < fewest) {
+          fewest = by[e].size();
+          rare = e;
+        }
+      });
+      bool dominated = false;
+      for (uint32_t j : by[rare]) {
+        if (j == i) continue;
+        const CoverItem& a = items[size_t(keep_[j])];
+        if (a.size <= b.size && a.neg.subset_of(b.neg) && b.pos.subset_of(a.pos)) {
+          bool same = a.size == b.size && a.pos == b.pos && a.neg == b.neg;
+          if (!same || j < i) {
+            dominated = true;
+            break;
+          }
+        }
+      }
+      if (!dominated) kept.push_back(keep_[i]);
+    }
+    keep_ = std::move(kept);
+  }
+
+  // Merges the examples covered by the same kept items into one, weighted by their sum. When
+  // every example weighs 1 they are kept as they are instead: popcounts then beat the shorter
+  // sets' weighted sums.
+  void compress() {
+    const std::vector<CoverItem>& items = *items_;
+    it_.assign(keep_.size(), CoverItem());
+    for (uint32_t i = 0; i < keep_.size(); ++i) it_[i].size = items[size_t(keep_[i])].size;
+    unit_ = std::all_of(pw_->begin(), pw_->end(), [](double w) { return w == 1; }) &&
+            std::all_of(nw_->begin(), nw_->end(), [](double w) { return w == 1; });
+    if (unit_) {
+      pw_c_ = *pw_;
+      nw_c_ = *nw_;
+      Bits u(uint32_t(pw_->size()));
+      for (uint32_t i = 0; i < keep_.size(); ++i) {
+        it_[i].pos = items[size_t(keep_[i])].pos;
+        it_[i].neg = items[size_t(keep_[i])].neg;
+        u |= it_[i].pos;
+      }
+      reach_w_ = u.count();
+      return;
+    }
+    auto merge = [&](bool pos) {
+      const std::vector<double>& w = pos ? *pw_ : *nw_;
+      std::vector<double>& wout = pos ? pw_c_ : nw_c_;
+      std::vector<std::vector<uint32_t>> by(w.size());  // kept items covering each example
+      for (uint32_t i = 0; i < keep_.size(); ++i) {
+        const CoverItem& c = items[size_t(keep_[i])];
+        (pos ? c.pos : c.neg).each([&](uint32_t e) { by[e].push_back(i); });
+      }
+      std::map<std::vector<uint32_t>, uint32_t> group;
+      std::vector<const std::vector<uint32_t>*> members;
+      for (uint32_t e = 0; e < w.size(); ++e) {
+        if (by[e].empty()) continue;
+        auto [g, fresh] = group.try_emplace(by[e], uint32_t(wout.size()));
+        if (fresh) {
+          wout.push_back(0);
+          members.push_back(&g->first);
+        }
+        wout[g->second] += w[e];
+        if (pos) reach_w_ += w[e];
+      }
+      for (CoverItem& c : it_) (pos ? c.pos : c.neg) = Bits(uint32_t(wout.size()));
+      for (uint32_t g = 0; g < members.size(); ++g)
+        for (uint32_t i : *members[g]) (pos ? it_[i].pos : it_[i].neg).set(g);
+    };
+    merge(true);
+    merge(false);
+  }
+
+  bool take(double cost) {
+    if (cost >= best_ - kEps) return false;
+    if (accept_) {
+      std::vector<int> orig;
+      for (int k : chosen_) orig.push_back(keep_[size_t(k)]);
+      std::sort(orig.begin(), orig.end());
+      if (!accept_(orig)) return false;
+    }
+    best_ = cost;
+    best_items_ = chosen_;
+    found_ = true;
+    return true;
+  }
+
+  // The first incumbent: add the item lowering the cost most while one does.
+  void greedy() {
+    Bits P(uint32_t(pw_c_.size())), N(uint32_t(nw_c_.size()));
+    double cw = 0, csn = 0;
+    std::vector<bool> used(it_.size(), false);
+    for (;;) {
+      int bk = -1;
+      double bg = kEps;
+      for (size_t k = 0; k < it_.size(); ++k) {
+        if (used[k]) continue;
+        double g = weight_minus(it_[k].pos, P, pw_c_) - it_[k].size - weight_minus(it_[k].neg, N, nw_c_);
+        if (g > bg) {
+          bg = g;
+          bk = int(k);
+        }
+      }
+      if (bk < 0) break;
+      const CoverItem& c = it_[size_t(bk)];
+      cw += weight_minus(c.pos, P, pw_c_);
+      csn += c.size + weight_minus(c.neg, N, nw_c_);
+      P |= c.pos;
+      N |= c.neg;
+      used[size_t(bk)] = true;
+      chosen_.push_back(bk);
+      take(reach_w_ - cw + csn);
+    }
+    chosen_.clear();
+  }
+
+  // cand: the undecided items, by increasing a_k when `sorted` (a_k changes only when an item
+  // is included, so an excluding branch passes the order on).
+  void dfs(const std::vector<int>& cand, bool sorted, const Bits& P, const Bits& N, double cw, double csn) {
     if (stopped_) return;
-    if ((++nodes_ & 1023) == 0 && stop_ && stop_()) {
+    work_ += cand.size() + 1;
+    if (max_work_ && work_ > max_work_) {
+      stopped_ = budget_hit_ = true;
+      return;
+    }
+    if ((++nodes_ & 255) == 1 && stop_ && stop_()) {
       stopped_ = true;
       return;
     }
-    double cost = (total_pos_ - cw) + cost_sn;  // fn + (fp + size)
-    if (cost < best_ - 1e-9 && (!accept_ || accept_(chosen))) {
-      best_ = cost;
-      best_items_ = chosen;
-      found_ = true;
+    double cost = reach_w_ - cw + csn;  // uncovered reachable positives + size + negatives
+    take(cost);
+    struct Cand {
+      double a, pg;
+      int k;
+    };
+    std::vector<Cand> cs;
+    cs.reserve(cand.size());
+    for (int k : cand) {
+      const CoverItem& c = it_[size_t(k)];
+      double pg = weight_minus(c.pos, P, pw_c_);
+      if (pg <= c.size + kEps) continue;  // cannot lower the cost now, nor after more items
+      cs.push_back({c.size + weight_minus(c.neg, N, nw_c_), pg, k});
     }
-    if (i == order_.size()) return;
-    // Bound: fp + size so far, plus positives no remaining item can cover.
-    Bits reach = covered;
-    reach |= suffix_[i];
-    double unreachable = total_pos_ - cw - weight(Bits(reach).minus(covered), pw_);
-    if (cost_sn + unreachable >= best_ - 1e-9) return;
-    const CoverItem& it = items_[order_[i]];
-    Bits np = covered;
-    np |= it.pos;
-    double gain = weight(Bits(np).minus(covered), pw_);
-    if (gain > 0) {
-      Bits nn = negs;
-      nn |= it.neg;
-      double extra = weight(Bits(nn).minus(negs), nw_);
-      chosen.push_back(order_[i]);
-      dfs(i + 1, np, nn, cw + gain, cost_sn + it.size + extra, chosen);
-      chosen.pop_back();
+    if (cs.empty()) return;
+    if (!sorted)
+      std::sort(cs.begin(), cs.end(), [](const Cand& x, const Cand& y) { return x.a < y.a || (x.a == y.a && x.k < y.k); });
+    Bits u = P;
+    double max_gain = 0;
+    size_t arg = 0;
+    for (size_t o = 0; o < cs.size(); ++o) {
+      u |= it_[size_t(cs[o].k)].pos;
+      double g = weight_minus(u, P, pw_c_) - cs[o].a;
+      if (g > max_gain) {
+        max_gain = g;
+        arg = o;
+      }
     }
-    dfs(i + 1, covered, negs, cw, cost_sn, chosen);
+    if (cost - max_gain >= best_ - kEps) return;
+    int k = cs[arg].k;
+    std::vector<int> rest;
+    rest.reserve(cs.size());
+    for (const Cand& c : cs)
+      if (c.k != k) rest.push_back(c.k);
+    const CoverItem& c = it_[size_t(k)];
+    {
+      Bits p2 = P, n2 = N;
+      p2 |= c.pos;
+      n2 |= c.neg;
+      chosen_.push_back(k);
+      dfs(rest, false, p2, n2, cw + cs[arg].pg, csn + cs[arg].a);
+      chosen_.pop_back();
+    }
+    dfs(rest, true, P, N, cw, csn);
   }
 };
 
@@ -223,8 +417,11 @@ CombineResult min_cover(const std::vector<CoverItem>& items, uint32_t npos, int 
 }
 
 CombineResult min_mdl(const std::vector<CoverItem>& items, const std::vector<double>& pos_w,
-                      const std::vector<double>& neg_w, double bound, const AcceptFn& accept, const StopFn& stop) {
-  return Mdl(items, pos_w, neg_w, accept, stop).solve(bound);
+                      const std::vector<double>& neg_w, double bound, const AcceptFn& accept, const StopFn& stop,
+                      uint64_t max_work) {
+  Mdl m(items, pos_w, neg_w, accept, stop);
+  m.max_work_ = max_work;
+  return m.solve(bound);
 }
 
 }  // namespace strata::ilp::detail

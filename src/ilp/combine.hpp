@@ -7,11 +7,16 @@
 // consistent.
 //
 // min_mdl: the subset of items minimising weighted false negatives + weighted false positives +
-// total size (Popper's MDL objective, weighted), by branch and bound over the items.
+// total size (Popper's MDL objective, weighted), exactly: the instance is first reduced (useless
+// and dominated items dropped, examples covered by the same items merged), then searched by
+// branch and bound, bounding what the undecided items can still gain by their costliest member
+// (see combine.cpp).
 //
 // Both accept an `accept` callback that may reject a selection (a recursive program combined
 // with other clauses must be tested whole); rejected selections are skipped and the search goes
-// on. Both stop early when `stop()` returns true and then report complete = false.
+// on. Rejections must be closed under supersets (as the learner's are: adding clauses to a
+// program that entails a negative does not undo that) (min_mdl drops dominated items only without one). Both stop early when `stop()` returns
+// true and then report complete = false.
 #pragma once
 
 #include <cstdint>
@@ -33,6 +38,7 @@ struct CombineResult {
   std::vector<int> items;  ///< indices into the item list, ascending
   double cost = 0;         ///< total size (min_cover) or MDL score (min_mdl)
   bool complete = true;    ///< false when stopped early
+  bool budget_hit = false; ///< min_mdl: stopped by max_work (not by stop())
   uint64_t nodes = 0;
 };
 
@@ -44,8 +50,11 @@ CombineResult min_cover(const std::vector<CoverItem>& items, uint32_t npos, int 
                         const StopFn& stop);
 
 /// Subset of items minimising sum of pos_w over uncovered positives + sum of neg_w over covered
-/// negatives + total size, among selections with cost < `bound`.
+/// negatives + total size, among selections with cost < `bound`. `max_work` (0: none) bounds the
+/// branch and bound's work in candidate evaluations, a deterministic budget: when it is spent the
+/// best selection found so far is returned with complete = false and budget_hit = true.
 CombineResult min_mdl(const std::vector<CoverItem>& items, const std::vector<double>& pos_w,
-                      const std::vector<double>& neg_w, double bound, const AcceptFn& accept, const StopFn& stop);
+                      const std::vector<double>& neg_w, double bound, const AcceptFn& accept, const StopFn& stop,
+                      uint64_t max_work = 0);
 
 }  // namespace strata::ilp::detail

@@ -192,7 +192,8 @@ class Search {
       if (best_score_ <= s + 1) break;
       if (!nonrec_open && (lang_.rec_pred < 0 || rec_done >= max_rec_size)) break;
     }
-    finish(!stop_);
+    if (!stop_ && combine_unfinished_) combine(true);
+    finish(!stop_ && !combine_unfinished_);
     return std::move(res_);
   }
 
@@ -226,6 +227,10 @@ class Search {
   std::vector<Unit> units_;
   std::unordered_set<std::string> unit_keys_;
   bool units_changed_ = false;
+  bool combine_unfinished_ = false;  ///< the last combination stopped at its work budget
+  // The work budget of a combination during the search (candidate evaluations; about 20-50 ns
+  // each): at least kCombineWork, and kCombineWorkPerTest per hypothesis tested so far.
+  static constexpr uint64_t kCombineWork = 50'000'000, kCombineWorkPerTest = 500;
   std::vector<int> best_units_;
   double best_score_ = 1e300;  ///< size of the best program (exact), its MDL score (noisy)
 
@@ -774,19 +779,29 @@ class Search {
     return ok;
   }
 
-  void combine() {
-    if (!units_changed_) return;
+  /// Combines the units into the best program so far. In noisy mode a call during the search
+  /// gets a work budget (see kCombineWork), so that a hard combination does not starve the
+  /// search: its best selection is kept, and the combination is redone without a budget
+  /// (`final`) when the search ends. A budget in work, not seconds, keeps results deterministic.
+  void combine(bool final = false) {
+    if (!units_changed_ && !(final && combine_unfinished_)) return;
     units_changed_ = false;
     auto t = Clock::now();
     ++res_.stats.combine_calls;
     std::vector<CoverItem> items;
     for (const Unit& u : units_) items.push_back({u.pos, u.neg, u.size});
     AcceptFn acc = [this](const std::vector<int>& sel) { return accept(sel); };
-    StopFn stop = [this]() { return limited(); };
     CombineResult r;
     if (opts_.noisy) {
-      r = min_mdl(items, pos_w_, neg_w_, best_score_, acc, stop);
+      uint64_t budget = final ? 0 : std::max<uint64_t>(kCombineWork, kCombineWorkPerTest * res_.stats.tested);
+      StopFn stop = [this]() { return limited(); };
+      // Every selection is accepted in noisy mode (accept tests nothing there): none is passed,
+      // which lets min_mdl drop dominated items.
+      r = min_mdl(items, pos_w_, neg_w_, best_score_, nullptr, stop, budget);
+      combine_unfinished_ = !r.complete;
+      if (r.budget_hit) ++res_.stats.combine_budget_hits;
     } else {
+      StopFn stop = [this]() { return limited(); };
       int bound = best_score_ > 1e9 ? INT_MAX / 2 : int(best_score_);
       r = min_cover(items, npos_, bound, acc, stop);
     }

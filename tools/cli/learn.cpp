@@ -57,7 +57,7 @@ void print_json(const ilp::LearnResult& r, bool noisy) {
     << ", \"pruned_specialisations\": " << s.pruned_spec << ", \"pruned_subsumed\": " << s.pruned_subsumed
     << ", \"constraints\": " << s.constraints << ", \"candidates\": " << s.candidates
     << ", \"limit_hits\": " << s.limit_hits << ", \"errors\": " << s.errors << ", \"combine_calls\": " << s.combine_calls
-    << ", \"combine_nodes\": " << s.combine_nodes << ", \"max_clause_size\": " << s.max_clause_size
+    << ", \"combine_nodes\": " << s.combine_nodes << ", \"combine_budget_hits\": " << s.combine_budget_hits << ", \"max_clause_size\": " << s.max_clause_size
     << ",\n    \"t_load\": " << num(s.t_load) << ", \"t_generate\": " << num(s.t_generate)
     << ", \"t_test\": " << num(s.t_test) << ", \"t_recursion\": " << num(s.t_recursion)
     << ", \"t_combine\": " << num(s.t_combine) << "}\n}\n";
@@ -69,14 +69,14 @@ void print_stats(const ilp::LearnResult& r) {
   std::fprintf(stderr,
                "%% stats: generated %llu, tested %llu (example tests %llu, cut off by a limit %llu, errors %llu)\n"
                "%%        pruned: specialisations %llu, subsumed %llu; constraints %llu; candidates %llu\n"
-               "%%        combine: %llu calls, %llu nodes; largest clause size searched %d\n"
+               "%%        combine: %llu calls, %llu nodes, %llu stopped at their budget; largest clause size searched %d\n"
                "%%        time: load %.3f s, generate %.3f s, test %.3f s, recursion %.3f s, combine %.3f s, "
                "total %.3f s\n",
                (unsigned long long)s.generated, (unsigned long long)s.tested, (unsigned long long)s.example_tests,
                (unsigned long long)s.limit_hits, (unsigned long long)s.errors, (unsigned long long)s.pruned_spec,
                (unsigned long long)s.pruned_subsumed, (unsigned long long)s.constraints,
                (unsigned long long)s.candidates, (unsigned long long)s.combine_calls,
-               (unsigned long long)s.combine_nodes, s.max_clause_size, s.t_load, s.t_generate, s.t_test,
+               (unsigned long long)s.combine_nodes, (unsigned long long)s.combine_budget_hits, s.max_clause_size, s.t_load, s.t_generate, s.t_test,
                s.t_recursion, s.t_combine, s.t_total);
   for (const ilp::LearnStats::Level& l : s.levels)
     std::fprintf(stderr, "%%        clauses of size %d: generated %llu, tested %llu, open %llu, candidates %llu\n", l.size,

@@ -108,6 +108,9 @@ struct LearnStats {
   uint64_t constraints = 0;    ///< pruning facts recorded (closed clauses, failed programs)
   uint64_t candidates = 0;     ///< consistent clauses and programs kept for combining
   uint64_t combine_calls = 0, combine_nodes = 0;
+  /// Noisy mode: combinations during the search that stopped at their node budget (their best
+  /// selection kept; the combination is redone without a budget when the search ends).
+  uint64_t combine_budget_hits = 0;
   int max_clause_size = 0;     ///< largest clause size searched
   /// Per clause size: clauses generated, tested, left open (to specialise), candidates found.
   struct Level {
