@@ -56,6 +56,61 @@ inline Key hash_key(const std::string& s) {
 }
 
 /// The outcome of running a hypothesis on a set of examples (see Search::probe).
+/// A hash map from keys to uint32_t values, open addressing in one array: levels and pools hold
+/// millions of entries, and a node-based map's allocations cost seconds to free (and slow the
+/// allocator after) when a limit stops the search.
+template <class K, class H>
+class FlatMap {
+ public:
+  /// The value of `k`, inserting `v` when absent; second: whether it was inserted.
+  std::pair<uint32_t*, bool> try_emplace(const K& k, uint32_t v) {
+    if ((size_ + 1) * 4 > slots_.size() * 3) grow();
+    size_t m = slots_.size() - 1, i = H()(k) & m;
+    for (; slots_[i].used; i = (i + 1) & m)
+      if (slots_[i].key == k) return {&slots_[i].val, false};
+    slots_[i].key = k;
+    slots_[i].val = v;
+    slots_[i].used = true;
+    ++size_;
+    return {&slots_[i].val, true};
+  }
+  const uint32_t* find(const K& k) const {
+    if (slots_.empty()) return nullptr;
+    size_t m = slots_.size() - 1, i = H()(k) & m;
+    for (; slots_[i].used; i = (i + 1) & m)
+      if (slots_[i].key == k) return &slots_[i].val;
+    return nullptr;
+  }
+  bool contains(const K& k) const { return find(k) != nullptr; }
+  size_t bytes() const { return slots_.capacity() * sizeof(Slot); }
+  size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  void clear() {
+    slots_.clear();
+    size_ = 0;
+  }
+
+ private:
+  struct Slot {
+    K key{};
+    uint32_t val = 0;
+    bool used = false;
+  };
+  std::vector<Slot> slots_;
+  size_t size_ = 0;
+  void grow() {
+    std::vector<Slot> old = std::move(slots_);
+    slots_.assign(std::max<size_t>(16, old.size() * 2), Slot());
+    size_ = 0;
+    for (const Slot& sl : old)
+      if (sl.used) try_emplace(sl.key, sl.val);
+  }
+};
+struct U64Hash {
+  size_t operator()(uint64_t k) const { return size_t(mix64(k)); }
+};
+using KeyMap = FlatMap<Key, KeyHash>;
+
 struct Probe {
   ExSet asked;  ///< the examples asked for
   IdSet cov;    ///< proved
@@ -94,7 +149,7 @@ struct Node {
 /// A breadth-first level: nodes of one clause size, by canonical key.
 struct Level {
   std::vector<Node> nodes;
-  std::unordered_map<Key, uint32_t, KeyHash> index;
+  KeyMap index;
   int size = 1;  ///< clause size of the nodes (the root, with an empty body, has size 1)
 };
 
@@ -112,7 +167,7 @@ struct PoolClause {
 
 struct Pool {
   std::vector<PoolClause> items;
-  std::unordered_map<Key, int, KeyHash> ids;
+  KeyMap ids;
   Level frontier;
   bool exhausted = false;
   int built = 1;     ///< every pool clause of size <= built is in items
@@ -157,40 +212,49 @@ class Search {
     root.pu = all_pos_;
     root.nu = all_neg_;
     level_.nodes.push_back(std::move(root));
-    level_.index.emplace(hash_key(std::string()), 0);
+    level_.index.try_emplace(hash_key(std::string()), 0);
     ++nodes_in_memory_;
     bool nonrec_open = true;
     int max_rec_size = lang_.rec_pred >= 0 ? std::min(3, task_.bias.max_clauses) * (1 + lang_.max_body) : 0;
     int rec_done = 1;  // recursive programs of every size <= rec_done were tested
-    for (int s = 2;; ++s) {
-      if (!useful_size(s)) break;
-      // Recursive programs of total size up to s + 1 first, and s + 2 when the pools' growth for
-      // them promises to cost less than this level (see lookahead_cheap): when one of them is a
-      // solution, the non-recursive clauses of size s need only be generated where they may
-      // cover every positive alone (see expand's need_all), and the larger ones not at all.
-      if (lang_.rec_pred >= 0) {
-        auto t = Clock::now();
-        for (int n = rec_done + 1; n <= std::min(s + 2, max_rec_size) && !stop_ && useful_size(n); ++n) {
-          if (n == s + 2 && !lookahead_cheap()) break;
-          recursive_programs(n);
-          rec_done = n;
-          if (!stop_) combine();
+    try {
+      for (int s = 2;; ++s) {
+        if (!useful_size(s)) break;
+        // Recursive programs of total size up to s + 1 first, and s + 2 when the pools' growth for
+        // them promises to cost less than this level (see lookahead_cheap): when one of them is a
+        // solution, the non-recursive clauses of size s need only be generated where they may
+        // cover every positive alone (see expand's need_all), and the larger ones not at all.
+        if (lang_.rec_pred >= 0) {
+          auto t = phase(&res_.stats.t_recursion);
+          for (int n = rec_done + 1; n <= std::min(s + 2, max_rec_size) && !stop_ && useful_size(n); ++n) {
+            if (n == s + 2 && !lookahead_cheap()) break;
+            recursive_programs(n);
+            rec_done = n;
+            if (!stop_) combine();
+          }
+          res_.stats.t_recursion += seconds_since(t);
+          phase_ = nullptr;
+          if (stop_) break;
         }
-        res_.stats.t_recursion += seconds_since(t);
-        if (stop_) break;
+        if (nonrec_open && useful_size(s)) {
+          auto t = phase(&res_.stats.t_generate);
+          nonrec_open = expand(s);
+          res_.stats.t_generate += seconds_since(t);
+          phase_ = nullptr;
+          if (stop_) break;
+          combine();
+          if (stop_) break;
+        }
+        res_.stats.max_clause_size = s;
+        // Every program not seen yet has a clause (or is a recursive program) of size > s.
+        if (best_score_ <= s + 1) break;
+        if (!nonrec_open && (lang_.rec_pred < 0 || rec_done >= max_rec_size)) break;
       }
-      if (nonrec_open && useful_size(s)) {
-        auto t = Clock::now();
-        nonrec_open = expand(s);
-        res_.stats.t_generate += seconds_since(t);
-        if (stop_) break;
-        combine();
-        if (stop_) break;
-      }
-      res_.stats.max_clause_size = s;
-      // Every program not seen yet has a clause (or is a recursive program) of size > s.
-      if (best_score_ <= s + 1) break;
-      if (!nonrec_open && (lang_.rec_pred < 0 || rec_done >= max_rec_size)) break;
+    } catch (const Stopped&) {
+      // The timeout passed during a test (see probe): nothing it found is used.
+      tester_.unload();
+      if (phase_) *phase_ += seconds_since(phase_t_);
+      phase_ = nullptr;
     }
     if (!stop_ && combine_unfinished_) combine(true);
     finish(!stop_ && !combine_unfinished_);
@@ -218,7 +282,8 @@ class Search {
   // stops (limit "memory") rather than exhaust the machine.
   size_t nodes_in_memory_ = 0;
   size_t memory_estimate() const {
-    return nodes_in_memory_ * (sizeof(Node) + 8 * sizeof(Lit) + 64) + meter_.bytes;
+    return nodes_in_memory_ * (sizeof(Node) + 8 * sizeof(Lit) + 64) + meter_.bytes + pairs_.bytes() +
+           open_pairs_.capacity() * sizeof(PairState);
   }
   uint64_t gen_tick_ = 0;
   bool tick() { return (++gen_tick_ & 4095) == 0 && limited(); }
@@ -237,14 +302,40 @@ class Search {
   Pool bases_, recs_;
   /// Non-recursive clauses that entail no positive example (from expand): in the pool of
   /// recursive clauses, they and their specialisations are not generated.
-  std::unordered_set<Key, KeyHash> no_pos_keys_;
-  std::unordered_map<uint64_t, PairState> pairs_;
+  KeyMap no_pos_keys_;
+  /// Pairs (base, recursive clause) seen, by pair_key: kClosedPair, or an index into open_pairs_
+  /// (most are closed, and hold nothing else).
+  FlatMap<uint64_t, U64Hash> pairs_;
+  std::vector<PairState> open_pairs_;
+  static constexpr uint32_t kClosedPair = UINT32_MAX;
   std::unordered_map<std::string, ExSet> reach_cache_;
   std::vector<std::vector<int>> cons_by_rec_, cons_by_base_;  // consistent 2-clause programs
   std::unordered_set<std::string> tried_programs_;
   std::unordered_map<std::string, bool> verified_;
 
   // ---- limits ----
+
+  /// Thrown by probe() when the timeout passes during a test, caught by run(): a test's partial
+  /// outcome must not be taken for its result.
+  struct Stopped {};
+  bool finishing_ = false;  ///< finish() runs: its tests go to the end
+  uint32_t probe_tick_ = 0;
+  double* phase_ = nullptr;  ///< the phase time (LearnStats) run() adds to, and since when
+  Clock::time_point phase_t_;
+  Clock::time_point phase(double* stat) {
+    phase_ = stat;
+    phase_t_ = Clock::now();
+    return phase_t_;
+  }
+  /// Polled by the tests every few examples (each bounded by the step limit, but a test of
+  /// thousands of examples can take seconds): past the timeout, the search stops at once.
+  void poll_timeout() {
+    if (finishing_ || (++probe_tick_ & 15) != 0 || opts_.timeout <= 0) return;
+    if (seconds_since(t0_) <= opts_.timeout) return;
+    stop_ = true;
+    if (limit_.empty()) limit_ = "timeout";
+    throw Stopped{};
+  }
 
   bool limited() {
     if (stop_) return true;
@@ -290,6 +381,7 @@ class Search {
         p.complete = false;
         return false;
       }
+      poll_timeout();
       Outcome o = tester_.run(pos, i);
       if (o == Outcome::yes) p.cov.push_back(i);
       else if (o == Outcome::unknown) p.unk.push_back(i);
@@ -316,6 +408,7 @@ class Search {
         still.push_back(i);
         return;
       }
+      poll_timeout();
       Outcome o = tester_.run_full(pos, i);
       if (o == Outcome::yes) {
         yes.push_back(i);
@@ -476,10 +569,10 @@ class Search {
         for (size_t i = 0; i + 1 < m.c.body.size() && !m.closed; ++i) {
           lang_.without(m.c, i, g);
           lang_.canonical_key(g, gkey);
-          auto it = level_.index.find(hash_key(gkey));
-          if (it == level_.index.end()) continue;
-          if (level_.nodes[it->second].closed) m.closed = true;
-          else m.gens.push_back(it->second);
+          const uint32_t* it = level_.index.find(hash_key(gkey));
+          if (!it) continue;
+          if (level_.nodes[*it].closed) m.closed = true;
+          else m.gens.push_back(*it);
         }
         if (m.closed) m.gens.clear();
         next.nodes.push_back(std::move(m));
@@ -624,7 +717,7 @@ class Search {
       if (m.pu.empty()) {
         tester_.unload();
         m.closed = true;
-        if (lang_.rec_pred >= 0) no_pos_keys_.insert(hash_key(lang_.canonical_key(m.c)));
+        if (lang_.rec_pred >= 0) no_pos_keys_.try_emplace(hash_key(lang_.canonical_key(m.c)), 0);
         return;
       }
     }
@@ -700,7 +793,7 @@ class Search {
     ExSet pup = pp.upper();
     if (pup.empty() || (need_all && pup.size() < npos_)) {
       m.closed = true;
-      if (pup.empty() && lang_.rec_pred >= 0) no_pos_keys_.insert(hash_key(lang_.canonical_key(m.c)));
+      if (pup.empty() && lang_.rec_pred >= 0) no_pos_keys_.try_emplace(hash_key(lang_.canonical_key(m.c)), 0);
       return;
     }
     if (pp.complete && !alive.empty()) {
@@ -824,7 +917,7 @@ class Search {
       root.pu = all_pos_;
       root.nu = all_neg_;
       pool.frontier.nodes.push_back(std::move(root));
-      pool.frontier.index.emplace(hash_key(std::string()), 0);
+      pool.frontier.index.try_emplace(hash_key(std::string()), 0);
       ++nodes_in_memory_;
     }
     while (pool.built < upto && !pool.exhausted && !limited()) {
@@ -864,11 +957,12 @@ class Search {
           Clause ch = extend(n.c, l);
           if (lang_.dead(ch, 0)) return;
           std::string key = lang_.canonical_key(ch);
-          if (recursive && !no_pos_keys_.empty() && !lang_.is_recursive(ch) && no_pos_keys_.count(hash_key(key))) return;
-          auto [it, fresh] = next.index.try_emplace(hash_key(key), uint32_t(next.nodes.size()));
+          Key hk = hash_key(key);
+          if (recursive && !no_pos_keys_.empty() && !lang_.is_recursive(ch) && no_pos_keys_.contains(hk)) return;
+          auto [it, fresh] = next.index.try_emplace(hk, uint32_t(next.nodes.size()));
           // Bases: the negatives a clause may entail are among those each generalisation does.
           if (!fresh) {
-            if (!recursive) next.nodes[it->second].nu = intersect(next.nodes[it->second].nu, n.nu);
+            if (!recursive) next.nodes[*it].nu = intersect(next.nodes[*it].nu, n.nu);
             return;
           }
           Node m;
@@ -877,7 +971,7 @@ class Search {
           next.nodes.push_back(std::move(m));
           if (partial || completing) {
             order.push_back((uint64_t(pi) << 32) | (partial ? 1u << 31 : 0) | uint32_t(order.size()));
-            keys.push_back(it->first);
+            keys.push_back(hk);
           }
           ++nodes_in_memory_;
         }, rec_parent ? 0 : partial ? -1 : completing ? 1 : 0);
@@ -908,7 +1002,7 @@ class Search {
         for (uint32_t k : perm) sorted.push_back(std::move(next.nodes[k]));
         next.nodes = std::move(sorted);
         next.index.clear();
-        for (uint32_t k = 0; k < perm.size(); ++k) next.index.emplace(keys[perm[k]], k);
+        for (uint32_t k = 0; k < perm.size(); ++k) next.index.try_emplace(keys[perm[k]], k);
       }
       if (next.nodes.empty()) pool.exhausted = true;
       nodes_in_memory_ -= pool.frontier.nodes.size();
@@ -953,7 +1047,7 @@ class Search {
     pc.size = c.size();
     pc.pc = ExSet::of(pp.cov, npos_, &meter_);
     pc.reach = pp.upper();
-    pool.ids.emplace(hash_key(lang_.canonical_key(pc.c)), int(pool.items.size()));
+    pool.ids.try_emplace(hash_key(lang_.canonical_key(pc.c)), uint32_t(pool.items.size()));
     pool.items.push_back(std::move(pc));
   }
 
@@ -964,10 +1058,10 @@ class Search {
   // needs it (most are never tried). `maybe_known`: the level was built partially before.
   void add_rec(Pool& pool, Node& m, bool lazy, bool maybe_known) {
     if (!lang_.is_recursive(m.c)) return;
-    auto known = maybe_known ? pool.ids.find(hash_key(lang_.canonical_key(m.c))) : pool.ids.end();
-    if (known != pool.ids.end()) {
+    const uint32_t* known = maybe_known ? pool.ids.find(hash_key(lang_.canonical_key(m.c))) : nullptr;
+    if (known) {
       // Added by a partial level, now generated whole.
-      if (!lazy && reach(pool.items[size_t(known->second)]).empty()) m.closed = true;
+      if (!lazy && reach(pool.items[size_t(*known)]).empty()) m.closed = true;
       return;
     }
     PoolClause pc;
@@ -988,7 +1082,7 @@ class Search {
       m.closed = true;
       return;
     }
-    pool.ids.emplace(hash_key(lang_.canonical_key(pc.c)), int(pool.items.size()));
+    pool.ids.try_emplace(hash_key(lang_.canonical_key(pc.c)), uint32_t(pool.items.size()));
     pool.items.push_back(std::move(pc));
   }
 
@@ -999,8 +1093,8 @@ class Search {
     if (pc.c.body.size() < 2) return;
     for (size_t i = 0; i < pc.c.body.size(); ++i) {
       if (lang_.preds[pc.c.body[i].pred].is_head) continue;
-      auto g = pool.ids.find(hash_key(lang_.canonical_key(lang_.without(pc.c, i))));
-      if (g != pool.ids.end()) pc.gens.push_back(g->second);
+      const uint32_t* g = pool.ids.find(hash_key(lang_.canonical_key(lang_.without(pc.c, i))));
+      if (g) pc.gens.push_back(int(*g));
     }
   }
 
@@ -1064,7 +1158,7 @@ class Search {
 
   void check_pair(int b, int r) {
     uint64_t key = pair_key(b, r);
-    if (pairs_.count(key)) return;
+    if (pairs_.contains(key)) return;
     reach(recs_.items[size_t(r)]);
     if (!recs_.items[size_t(r)].gens_known) find_gens(recs_, recs_.items[size_t(r)]);
     const PoolClause& B = bases_.items[b];
@@ -1073,27 +1167,28 @@ class Search {
     // What the recursive clause may add lies among the positives its body reaches.
     bool useful = !R.reach.each_while([&](uint32_t i) { return B.pc.contains(i); });
     if (!useful) {
-      st.closed = true;
-      pairs_.emplace(key, std::move(st));
+      pairs_.try_emplace(key, kClosedPair);
       ++res_.stats.pruned_spec;
       return;
     }
     st.pu = unite(B.reach, R.reach);
     st.nu = all_neg_;
     auto merge = [&](uint64_t k) {
-      auto it = pairs_.find(k);
-      if (it == pairs_.end()) return;
-      if (it->second.closed) st.closed = true;
-      else {
-        st.pu = intersect(st.pu, it->second.pu);
-        st.nu = intersect(st.nu, it->second.nu);
+      const uint32_t* it = pairs_.find(k);
+      if (!it) return;
+      if (*it == kClosedPair) {
+        st.closed = true;
+      } else {
+        const PairState& o = open_pairs_[*it];
+        st.pu = intersect(st.pu, o.pu);
+        st.nu = intersect(st.nu, o.nu);
       }
     };
     for (int g : B.gens) merge(pair_key(g, r));
     for (int g : R.gens) merge(pair_key(b, g));
     if (st.closed) {
       ++res_.stats.pruned_spec;
-      pairs_.emplace(key, std::move(st));
+      pairs_.try_emplace(key, kClosedPair);
       return;
     }
     ++res_.stats.tested;
@@ -1152,14 +1247,14 @@ class Search {
       st.closed = !may_add;
     }
     ++res_.stats.constraints;
-    if (!st.closed) {
-      st.pu = std::move(pup);
-      st.nu = np.upper();
-    } else {
-      st.pu = ExSet();
-      st.nu = ExSet();
+    if (st.closed) {
+      pairs_.try_emplace(key, kClosedPair);
+      return;
     }
-    pairs_.emplace(key, std::move(st));
+    st.pu = std::move(pup);
+    st.nu = np.upper();
+    pairs_.try_emplace(key, uint32_t(open_pairs_.size()));
+    open_pairs_.push_back(std::move(st));
   }
 
   // Three-clause programs built from consistent two-clause ones sharing a clause: two bases and a
@@ -1234,6 +1329,7 @@ class Search {
   // ---- the result ----
 
   void finish(bool complete) {
+    finishing_ = true;
     res_.complete_search = complete;
     res_.limit = limit_;
     std::vector<Clause> prog = best_prog_;

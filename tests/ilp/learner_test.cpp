@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -587,6 +588,72 @@ TEST(Limits, StepBoundCountsAsNotCovered) {
   ASSERT_TRUE(r.found);
   EXPECT_EQ(r.program, std::vector<std::string>{"f(A):-ok(A)."});
   EXPECT_GT(r.stats.limit_hits, 0u);
+}
+
+TEST(Limits, ManyNegativesWithinTheMemoryLimit) {
+  // 30,000 examples, 29,400 of them negative, ten unary predicates: the search holds a few hundred
+  // clauses, each with bounds on the examples it may entail. As sorted ids those would take about
+  // 120 KB a clause (20 MB in all, over the 4 MB allowed here); as shared sets and bitsets far less.
+  std::string bk, exs;
+  const int n = 30000;
+  std::mt19937 rng(11);
+  for (int i = 0; i < n; ++i) {
+    if (i % 7 == 0) bk += "a(" + std::to_string(i) + ").\n";
+    if (i % 5 == 0) bk += "b(" + std::to_string(i) + ").\n";
+    for (char p = 'k'; p <= 'r'; ++p)
+      if (rng() % 3 == 0) bk += std::string(1, p) + "(" + std::to_string(i) + ").\n";
+    exs += std::string(i % 35 == 0 ? "pos" : "neg") + "(f(" + std::to_string(i) + ")).\n";
+  }
+  std::string bias = "head_pred(f,1). max_body(3). body_pred(a,1). body_pred(b,1).\n";
+  for (char p = 'k'; p <= 'r'; ++p) bias += "body_pred(" + std::string(1, p) + ",1).\n";
+  Task t = make_task(bk, bias, exs);
+  LearnOptions o;
+  o.max_memory_mb = 4;
+  auto t0 = std::chrono::steady_clock::now();
+  LearnResult r = learn(t, o);
+  double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_TRUE(r.complete_search) << r.limit;
+  EXPECT_EQ(r.limit, "");
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.size, 3);
+  EXPECT_EQ(r.train.fp, 0u);
+  EXPECT_EQ(r.train.fn, 0u);
+  EXPECT_LT(secs, 2.0);
+  // The same program without a memory limit.
+  LearnOptions unlimited;
+  unlimited.max_memory_mb = 0;
+  LearnResult full = learn(t, unlimited);
+  EXPECT_TRUE(full.complete_search);
+  EXPECT_EQ(full.program, r.program);
+}
+
+TEST(Limits, TimeoutIsHonouredDuringLongTests) {
+  // slow/1 runs to the step bound on every example, so testing a clause with it over 4,000
+  // examples takes seconds; the search (eight predicates, bodies of up to five literals) cannot
+  // end in time. The timeout must stop it within a few example tests, not after the clause's.
+  std::string bk = "slow(X) :- spin(X, 0).\nspin(X, N) :- M is N + 1, spin(X, M).\n";
+  std::string exs;
+  for (int i = 0; i < 4000; ++i) {
+    for (char p = 'p'; p <= 'v'; ++p)
+      if ((i * 7 + p) % 3 == 0) bk += std::string(1, p) + "(" + std::to_string(i) + ").\n";
+    exs += std::string(i % 40 == 0 ? "pos" : "neg") + "(f(" + std::to_string(i) + ")).\n";
+  }
+  std::string bias = "head_pred(f,1). max_body(5). max_vars(1). body_pred(slow,1).\n";
+  for (char p = 'p'; p <= 'v'; ++p) bias += "body_pred(" + std::string(1, p) + ",1).\n";
+  Task t = make_task(bk, bias, exs);
+  LearnOptions o;
+  o.timeout = 0.3;
+  auto t0 = std::chrono::steady_clock::now();
+  LearnResult r = learn(t, o);
+  double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_FALSE(r.complete_search);
+  EXPECT_EQ(r.limit, "timeout");
+  EXPECT_LT(r.stats.t_total, o.timeout + 0.25) << r.stats.example_tests << " example tests";
+  EXPECT_LT(secs, o.timeout + 0.5);
+  // Whatever program it printed is one it tested: consistent.
+  if (r.found) {
+    EXPECT_EQ(r.train.fp, 0u);
+  }
 }
 
 // ---- bad input ----
