@@ -1,0 +1,156 @@
+// Noisy learning end to end against an exhaustive search: on small random tasks with mislabelled
+// and weighted examples, `learn` with LearnOptions::noisy must reach the least MDL score
+// (weighted false negatives + weighted false positives + size) over every set of clauses of the
+// hypothesis space, and say its search completed. Its pruning (specialisations limited by a
+// clause's coverage and negatives), candidate filter and combiner are all exercised; the
+// exhaustive search uses none of them.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "strata/ilp/learner.hpp"
+#include "strata/logic/engine.hpp"
+#include "strata/logic/writer.hpp"
+
+using namespace strata;
+using namespace strata::ilp;
+
+namespace {
+
+struct Cov {
+  std::vector<bool> pos, neg;
+  int size = 0;
+};
+
+int clause_size(const std::string& c) {
+  size_t i = c.find(":-");
+  if (i == std::string::npos) return 1;
+  int lits = 1, depth = 0;
+  for (size_t k = i + 2; k < c.size(); ++k) {
+    if (c[k] == '(') ++depth;
+    else if (c[k] == ')') --depth;
+    else if (c[k] == ',' && depth == 0) ++lits;
+  }
+  return 1 + lits;
+}
+
+// The least MDL score over all sets of clauses of the space (the empty set included).
+double exhaustive_mdl(const Task& t, int max_size) {
+  std::vector<std::string> pos, neg;
+  std::vector<double> pw, nw;
+  logic::OpTable ops;
+  for (const Example& e : t.examples) {
+    (e.positive ? pos : neg).push_back(logic::format_term(e.atom, ops));
+    (e.positive ? pw : nw).push_back(e.weight);
+  }
+  std::vector<Cov> cs;
+  for (const std::string& c : enumerate_clauses(t.bias, max_size)) {
+    logic::Engine eng;
+    eng.consult_string(t.background + "\n" + c + "\n", "h.pl");
+    Cov x;
+    for (const std::string& p : pos) x.pos.push_back(eng.prove(p));
+    for (const std::string& n : neg) x.neg.push_back(eng.prove(n));
+    x.size = clause_size(c);
+    cs.push_back(x);
+  }
+  double total = 0;
+  for (double w : pw) total += w;
+  double best = total;  // the empty program
+  std::vector<int> pc(pos.size(), 0), nc(neg.size(), 0);
+  // Include/exclude over the clauses; a branch ends when its size and false positives alone reach
+  // the best (false negatives only fall, false positives and size only grow).
+  auto rec = [&](auto&& self, size_t i, double size) -> void {
+    double fp = 0, fn = 0;
+    for (size_t k = 0; k < neg.size(); ++k)
+      if (nc[k]) fp += nw[k];
+    for (size_t k = 0; k < pos.size(); ++k)
+      if (!pc[k]) fn += pw[k];
+    best = std::min(best, size + fp + fn);
+    if (i == cs.size() || size + fp >= best) return;
+    const Cov& c = cs[i];
+    for (size_t k = 0; k < pos.size(); ++k) pc[k] += c.pos[k];
+    for (size_t k = 0; k < neg.size(); ++k) nc[k] += c.neg[k];
+    self(self, i + 1, size + c.size);
+    for (size_t k = 0; k < pos.size(); ++k) pc[k] -= c.pos[k];
+    for (size_t k = 0; k < neg.size(); ++k) nc[k] -= c.neg[k];
+    self(self, i + 1, size);
+  };
+  rec(rec, 0, 0);
+  return best;
+}
+
+// A random task over constants c0..c5, labelled by a random target from the space, with a
+// fraction of the labels flipped and (when `weighted`) random weights.
+Task noisy_task(std::mt19937& rng, int head_arity, int max_body, bool weighted, std::string* target) {
+  std::string bias = "head_pred(f," + std::to_string(head_arity) +
+                     "). body_pred(a,1). body_pred(b,1). body_pred(e,2).\n"
+                     "max_vars(3). max_body(" + std::to_string(max_body) + ").\n";
+  bias += head_arity == 1 ? "type(f,(t,)).\n" : "type(f,(t,t)).\n";
+  bias += "type(a,(t,)). type(b,(t,)). type(e,(t,t)).\n";
+  const int n = 6;
+  std::bernoulli_distribution half(0.5), sparse(0.3), flip(0.15);
+  std::uniform_int_distribution<int> wdist(1, 4);
+  std::string bk;
+  for (int i = 0; i < n; ++i) {
+    if (half(rng)) bk += "a(c" + std::to_string(i) + ").\n";
+    if (half(rng)) bk += "b(c" + std::to_string(i) + ").\n";
+    for (int j = 0; j < n; ++j)
+      if (i != j && sparse(rng)) bk += "e(c" + std::to_string(i) + ",c" + std::to_string(j) + ").\n";
+  }
+  bk += "a(zz). b(zz). e(zz,zz).\n";
+  Task t;
+  t.background = bk;
+  t.bias = parse_bias(bias, "bias.pl");
+  std::vector<std::string> space = enumerate_clauses(t.bias, 3);
+  std::uniform_int_distribution<size_t> pick(0, space.size() - 1);
+  int nclauses = std::uniform_int_distribution<int>(1, 3)(rng);
+  *target = "";
+  for (int k = 0; k < nclauses; ++k) *target += space[pick(rng)] + "\n";
+  logic::Engine eng;
+  eng.consult_string(bk + *target, "target.pl");
+  std::string exs;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < (head_arity == 1 ? 1 : n); ++j) {
+      std::string atom = "f(c" + std::to_string(i) + (head_arity == 2 ? ",c" + std::to_string(j) : "") + ")";
+      bool label = eng.prove(atom) != flip(rng);
+      std::string w = weighted ? ", " + std::to_string(wdist(rng)) : "";
+      exs += (label ? "pos(" : "neg(") + atom + w + ").\n";
+    }
+  t.examples = parse_examples(exs, "exs.pl", t.bias.head);
+  return t;
+}
+
+}  // namespace
+
+TEST(NoisyOptimality, LearnerReachesTheExhaustiveMdl) {
+  std::mt19937 rng(2024);
+  int tasks = 0, combined = 0;
+  for (int round = 0; round < 48; ++round) {
+    std::string target;
+    bool weighted = round % 3 == 2;
+    int max_body = round % 4 < 2 ? 2 : 3;
+    Task t = noisy_task(rng, round % 2 ? 2 : 1, max_body, weighted, &target);
+    double total_pos = 0;
+    for (const Example& e : t.examples)
+      if (e.positive) total_pos += e.weight;
+    if (total_pos == 0) continue;
+    ++tasks;
+    double best = exhaustive_mdl(t, max_body + 1);
+    LearnOptions o;
+    o.noisy = true;
+    LearnResult r = learn(t, o);
+    SCOPED_TRACE("round " + std::to_string(round) + " target:\n" + target + "learned:\n" +
+                 [&] {
+                   std::string s;
+                   for (const std::string& c : r.program) s += c + "\n";
+                   return s;
+                 }());
+    ASSERT_TRUE(r.complete_search);
+    double got = r.found ? r.score : total_pos;
+    EXPECT_NEAR(got, best, 1e-9);
+    combined += r.program.size() >= 2;
+  }
+  EXPECT_GT(tasks, 40);
+  EXPECT_GT(combined, 5);  // optimal programs of several clauses occur
+}
