@@ -250,13 +250,13 @@ class Search {
         if (best_score_ <= s + 1) break;
         if (!nonrec_open && (lang_.rec_pred < 0 || rec_done >= max_rec_size)) break;
       }
+      if (!stop_ && combine_unfinished_) combine(true);
     } catch (const Stopped&) {
       // The timeout passed during a test (see probe): nothing it found is used.
       tester_.unload();
       if (phase_) *phase_ += seconds_since(phase_t_);
       phase_ = nullptr;
     }
-    if (!stop_ && combine_unfinished_) combine(true);
     finish(!stop_ && !combine_unfinished_);
     return std::move(res_);
   }
