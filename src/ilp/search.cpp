@@ -441,8 +441,9 @@ class Search {
   }
 
   /// Examples tested one by one before a clause is tested whole (cover_exact), and the fewest
-  /// examples for which that is tried at all.
-  static constexpr uint32_t kCoverTry = 32, kCoverMin = 64;
+  /// examples in its bounds for which that is tried at all: a whole-clause test costs about as
+  /// much per answer as an example test, so it pays where the bounds are large.
+  static constexpr uint32_t kCoverTry = 32, kCoverMin = 1024;
 
   /// The exact coverage within the bounds pu, nu of the loaded hypothesis, in one engine query
   /// (Tester::cover): true when the tester could, with pp and np set as complete probes. The
@@ -687,7 +688,7 @@ class Search {
     Probe pp, np;
     // Testing the clause whole (Tester::cover) where it can; when that hits its step bound, its
     // specialisations (whose answers mostly take longer) are tested example by example.
-    bool can_cover = tester_.can_cover() && !m.no_cover;
+    bool can_cover = tester_.can_cover() && !m.no_cover && m.pu.size() + m.nu.size() >= kCoverMin;
     auto cover = [&](Probe& p, Probe& n) {
       if (!can_cover) return false;
       if (cover_exact(m.pu, m.nu, p, n)) return true;
@@ -697,7 +698,7 @@ class Search {
     };
     if (opts_.noisy) {
       // Every example of the bounds is tested: in one query where the tester can.
-      bool exact = m.pu.size() + m.nu.size() >= kCoverMin && cover(pp, np);
+      bool exact = cover(pp, np);
       if (!exact) pp = probe(true, m.pu);
       test_clause_noisy(m, s, pp, pp.upper(), valid, exact ? &np : nullptr);
       tester_.unload();
@@ -734,7 +735,7 @@ class Search {
     bool consistent = np.cov.empty();
     if (valid && consistent) {
       // A candidate: its positives exactly.
-      if (!exact && m.pu.size() >= kCoverMin) exact = cover(pp, np);
+      if (!exact && m.pu.size() > kCoverTry) exact = cover(pp, np);
       if (!exact) pp = probe(true, m.pu, [&](uint32_t, Outcome o) { return need_all && o != Outcome::yes; });
       tester_.unload();
       m.closed = true;
