@@ -19,6 +19,7 @@
 #include "strata/logic/engine.hpp"
 #include "strata/logic/parser.hpp"
 #include "strata/logic/writer.hpp"
+#include "random_world.hpp"
 
 using namespace strata;
 using namespace strata::ilp;
@@ -170,36 +171,15 @@ Exhaustive exhaustive(const Task& t, int max_size) {
 
 // A random task over constants c0..c5 whose target is drawn from the hypothesis space.
 Task random_task(std::mt19937& rng, int head_arity, std::string* target) {
-  std::string bias = "head_pred(f," + std::to_string(head_arity) +
-                     "). body_pred(a,1). body_pred(b,1). body_pred(e,2).\n"
-                     "max_vars(3). max_body(2).\n";
-  bias += head_arity == 1 ? "type(f,(t,)).\n" : "type(f,(t,t)).\n";
-  bias += "type(a,(t,)). type(b,(t,)). type(e,(t,t)).\n";
-  const int n = 6;
-  std::bernoulli_distribution half(0.5), sparse(0.25);
-  std::string bk;
-  for (int i = 0; i < n; ++i) {
-    if (half(rng)) bk += "a(c" + std::to_string(i) + ").\n";
-    if (half(rng)) bk += "b(c" + std::to_string(i) + ").\n";
-    for (int j = 0; j < n; ++j)
-      if (i != j && sparse(rng)) bk += "e(c" + std::to_string(i) + ",c" + std::to_string(j) + ").\n";
-  }
-  bk += "a(zz). b(zz). e(zz,zz).\n";  // every predicate has a clause
-  Bias b = parse_bias(bias, "bias.pl");
-  std::vector<std::string> space = enumerate_clauses(b, 3);
-  std::uniform_int_distribution<size_t> pick(0, space.size() - 1);
-  int nclauses = std::uniform_int_distribution<int>(1, 2)(rng);
-  *target = "";
-  for (int k = 0; k < nclauses; ++k) *target += space[pick(rng)] + "\n";
+  test_tasks::RandomWorld w = test_tasks::random_world(rng, head_arity, 2, 0.25);
+  Bias b = parse_bias(w.bias, "bias.pl");
+  *target = test_tasks::random_target(rng, b, 2);
   logic::Engine eng;
-  eng.consult_string(bk + *target, "target.pl");
+  eng.consult_string(w.bk + *target, "target.pl");
   std::string exs;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < (head_arity == 1 ? 1 : n); ++j) {
-      std::string atom = "f(c" + std::to_string(i) + (head_arity == 2 ? ",c" + std::to_string(j) : "") + ")";
-      exs += (eng.prove(atom) ? "pos(" : "neg(") + atom + ").\n";
-    }
-  return make_task(bk, bias, exs);
+  for (const std::string& atom : test_tasks::head_atoms(w, head_arity))
+    exs += (eng.prove(atom) ? "pos(" : "neg(") + atom + ").\n";
+  return make_task(w.bk, w.bias, exs);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "strata/ilp/learner.hpp"
 #include "strata/logic/engine.hpp"
 #include "strata/logic/writer.hpp"
+#include "random_world.hpp"
 
 using namespace strata;
 using namespace strata::ilp;
@@ -83,40 +84,21 @@ double exhaustive_mdl(const Task& t, int max_size) {
 // A random task over constants c0..c5, labelled by a random target from the space, with a
 // fraction of the labels flipped and (when `weighted`) random weights.
 Task noisy_task(std::mt19937& rng, int head_arity, int max_body, bool weighted, std::string* target) {
-  std::string bias = "head_pred(f," + std::to_string(head_arity) +
-                     "). body_pred(a,1). body_pred(b,1). body_pred(e,2).\n"
-                     "max_vars(3). max_body(" + std::to_string(max_body) + ").\n";
-  bias += head_arity == 1 ? "type(f,(t,)).\n" : "type(f,(t,t)).\n";
-  bias += "type(a,(t,)). type(b,(t,)). type(e,(t,t)).\n";
-  const int n = 6;
-  std::bernoulli_distribution half(0.5), sparse(0.3), flip(0.15);
-  std::uniform_int_distribution<int> wdist(1, 4);
-  std::string bk;
-  for (int i = 0; i < n; ++i) {
-    if (half(rng)) bk += "a(c" + std::to_string(i) + ").\n";
-    if (half(rng)) bk += "b(c" + std::to_string(i) + ").\n";
-    for (int j = 0; j < n; ++j)
-      if (i != j && sparse(rng)) bk += "e(c" + std::to_string(i) + ",c" + std::to_string(j) + ").\n";
-  }
-  bk += "a(zz). b(zz). e(zz,zz).\n";
+  test_tasks::RandomWorld w = test_tasks::random_world(rng, head_arity, max_body, 0.3);
   Task t;
-  t.background = bk;
-  t.bias = parse_bias(bias, "bias.pl");
-  std::vector<std::string> space = enumerate_clauses(t.bias, 3);
-  std::uniform_int_distribution<size_t> pick(0, space.size() - 1);
-  int nclauses = std::uniform_int_distribution<int>(1, 3)(rng);
-  *target = "";
-  for (int k = 0; k < nclauses; ++k) *target += space[pick(rng)] + "\n";
+  t.background = w.bk;
+  t.bias = parse_bias(w.bias, "bias.pl");
+  *target = test_tasks::random_target(rng, t.bias, 3);
   logic::Engine eng;
-  eng.consult_string(bk + *target, "target.pl");
+  eng.consult_string(w.bk + *target, "target.pl");
+  std::bernoulli_distribution flip(0.15);
+  std::uniform_int_distribution<int> wdist(1, 4);
   std::string exs;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < (head_arity == 1 ? 1 : n); ++j) {
-      std::string atom = "f(c" + std::to_string(i) + (head_arity == 2 ? ",c" + std::to_string(j) : "") + ")";
-      bool label = eng.prove(atom) != flip(rng);
-      std::string w = weighted ? ", " + std::to_string(wdist(rng)) : "";
-      exs += (label ? "pos(" : "neg(") + atom + w + ").\n";
-    }
+  for (const std::string& atom : test_tasks::head_atoms(w, head_arity)) {
+    bool label = eng.prove(atom) != flip(rng);
+    std::string wt = weighted ? ", " + std::to_string(wdist(rng)) : "";
+    exs += (label ? "pos(" : "neg(") + atom + wt + ").\n";
+  }
   t.examples = parse_examples(exs, "exs.pl", t.bias.head);
   return t;
 }
