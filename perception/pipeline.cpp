@@ -1,4 +1,5 @@
 // The whole chain: detect, locate, classify attributes, calibrate, observe sites, ground.
+#include <array>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -53,19 +54,27 @@ std::optional<SiteView> site_view(const World& world, const cv::Mat& image, cons
   cv::cvtColor(image(bb), hsv, cv::COLOR_BGR2HSV);
   for (cv::Point& p : poly) p -= bb.tl();
   cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
-  // The detected blocks' faces over the region (face corners through each tag's homography).
-  cv::Mat covered(bb.size(), CV_8UC1, cv::Scalar(0));
+  // The detected blocks' faces (face corners through each tag's homography, in image pixels),
+  // once for the covered mask here and the registration below; a degenerate one is left out.
+  std::vector<std::array<cv::Point2d, 4>> faces;
   const double h = 0.4 * world.tag_fraction;
   for (const Detection& d : occluders) {
-    std::vector<cv::Point> q;
+    std::array<cv::Point2d, 4> q;
+    int k = 0;
     for (auto [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
       const double tx = (u - world.tag_center[0]) / h, ty = (v - world.tag_center[1]) / h;
       const double w = d.H[6] * tx + d.H[7] * ty + d.H[8];
       if (!(std::abs(w) > 1e-12)) break;
-      q.emplace_back(int(std::lround((d.H[0] * tx + d.H[1] * ty + d.H[2]) / w)) - bb.x,
-                     int(std::lround((d.H[3] * tx + d.H[4] * ty + d.H[5]) / w)) - bb.y);
+      q[size_t(k++)] = {(d.H[0] * tx + d.H[1] * ty + d.H[2]) / w, (d.H[3] * tx + d.H[4] * ty + d.H[5]) / w};
     }
-    if (q.size() == 4) cv::fillConvexPoly(covered, q, cv::Scalar(255));
+    if (k == 4) faces.push_back(q);
+  }
+  // The faces over the region.
+  cv::Mat covered(bb.size(), CV_8UC1, cv::Scalar(0));
+  for (const auto& f : faces) {
+    std::vector<cv::Point> q;
+    for (const cv::Point2d& c : f) q.emplace_back(int(std::lround(c.x)) - bb.x, int(std::lround(c.y)) - bb.y);
+    cv::fillConvexPoly(covered, q, cv::Scalar(255));
   }
   // A marker pixel has the marker's hue and a chroma (max - min channel) well above the table's
   // around the site: above the geometric mean of the table's and the marker's as the world's
@@ -116,18 +125,11 @@ std::optional<SiteView> site_view(const World& world, const cv::Mat& image, cons
   };
   std::vector<std::vector<cv::Point2f>> quads;
   std::vector<cv::Rect2f> boxes;
-  for (const Detection& d : occluders) {
+  for (const auto& f : faces) {
     std::vector<cv::Point2f> q;
-    for (auto [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
-      const double tx = (u - world.tag_center[0]) / h, ty = (v - world.tag_center[1]) / h;
-      const double w = d.H[6] * tx + d.H[7] * ty + d.H[8];
-      if (!(std::abs(w) > 1e-12)) break;
-      q.emplace_back(float((d.H[0] * tx + d.H[1] * ty + d.H[2]) / w), float((d.H[3] * tx + d.H[4] * ty + d.H[5]) / w));
-    }
-    if (q.size() == 4) {
-      boxes.push_back(cv::Rect2f(cv::boundingRect(q)));
-      quads.push_back(std::move(q));
-    }
+    for (const cv::Point2d& c : f) q.emplace_back(float(c.x), float(c.y));
+    boxes.push_back(cv::Rect2f(cv::boundingRect(q)));
+    quads.push_back(std::move(q));
   }
   auto sample = [&](double x, double y, double& g) {
     double u, v;
