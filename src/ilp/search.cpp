@@ -7,6 +7,9 @@
 #include <unordered_map>
 #include <cstring>
 #include <unordered_set>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "combine.hpp"
 #include "exset.hpp"
@@ -20,6 +23,17 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// Bytes of heap in use by the process (glibc's accounting: allocated chunks, including their
+/// overhead, and mmapped blocks); 0 where the C library does not say.
+size_t heap_in_use() {
+#if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 33))
+  struct mallinfo2 mi = mallinfo2();
+  return mi.uordblks + mi.hblkhd;
+#else
+  return 0;
+#endif
+}
 
 /// A clause's canonical key (Lang::canonical_key), hashed to 128 bits: levels hold hundreds of
 /// thousands of clauses, and string keys cost more than the search. Two different keys collide
@@ -199,6 +213,7 @@ class Search {
     all_neg_ = ExSet::all(nneg_, &meter_);
     best_score_ = opts_.noisy ? total_pos_w_ : 1e300;
     for (const LPred& p : lang_.preds) max_arity_ = std::max(max_arity_, p.arity);
+    heap0_ = heap_in_use();
   }
 
   LearnResult run() {
@@ -277,13 +292,30 @@ class Search {
 
   bool stop_ = false;
   std::string limit_;
-  // Clauses held by the breadth-first levels and pools, and the example sets of their coverage
-  // bounds (meter_, shared sets once); beyond LearnOptions::max_memory_mb (estimated) the search
-  // stops (limit "memory") rather than exhaust the machine.
+  // The memory the search holds: beyond LearnOptions::max_memory_mb the search stops (limit
+  // "memory") rather than exhaust the machine. Counted two ways, the larger taken: an estimate of
+  // the clauses held by the breadth-first levels and pools and the example sets of their coverage
+  // bounds (meter_, shared sets once), checked at every poll; and, where the C library reports
+  // it, the growth of the heap in use since the search began, which also counts what the estimate
+  // leaves out (indexes, caches, pairs' states, the engine's growth), sampled every
+  // kHeapSampleSeconds (a sample costs about half a millisecond).
   size_t nodes_in_memory_ = 0;
   size_t memory_estimate() const {
     return nodes_in_memory_ * (sizeof(Node) + 8 * sizeof(Lit) + 64) + meter_.bytes + pairs_.bytes() +
            open_pairs_.capacity() * sizeof(PairState);
+  }
+  static constexpr double kHeapSampleSeconds = 0.05;
+  size_t heap0_ = 0;           ///< heap in use when the search began
+  size_t heap_growth_ = 0;     ///< at the last sample
+  double heap_sampled_at_ = -1;  ///< seconds since t0_
+  size_t memory_used() {
+    double now = seconds_since(t0_);
+    if (now - heap_sampled_at_ >= kHeapSampleSeconds) {
+      heap_sampled_at_ = now;
+      size_t h = heap_in_use();
+      heap_growth_ = h > heap0_ ? h - heap0_ : 0;
+    }
+    return std::max(memory_estimate(), heap_growth_);
   }
   uint64_t gen_tick_ = 0;
   bool tick() { return (++gen_tick_ & 4095) == 0 && limited(); }
@@ -339,7 +371,7 @@ class Search {
 
   bool limited() {
     if (stop_) return true;
-    if (opts_.max_memory_mb > 0 && memory_estimate() > opts_.max_memory_mb * (size_t(1) << 20)) {
+    if (opts_.max_memory_mb > 0 && memory_used() > opts_.max_memory_mb * (size_t(1) << 20)) {
       stop_ = true;
       limit_ = "memory";
       return true;

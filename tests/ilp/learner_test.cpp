@@ -573,7 +573,9 @@ TEST(Limits, StepBoundCountsAsNotCovered) {
 TEST(Limits, ManyNegativesWithinTheMemoryLimit) {
   // 30,000 examples, 29,400 of them negative, ten unary predicates: the search holds a few hundred
   // clauses, each with bounds on the examples it may entail. As sorted ids those would take about
-  // 120 KB a clause (20 MB in all, over the 4 MB allowed here); as shared sets and bitsets far less.
+  // 120 KB a clause (20 MB in all, over the 16 MB allowed here); as shared sets and bitsets far
+  // less. The limit counts the heap's growth during the search, and the engine's indexes and the
+  // tester's tables over the 30,000 examples take about 7 MB of it.
   std::string bk, exs;
   const int n = 30000;
   std::mt19937 rng(11);
@@ -588,7 +590,7 @@ TEST(Limits, ManyNegativesWithinTheMemoryLimit) {
   for (char p = 'k'; p <= 'r'; ++p) bias += "body_pred(" + std::string(1, p) + ",1).\n";
   Task t = make_task(bk, bias, exs);
   LearnOptions o;
-  o.max_memory_mb = 4;
+  o.max_memory_mb = 16;
   LearnResult r = learn(t, o);
   EXPECT_TRUE(r.complete_search) << r.limit;
   EXPECT_EQ(r.limit, "");

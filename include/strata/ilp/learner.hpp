@@ -88,8 +88,11 @@ struct LearnOptions {
   /// off too — and its candidates' examples are then decided with the full bound.
   uint64_t max_steps = 20000;
   uint64_t max_depth = 2000;   ///< proof depth of one example test, likewise
-  /// Memory for the clauses the search holds and their coverage bounds, estimated, in MiB
-  /// (the engine's own limits are separate); beyond it the search stops (limit "memory"). 0: none.
+  /// Memory the search may take, in MiB: beyond it the search stops (limit "memory"). 0: none.
+  /// Counted as the larger of an estimate of the clauses held and their coverage bounds
+  /// (checked at every poll) and, with glibc, the growth of the process's heap in use since the
+  /// search began (sampled every 50 ms: it also counts indexes, caches and the engine's growth,
+  /// and other threads' allocations). The engine's own per-proof limits are separate.
   uint64_t max_memory_mb = 4096;
 };
 
