@@ -7,9 +7,8 @@
 #include <unordered_map>
 #include <cstring>
 #include <unordered_set>
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
+#include <cstdio>
+#include <unistd.h>
 
 #include "combine.hpp"
 #include "exset.hpp"
@@ -24,15 +23,17 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-/// Bytes of heap in use by the process (glibc's accounting: allocated chunks, including their
-/// overhead, and mmapped blocks); 0 where the C library does not say.
-size_t heap_in_use() {
-#if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 33))
-  struct mallinfo2 mi = mallinfo2();
-  return mi.uordblks + mi.hblkhd;
-#else
-  return 0;
-#endif
+/// The process's resident memory in bytes (Linux: /proc/self/statm), 0 where it cannot be read.
+/// About ten microseconds a call. (glibc's mallinfo2 would give the heap in use, but it walks
+/// every free chunk: sampled as often, it made iggp-attrition-next-score's search 2.4x slower.)
+size_t resident_bytes() {
+  static const long page = sysconf(_SC_PAGESIZE);
+  FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0;
+  unsigned long size = 0, rss = 0;
+  int n = std::fscanf(f, "%lu %lu", &size, &rss);
+  std::fclose(f);
+  return n == 2 && page > 0 ? size_t(rss) * size_t(page) : 0;
 }
 
 /// A clause's canonical key (Lang::canonical_key), hashed to 128 bits: levels hold hundreds of
@@ -213,7 +214,7 @@ class Search {
     all_neg_ = ExSet::all(nneg_, &meter_);
     best_score_ = opts_.noisy ? total_pos_w_ : 1e300;
     for (const LPred& p : lang_.preds) max_arity_ = std::max(max_arity_, p.arity);
-    heap0_ = heap_in_use();
+    rss0_ = resident_bytes();
   }
 
   LearnResult run() {
@@ -295,27 +296,27 @@ class Search {
   // The memory the search holds: beyond LearnOptions::max_memory_mb the search stops (limit
   // "memory") rather than exhaust the machine. Counted two ways, the larger taken: an estimate of
   // the clauses held by the breadth-first levels and pools and the example sets of their coverage
-  // bounds (meter_, shared sets once), checked at every poll; and, where the C library reports
-  // it, the growth of the heap in use since the search began, which also counts what the estimate
-  // leaves out (indexes, caches, pairs' states, the engine's growth), sampled every
-  // kHeapSampleSeconds (a sample costs about half a millisecond).
+  // bounds (meter_, shared sets once), checked at every poll; and, where the system reports it,
+  // the growth of the process's resident memory since the search began, which also counts what
+  // the estimate leaves out (indexes, caches, pairs' states, the engine's growth, the allocator's
+  // overhead), sampled every kRssSampleSeconds.
   size_t nodes_in_memory_ = 0;
   size_t memory_estimate() const {
     return nodes_in_memory_ * (sizeof(Node) + 8 * sizeof(Lit) + 64) + meter_.bytes + pairs_.bytes() +
            open_pairs_.capacity() * sizeof(PairState);
   }
-  static constexpr double kHeapSampleSeconds = 0.05;
-  size_t heap0_ = 0;           ///< heap in use when the search began
-  size_t heap_growth_ = 0;     ///< at the last sample
-  double heap_sampled_at_ = -1;  ///< seconds since t0_
+  static constexpr double kRssSampleSeconds = 0.05;
+  size_t rss0_ = 0;              ///< resident memory when the search began
+  size_t rss_growth_ = 0;        ///< at the last sample
+  double rss_sampled_at_ = -1;   ///< seconds since t0_
   size_t memory_used() {
     double now = seconds_since(t0_);
-    if (now - heap_sampled_at_ >= kHeapSampleSeconds) {
-      heap_sampled_at_ = now;
-      size_t h = heap_in_use();
-      heap_growth_ = h > heap0_ ? h - heap0_ : 0;
+    if (now - rss_sampled_at_ >= kRssSampleSeconds) {
+      rss_sampled_at_ = now;
+      size_t r = resident_bytes();
+      rss_growth_ = r > rss0_ ? r - rss0_ : 0;
     }
-    return std::max(memory_estimate(), heap_growth_);
+    return std::max(memory_estimate(), rss_growth_);
   }
   uint64_t gen_tick_ = 0;
   bool tick() { return (++gen_tick_ & 4095) == 0 && limited(); }

@@ -574,8 +574,8 @@ TEST(Limits, ManyNegativesWithinTheMemoryLimit) {
   // 30,000 examples, 29,400 of them negative, ten unary predicates: the search holds a few hundred
   // clauses, each with bounds on the examples it may entail. As sorted ids those would take about
   // 120 KB a clause (20 MB in all, over the 16 MB allowed here); as shared sets and bitsets far
-  // less. The limit counts the heap's growth during the search, and the engine's indexes and the
-  // tester's tables over the 30,000 examples take about 7 MB of it.
+  // less. The limit counts the growth of resident memory during the search, and the engine's
+  // indexes and the tester's tables over the 30,000 examples take several MB of it.
   std::string bk, exs;
   const int n = 30000;
   std::mt19937 rng(11);

@@ -90,9 +90,11 @@ struct LearnOptions {
   uint64_t max_depth = 2000;   ///< proof depth of one example test, likewise
   /// Memory the search may take, in MiB: beyond it the search stops (limit "memory"). 0: none.
   /// Counted as the larger of an estimate of the clauses held and their coverage bounds
-  /// (checked at every poll) and, with glibc, the growth of the process's heap in use since the
-  /// search began (sampled every 50 ms: it also counts indexes, caches and the engine's growth,
-  /// and other threads' allocations). The engine's own per-proof limits are separate.
+  /// (checked at every poll) and, on Linux, the growth of the process's resident memory since
+  /// the search began (sampled every 50 ms: it also counts indexes, caches, the engine's growth
+  /// and the allocator's overhead, and other threads' memory). The search stops at the first
+  /// poll past the limit; what it then finishes (the final combination, the result) may take a
+  /// little more. The engine's own per-proof limits are separate.
   uint64_t max_memory_mb = 4096;
 };
 
