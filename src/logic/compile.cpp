@@ -387,6 +387,10 @@ const std::vector<Clause*>* Machine::select_clauses(Pred* p, uint32_t arity) {
     p->index.resize(arity);
     p->index_valid = true;
   }
+  // Of the bound arguments, the one whose bucket is smallest (each bucket keeps the clauses in
+  // their order, so any of them gives the same answers in the same order): in(E,P,V) with E and
+  // P bound tries the few clauses of position P, not every clause of example E.
+  const std::vector<Clause*>* best = all;
   for (uint32_t k = 0; k < arity; ++k) {
     Cell key = index_key(A[k]);
     if (key == 0) continue;
@@ -397,9 +401,11 @@ const std::vector<Clause*>* Machine::select_clauses(Pred* p, uint32_t arity) {
     }
     if (ix->var_only.size() == n) continue;  // no use: every clause has a variable here
     auto it = ix->buckets.find(key);
-    return it != ix->buckets.end() ? &it->second : &ix->var_only;
+    const std::vector<Clause*>* b = it != ix->buckets.end() ? &it->second : &ix->var_only;
+    if (b->size() < best->size()) best = b;
+    if (best->size() <= 1) break;
   }
-  return all;
+  return best;
 }
 
 // Loading --------------------------------------------------------------------------------------

@@ -245,6 +245,37 @@ TEST(Engine, IndexingOnAnyBoundArgument) {
   EXPECT_LT(e.stats().inferences - before, 5u);
 }
 
+TEST(Engine, SmallestBucketKeepsClauseOrder) {
+  // in(E, P, V) over 3 examples and 400 positions, with clauses whose first or second argument
+  // is a variable among them: with E and P bound the engine tries position P's bucket (a few
+  // clauses), not example E's (hundreds); the answers and their order must be those of the
+  // clauses in program order, the variable-headed ones included.
+  std::ostringstream p;
+  for (int pos = 0; pos < 400; ++pos) {
+    for (int ex = 0; ex < 3; ++ex) p << "in(" << ex << ", " << pos << ", c" << (pos * 7 + ex) % 10 << ").\n";
+    if (pos % 50 == 0) {
+      p << "in(_, " << pos << ", any" << pos << ").\n";  // every example, one position
+      p << "in(1, _, one" << pos << ").\n";              // one example, every position
+    }
+  }
+  p << "in(1, _, last).\n";
+  p << "by_example(V) :- in(1, Q, V), Q = 250.\n";  // the same answers through example 1's bucket
+  std::vector<std::string> want;
+  for (int k = 0; k < 250; k += 50) want.push_back("one" + std::to_string(k));
+  want.push_back("c" + std::to_string((250 * 7 + 1) % 10));
+  want.push_back("any250");
+  want.push_back("one250");
+  for (int k = 300; k < 400; k += 50) want.push_back("one" + std::to_string(k));
+  want.push_back("last");
+  std::string direct, via_e;
+  for (const std::string& w : want) {
+    direct += "in(1,250," + w + ")\n";
+    via_e += "by_example(" + w + ")\n";
+  }
+  EXPECT_EQ(joined(prove(p.str(), "in(1, 250, V)")), direct);
+  EXPECT_EQ(joined(prove(p.str(), "by_example(V)")), via_e);
+}
+
 TEST(Engine, ClpfdOneUnknown) {
   EXPECT_EQ(joined(prove(":- use_module(library(clpfd)).\n", "X #= 3 + 4, 10 #= Y + 2, 3 #< 5")),
             "7#=3+4,10#=8+2,3#<5\n");
