@@ -309,8 +309,7 @@ class Search {
   size_t rss0_ = 0;              ///< resident memory when the search began
   size_t rss_growth_ = 0;        ///< at the last sample
   double rss_sampled_at_ = -1;   ///< seconds since t0_
-  size_t memory_used() {
-    double now = seconds_since(t0_);
+  size_t memory_used(double now) {
     if (now - rss_sampled_at_ >= kRssSampleSeconds) {
       rss_sampled_at_ = now;
       size_t r = resident_bytes();
@@ -372,12 +371,14 @@ class Search {
 
   bool limited() {
     if (stop_) return true;
-    if (opts_.max_memory_mb > 0 && memory_used() > opts_.max_memory_mb * (size_t(1) << 20)) {
+    // One clock read serves both limits (limited() is polled hundreds of thousands of times a second).
+    double now = opts_.max_memory_mb > 0 || opts_.timeout > 0 ? seconds_since(t0_) : 0;
+    if (opts_.max_memory_mb > 0 && memory_used(now) > opts_.max_memory_mb * (size_t(1) << 20)) {
       stop_ = true;
       limit_ = "memory";
       return true;
     }
-    if (opts_.timeout > 0 && seconds_since(t0_) > opts_.timeout) {
+    if (opts_.timeout > 0 && now > opts_.timeout) {
       stop_ = true;
       limit_ = "timeout";
     } else if (opts_.max_tested > 0 && res_.stats.tested >= opts_.max_tested) {
