@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -157,7 +158,72 @@ uint64_t derive_seed(uint64_t seed, uint64_t a, uint64_t b, uint64_t c) {
   return x;
 }
 
-Repetition generate_repetition(const Catalogue& cat, uint64_t seed, int rep) {
+void add_spares(BlockTask& task, const Catalogue& cat, uint64_t seed, int spares) {
+  if (spares <= 0) return;
+  Rng rng(seed);
+  std::set<int> in_task(task.blocks.begin(), task.blocks.end());
+  std::vector<std::string> needed;  // the materials the task's (non-distractor) blocks have
+  for (int id : task.blocks)
+    if (!task.is_distractor(id) && std::find(needed.begin(), needed.end(), cat.at(id).material) == needed.end())
+      needed.push_back(cat.at(id).material);
+  std::sort(needed.begin(), needed.end());
+  auto look = [&](const Block& b) { return b.color + "/" + b.shape; };
+  std::vector<int> added;
+  for (const std::string& m : needed) {
+    // colour/shape pairs that needed blocks of the other materials show
+    std::set<std::string> others;
+    for (int id : task.blocks)
+      if (!task.is_distractor(id) && cat.at(id).material != m) others.insert(look(cat.at(id)));
+    std::vector<int> alike, rest;
+    for (const Block& b : cat.blocks)
+      if (b.material == m && !in_task.count(b.id)) (others.count(look(b)) ? alike : rest).push_back(b.id);
+    rng.shuffle(alike);
+    rng.shuffle(rest);
+    for (int k = 0; k < spares; ++k) {
+      std::vector<int>& pool = (k < (spares + 1) / 2 && !alike.empty()) || rest.empty() ? alike : rest;
+      if (pool.empty()) break;
+      int id = pool.back();
+      pool.pop_back();
+      in_task.insert(id);
+      added.push_back(id);
+    }
+  }
+  // Look-alike distractors: blocks of any material, drawn plain with a faint texture.
+  std::vector<int> free_ids;
+  for (const Block& b : cat.blocks)
+    if (!in_task.count(b.id)) free_ids.push_back(b.id);
+  rng.shuffle(free_ids);
+  for (int k = 0; k < spares && !free_ids.empty() && !needed.empty(); ++k) {
+    int id = free_ids.back();
+    free_ids.pop_back();
+    BlockTask::LookAlike la;
+    la.id = id;
+    la.material = needed[rng.below(needed.size())];
+    la.strength = 0.25 + 0.25 * rng.uniform();
+    task.lookalikes.push_back(la);
+    task.distractors.push_back(id);
+    added.push_back(id);
+  }
+  task.blocks.insert(task.blocks.end(), added.begin(), added.end());
+  std::sort(task.blocks.begin(), task.blocks.end());
+  std::sort(task.distractors.begin(), task.distractors.end());
+  std::sort(task.lookalikes.begin(), task.lookalikes.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+  for (const std::string& site : task.blocked) {
+    BlockTask::Marker mk;
+    mk.site = site;
+    switch (rng.below(3)) {
+      case 0: break;
+      case 1: mk.alpha = 0.25 + 0.25 * rng.uniform(); break;
+      default:
+        mk.hidden = 0.4 + 0.35 * rng.uniform();
+        mk.angle = 2 * 3.14159265358979323846 * rng.uniform();
+    }
+    task.markers.push_back(mk);
+  }
+  task.spares = spares;
+}
+
+Repetition generate_repetition(const Catalogue& cat, uint64_t seed, int rep, int spares) {
   std::map<std::string, std::vector<int>> by;
   for (const Block& b : cat.blocks) by[b.material].push_back(b.id);
   for (const char* m : {"stone", "brick", "glass", "wood"})
@@ -206,6 +272,7 @@ Repetition generate_repetition(const Catalogue& cat, uint64_t seed, int rep) {
     std::sort(k.distractors.begin(), k.distractors.end());
   }
   r.test = tasks[4];
+  add_spares(r.test, cat, derive_seed(seed, uint64_t(rep), 2), spares);
   tasks.pop_back();
   r.train = std::move(tasks);
   return r;

@@ -4,6 +4,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -372,3 +373,48 @@ TEST(DomainCli, TrainWritesARuleSetTheBlockPlannerUses) {
   std::filesystem::remove_all(dir);
 }
 #endif
+
+TEST(DomainGenerator, SparesAddCandidatesLookAlikesAndMarkersDeterministically) {
+  for (int rep = 0; rep < 6; ++rep) {
+    const Repetition plain = generate_repetition(W().catalogue, 9, rep);
+    const Repetition a = generate_repetition(W().catalogue, 9, rep, 2), b = generate_repetition(W().catalogue, 9, rep, 2);
+    // The deal without spares is untouched: training tasks and the test task's own blocks.
+    EXPECT_EQ(task_facts(a.train[0], W().catalogue), task_facts(plain.train[0], W().catalogue));
+    for (int id : plain.test.blocks) EXPECT_TRUE(std::count(a.test.blocks.begin(), a.test.blocks.end(), id)) << id;
+    EXPECT_EQ(a.test.blocked, plain.test.blocked);
+    // Two extra blocks per needed material, two look-alike distractors, a style per marker.
+    EXPECT_EQ(a.test.blocks.size(), plain.test.blocks.size() + 4 * 2 + 2);
+    for (const char* m : {"stone", "brick", "glass", "wood"})
+      EXPECT_EQ(count_material(a.test, m), count_material(plain.test, m) + 2) << m;
+    ASSERT_EQ(a.test.lookalikes.size(), 2u);
+    for (const auto& la : a.test.lookalikes) {
+      EXPECT_TRUE(a.test.is_distractor(la.id));
+      EXPECT_GE(la.strength, 0.25);
+      EXPECT_LE(la.strength, 0.5);
+    }
+    EXPECT_EQ(a.test.markers.size(), a.test.blocked.size());
+    std::set<int> ids(a.test.blocks.begin(), a.test.blocks.end());
+    EXPECT_EQ(ids.size(), a.test.blocks.size()) << "a block twice";
+    // The same seed gives the same task, another seed another.
+    EXPECT_EQ(task_facts(a.test, W().catalogue), task_facts(b.test, W().catalogue));
+    EXPECT_EQ(a.test.lookalikes[0].strength, b.test.lookalikes[0].strength);
+    EXPECT_NE(task_facts(a.test, W().catalogue),
+              task_facts(generate_repetition(W().catalogue, 10, rep, 2).test, W().catalogue));
+    // Spares of a material include a look-alike: a colour and shape that a needed block of
+    // another material in the task has (the catalogue has every combination).
+    for (const char* m : {"stone", "brick", "glass", "wood"}) {
+      bool alike = false;
+      for (int id : a.test.blocks) {
+        const Block& s = W().catalogue.at(id);
+        if (a.test.is_distractor(id) || s.material != m ||
+            std::count(plain.test.blocks.begin(), plain.test.blocks.end(), id))
+          continue;
+        for (int o : plain.test.blocks) {
+          const Block& n = W().catalogue.at(o);
+          alike = alike || (!plain.test.is_distractor(o) && n.material != m && n.color == s.color && n.shape == s.shape);
+        }
+      }
+      EXPECT_TRUE(alike) << m;
+    }
+  }
+}

@@ -79,6 +79,22 @@ struct BlockTask {
   std::vector<int> distractors;
   std::vector<std::string> blocked;
   std::vector<int> heights;
+  /// Scenes with spares (generate_repetition's `spares`): distractors drawn with a faint
+  /// texture of a material they do not have, and how the blocked sites' markers look (faint:
+  /// alpha < 1; partly hidden: `hidden` share of the disc's diameter under a card from `angle`).
+  /// They change what a camera sees, not the task's facts.
+  struct LookAlike {
+    int id = 0;
+    std::string material;
+    double strength = 0.5;
+  };
+  std::vector<LookAlike> lookalikes;
+  struct Marker {
+    std::string site;
+    double alpha = 1, hidden = 0, angle = 0;
+  };
+  std::vector<Marker> markers;
+  int spares = 0;  ///< extra candidate blocks per needed material
   bool is_distractor(int id) const;
 };
 
@@ -94,7 +110,20 @@ struct Repetition {
 /// 3 brick, 2 glass, 1 wood and 3 distractors (heights 2,3,4), the distractors the blocks left
 /// over; training uses one horizontal and one vertical neighbour of the anchor and blocks the
 /// other two, the test task the reverse. Needs a catalogue of 15 blocks per material.
-Repetition generate_repetition(const Catalogue& cat, uint64_t seed, int rep);
+///
+/// `spares` > 0 makes the test task one where choosing blocks and sites is a decision under
+/// uncertainty (the training tasks and the spares = 0 deal are unchanged): per needed material
+/// `spares` extra blocks of it (the first half, rounded up, look-alikes: a colour and shape that
+/// a needed block of another material in the task has), `spares` look-alike distractors (plain
+/// blocks drawn with a faint texture, strength 0.25-0.5, of a needed material), and each blocked
+/// site's marker plain, faint (alpha 0.25-0.5) or partly hidden (40-75% under a card), one in
+/// three each. Spares may be blocks the same repetition's training tasks hold (the catalogue has
+/// 15 of each material); drawn from their own seed, so the same (seed, rep, spares) gives the same
+/// task.
+Repetition generate_repetition(const Catalogue& cat, uint64_t seed, int rep, int spares = 0);
+
+/// Adds spares to a task as generate_repetition does (used by it; deterministic in its seed).
+void add_spares(BlockTask& task, const Catalogue& cat, uint64_t seed, int spares);
 
 /// The task's facts: block/1, color/2, shape/2, material/2 (not for distractors), blocked/1,
 /// goal_heights/1, one clause a line, in a fixed order.
