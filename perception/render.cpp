@@ -257,6 +257,18 @@ std::string RenderedScene::truth_json() const {
     cl.push_back({{"code_of", c.code_of}, {"flipped_bits", c.flipped}, {"center_px", c.center_px}});
   j["clutter"] = cl;
   j["blocked"] = blocked;
+  if (!lookalikes.empty()) {
+    json la = json::array();
+    for (const Task::LookAlike& l : lookalikes)
+      la.push_back({{"id", l.id}, {"texture_of", l.material}, {"strength", l.strength}});
+    j["lookalikes"] = la;
+  }
+  if (!markers.empty()) {
+    json ms = json::array();
+    for (const Task::Marker& m : markers)
+      ms.push_back({{"site", m.site}, {"alpha", m.alpha}, {"hidden", m.hidden}, {"angle", m.angle}});
+    j["markers"] = ms;
+  }
   j["true_atoms"] = true_atoms;
   return j.dump(1);
 }
@@ -270,6 +282,8 @@ RenderedScene render_scene(const World& world, const Catalogue& cat, const Scene
   out.seed = seed;
   out.noise = nz;
   out.nominal_camera = world.camera;
+  out.lookalikes = task.lookalikes;
+  out.markers = task.markers;
   Camera cam = world.camera;
   if (nz.jitter > 0) {
     double d = 0.006 * nz.jitter, dist = 0;
@@ -322,12 +336,35 @@ RenderedScene render_scene(const World& world, const Catalogue& cat, const Scene
     const Site* s = world.find_site(b);
     if (!s) throw PerceptionError("", "task blocks unknown site '" + b + "'");
     auto disc = poly_at(s->center[0], s->center[1], world.site_size * 0.42, 32, 0);
-    cv::fillPoly(canvas, std::vector<std::vector<cv::Point>>{disc}, bgr(world.marker_rgb), cv::LINE_AA);
+    const Task::Marker* style = task.marker(b);
+    const double alpha = style ? std::clamp(style->alpha, 0.0, 1.0) : 1.0;
+    // A faint marker is the marker's colour (and its cross) blended into the table's.
+    auto blend = [&](const std::array<int, 3>& rgb) {
+      if (alpha >= 1) return rgb;
+      std::array<int, 3> c{};
+      for (size_t k = 0; k < 3; ++k) {
+        const double site = std::min(255.0, world.table_rgb[k] * 1.18);  // the site square's colour
+        c[k] = int(std::lround(site + alpha * (rgb[k] - site)));
+      }
+      return c;
+    };
+    cv::fillPoly(canvas, std::vector<std::vector<cv::Point>>{disc}, bgr(blend(world.marker_rgb)), cv::LINE_AA);
     for (double a : {kPi / 4, 3 * kPi / 4}) {
       double h = world.site_size * 0.3;
       cv::line(canvas, proj({s->center[0] - h * std::cos(a), s->center[1] - h * std::sin(a), 0}),
-               proj({s->center[0] + h * std::cos(a), s->center[1] + h * std::sin(a), 0}), cv::Scalar(20, 20, 20), 3 * S,
+               proj({s->center[0] + h * std::cos(a), s->center[1] + h * std::sin(a), 0}), bgr(blend({20, 20, 20})), 3 * S,
                cv::LINE_AA);
+    }
+    if (style && style->hidden > 0) {
+      // A pale card lying on the table over the share `hidden` of the disc's diameter.
+      const double r = world.site_size * 0.42, d = r * (1 - 2 * std::clamp(style->hidden, 0.0, 1.0));
+      const double ux = std::cos(style->angle), uy = std::sin(style->angle), vx = -uy, vy = ux;
+      std::vector<cv::Point> card;
+      for (auto [a, w] : {std::pair{d, -1.3}, {d, 1.3}, {r * 1.6, 1.3}, {r * 1.6, -1.3}}) {
+        cv::Point2f q = proj({s->center[0] + a * ux + w * r * vx, s->center[1] + a * uy + w * r * vy, 0.0005});
+        card.emplace_back(int(std::lround(q.x)), int(std::lround(q.y)));
+      }
+      cv::fillConvexPoly(canvas, card, cv::Scalar(222, 226, 228), cv::LINE_AA);
     }
     out.blocked.push_back(b);
   }
@@ -356,10 +393,22 @@ RenderedScene render_scene(const World& world, const Catalogue& cat, const Scene
     if (!cat.find(id)) throw PerceptionError("", "task names unknown block id " + std::to_string(id));
     if (!in_tower[size_t(id)]) staged.push_back(id);
   }
+  // The staging area's rows; more blocks than two rows hold (tasks with spares) go in three
+  // rows of as many as needed, closer together, about the same centre.
+  int per_row = world.staging_per_row;
+  double dx = world.staging_step[0], dy = world.staging_step[1], x0 = world.staging_origin[0];
+  if (int(staged.size()) > 2 * per_row) {
+    const double centre = x0 + (per_row - 1) * dx / 2 + 0.35 * dx, span = (per_row - 1) * dx * 1.12;
+    per_row = int((staged.size() + 2) / 3);
+    dx = std::min(dx, span / std::max(1, per_row - 1));
+    dy *= 0.95;
+    x0 = centre - (per_row - 1) * dx / 2;
+  }
+  const int full = int(staged.size()) / per_row * per_row;  // a last, shorter row ends at the right
   for (size_t i = 0; i < staged.size(); ++i) {
-    int r = int(i) / world.staging_per_row, c = int(i) % world.staging_per_row;
-    placed.push_back({staged[i], "", 0, world.staging_origin[0] + c * world.staging_step[0],
-                      world.staging_origin[1] + r * world.staging_step[1]});
+    int r = int(i) / per_row, c = int(i) % per_row;
+    if (per_row != world.staging_per_row && int(i) >= full) c += per_row - (int(staged.size()) - full);
+    placed.push_back({staged[i], "", 0, x0 + c * dx, world.staging_origin[1] + r * dy});
   }
   const int fs = 128;
   const double bs = world.block_size;
@@ -383,7 +432,15 @@ RenderedScene render_scene(const World& world, const Catalogue& cat, const Scene
     double zc = (std::max(pl.level, 1) - 1) * world.level_height + bs / 2;
     Panel p = make_panel(pl.x, pl.y, zc, bs);
     p.face = cv::Mat(fs, fs, CV_8UC3, bgr(world.rgb(info.color)));
-    if (!distractor) texture(p.face, info.material, rng);
+    if (!distractor) {
+      texture(p.face, info.material, rng);
+    } else if (const Task::LookAlike* la = task.lookalike(pl.id)) {
+      // A look-alike: the plain face with a faint texture of another material over it.
+      cv::Mat textured = p.face.clone();
+      texture(textured, la->material, rng);
+      const double st = std::clamp(la->strength, 0.0, 1.0);
+      cv::addWeighted(textured, st, p.face, 1 - st, 0, p.face);
+    }
     draw_tag(p.face, detail::tag_cells(pl.id), world.tag_center, world.tag_fraction);
     auto ol = outline(info.shape, fs, world.corner_cut);
     p.alpha = cv::Mat(fs, fs, CV_8UC1, cv::Scalar(0));

@@ -120,6 +120,18 @@ bool Task::is_distractor(int id) const {
   return false;
 }
 
+const Task::LookAlike* Task::lookalike(int id) const {
+  for (const LookAlike& l : lookalikes)
+    if (l.id == id) return &l;
+  return nullptr;
+}
+
+const Task::Marker* Task::marker(const std::string& site) const {
+  for (const Marker& m : markers)
+    if (m.site == site) return &m;
+  return nullptr;
+}
+
 World World::load(const std::string& path) {
   json j = read_json(path);
   World w;

@@ -82,6 +82,8 @@ struct RenderedScene {
   std::vector<TrueBlock> blocks;
   std::vector<TrueClutter> clutter;
   std::vector<std::string> blocked;
+  std::vector<Task::LookAlike> lookalikes;  ///< the task's look-alike distractors
+  std::vector<Task::Marker> markers;        ///< the task's faint or partly hidden markers
   std::vector<std::string> true_atoms;  ///< Gamma(x): block/1, material/2, color/2, shape/2, blocked/1, at/3
 
   /// The ground-truth sidecar as JSON text (blocks, poses, sites, true atoms, camera, noise).

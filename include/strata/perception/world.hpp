@@ -72,7 +72,26 @@ struct Task {
     std::vector<int> blocks;
   };
   std::vector<Tower> state;
+  /// Look-alike distractors (scenes with spares): a distractor drawn with a faint texture of
+  /// `material` (`strength` in (0, 1]: the texture's share over the plain face), so that its
+  /// face resembles a material it does not have.
+  struct LookAlike {
+    int id = 0;
+    std::string material;
+    double strength = 0.5;
+  };
+  std::vector<LookAlike> lookalikes;
+  /// How a blocked site's obstacle marker looks (scenes with spares; a site without an entry has
+  /// the plain marker): `alpha` < 1 blends it with the table (faint), `hidden` > 0 covers that
+  /// share of its disc's diameter with a pale card lying on the table, from direction `angle`.
+  struct Marker {
+    std::string site;
+    double alpha = 1, hidden = 0, angle = 0;
+  };
+  std::vector<Marker> markers;
   bool is_distractor(int id) const;
+  const LookAlike* lookalike(int id) const;
+  const Marker* marker(const std::string& site) const;
 };
 
 struct World {
