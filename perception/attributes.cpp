@@ -128,6 +128,16 @@ FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& Hd, co
   if (nw) f.white = sw / nw;
   if (nb) f.black = sb / nb;
   std::tie(f.noise, f.blockiness) = surround_noise(image, H, world);
+  {  // the tag's black square's side in pixels: the mean of its four projected edges
+    auto pt = [&](double x, double y) {
+      const double w = Hd[6] * x + Hd[7] * y + Hd[8];
+      return cv::Point2d((Hd[0] * x + Hd[1] * y + Hd[2]) / w, (Hd[3] * x + Hd[4] * y + Hd[5]) / w);
+    };
+    const cv::Point2d c[4] = {pt(-1, -1), pt(1, -1), pt(1, 1), pt(-1, 1)};
+    double side = 0;
+    for (int k = 0; k < 4; ++k) side += cv::norm(c[k] - c[(k + 1) % 4]) / 4;
+    f.tag_px = std::isfinite(side) ? side : 0;
+  }
   return f;
 }
 
@@ -313,7 +323,8 @@ FaceFeatures face_features(const FacePatch& face, const World& world) {
       for (int x = x0; x < x1; ++x, ++n)
         grad += std::abs(int(g.at<uint8_t>(y, x + 1)) - int(g.at<uint8_t>(y, x))) +
                 std::abs(int(g.at<uint8_t>(y + 1, x)) - int(g.at<uint8_t>(y, x)));
-    out.quality = {(face.white - face.black) / 255.0, n ? grad / n / contrast : 0.0};
+    out.quality = {(face.white - face.black) / 255.0, n ? grad / n / contrast : 0.0, face.noise / 10.0, face.blockiness,
+                   std::log(std::max(face.tag_px, 1.0) / 30.0)};
   }
   // How the texture statistics relate to how the face is seen (a texture's statistics under
   // noise or blur are not a shift of its clean ones): their products with the noise and the
@@ -423,14 +434,37 @@ std::vector<double> NaiveBayesClassifier::scores(Attribute a, const FaceFeatures
   return s;
 }
 
+std::vector<double> NaiveBayesClassifier::Model::top_map_features(double q, const std::array<double, kQuality>& x,
+                                                                  size_t top, size_t labels) {
+  q = std::clamp(q, 1e-12, 1 - 1e-12);
+  const double lq = std::log(q), l1 = -std::log(1 - q);
+  std::vector<double> g = {1.0, lq, l1};
+  for (double v : x) g.push_back(v);
+  for (double v : x) g.push_back(v * lq);
+  for (double v : x) g.push_back(v * l1);
+  for (size_t j = 0; j < labels; ++j) {
+    const double on = j == top ? 1.0 : 0.0;
+    g.push_back(on);
+    g.push_back(on * lq);
+    g.push_back(on * l1);
+  }
+  return g;
+}
+
 std::vector<double> NaiveBayesClassifier::Model::probabilities(const std::vector<double>& scores,
-                                                               const std::array<double, 2>& quality) const {
+                                                               const std::array<double, kQuality>& quality) const {
   std::vector<double> p = softmax(scores, temperature);
-  if (p.size() < 2 || top_cal == std::array<double, 5>{0.0, 1.0, 1.0, 0.0, 0.0}) return p;
+  if (p.size() < 2 || (top_map.empty() && top_cal == std::array<double, 5>{0.0, 1.0, 1.0, 0.0, 0.0})) return p;
   const size_t top = size_t(std::max_element(p.begin(), p.end()) - p.begin());
   const double q = std::clamp(p[top], 1e-12, 1 - 1e-12);
-  const double z = top_cal[0] + top_cal[1] * std::log(q) - top_cal[2] * std::log(1 - q) + top_cal[3] * quality[0] +
-                   top_cal[4] * quality[1];
+  double z = 0;
+  if (!top_map.empty()) {
+    const std::vector<double> g = top_map_features(q, quality, top, p.size());
+    for (size_t k = 0; k < g.size() && k < top_map.size(); ++k) z += top_map[k] * g[k];
+  } else {
+    z = top_cal[0] + top_cal[1] * std::log(q) - top_cal[2] * std::log(1 - q) + top_cal[3] * quality[0] +
+        top_cal[4] * quality[1];
+  }
   const double q2 = z >= 0 ? 1 / (1 + std::exp(-z)) : std::exp(z) / (1 + std::exp(z));
   const double rest = 1 - q, rest2 = 1 - q2;
   for (size_t k = 0; k < p.size(); ++k)

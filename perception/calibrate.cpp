@@ -159,6 +159,7 @@ void minimize(ceres::FirstOrderFunction* f, double* params, int iterations = 200
 json model_json(const NaiveBayesClassifier::Model& m) {
   json j = {{"labels", m.labels}, {"components_per_label", m.sub}, {"mean", m.mean}, {"var", m.var}, {"log_prior", m.log_prior},
             {"temperature", m.temperature}, {"top_calibration", m.top_cal}};
+  if (!m.top_map.empty()) j["top_map"] = m.top_map;
   if (!m.weights.empty()) j["logistic"] = {{"center", m.center}, {"scale", m.scale}, {"weights", m.weights}};
   return j;
 }
@@ -197,15 +198,15 @@ double Calibration::p_correct(const Detection& d) const {
   return sigmoid(z);
 }
 
-std::array<double, kMarkerFeatures> marker_features(double f, double v, double r) {
-  return {1.0, f, v, r, f * r, v * r};
+std::array<double, kMarkerFeatures> marker_features(double f, double v, double r, double t) {
+  return {1.0, f, v, r, f * r, v * r, t, t * r};
 }
 
-double Calibration::p_blocked(double f, double visible, double registered) const {
-  auto x = marker_features(f, visible, registered);
+double Calibration::p_blocked(double f, double visible, double registered, double tint) const {
+  auto x = marker_features(f, visible, registered, tint);
   double z = 0;
   for (size_t k = 0; k < x.size(); ++k) z += marker[k] * x[k];
-  return std::clamp(sigmoid(z), 0.005, 0.995);
+  return std::clamp(sigmoid(z), 0.001, 0.999);
 }
 
 std::string Calibration::to_json() const {
@@ -214,7 +215,7 @@ std::string Calibration::to_json() const {
   j["detection"] = {{"features", detection_feature_names()}, {"weights", det_weights},
                     {"fitted", det_fitted}};
   j["blocked_prior"] = blocked_prior;
-  j["marker"] = {{"features", {"bias", "marker_fraction", "visible", "registered", "marker_fraction*registered", "visible*registered"}}, {"weights", marker}, {"fitted", marker_fitted}};
+  j["marker"] = {{"features", {"bias", "marker_fraction", "visible", "registered", "marker_fraction*registered", "visible*registered", "tint", "tint*registered"}}, {"weights", marker}, {"fitted", marker_fitted}};
   json a;
   for (int k = 0; k < kAttributes; ++k) a[attribute_name(Attribute(k))] = model_json(attributes.model(Attribute(k)));
   j["attributes"] = a;
@@ -238,7 +239,7 @@ Calibration Calibration::from_json(const std::string& text, const std::string& p
     c.blocked_prior = j.at("blocked_prior").get<double>();
     if (j.contains("marker")) {
       auto mw = j.at("marker").at("weights").get<std::vector<double>>();
-      if (mw.size() != 2 && mw.size() != size_t(kMarkerFeatures))
+      if (mw.size() != 2 && mw.size() != 6 && mw.size() != size_t(kMarkerFeatures))  // 2, 6: older files
         throw PerceptionError(path, "marker model: expected " + std::to_string(kMarkerFeatures) + " weights");
       c.marker.fill(0.0);
       std::copy(mw.begin(), mw.end(), c.marker.begin());
@@ -258,6 +259,12 @@ Calibration Calibration::from_json(const std::string& text, const std::string& p
         auto pl = m.at("top_calibration").get<std::vector<double>>();
         if (pl.size() != 5) throw PerceptionError(path, "top_calibration must be [c, a, b, d0, d1]");
         std::copy(pl.begin(), pl.end(), mk.top_cal.begin());
+      }
+      if (m.contains("top_map")) {
+        mk.top_map = m.at("top_map").get<std::vector<double>>();
+        const size_t want = size_t(3 + 3 * kQuality) + 3 * mk.labels.size();
+        if (mk.top_map.size() != want)
+          throw PerceptionError(path, "top_map must have " + std::to_string(want) + " weights");
       }
       if (m.contains("logistic")) {
         const json& l = m.at("logistic");
@@ -307,7 +314,7 @@ void label_scene(const World& world, const Catalogue& cat, const RenderedScene& 
       for (auto& p : b.tag_corners) cx += p[0] / 4, cy += p[1] / 4;
       if (std::hypot(cx - d.center[0], cy - d.center[1]) < std::max(3.0, 0.5 * d.size_px)) match = &b;
     }
-    out.detections.push_back({d, match != nullptr});
+    out.detections.push_back({d, match != nullptr, noise});
     if (!match) continue;
     const BlockInfo& info = *cat.find(d.id);
     FaceSample fs;
@@ -335,7 +342,7 @@ void label_sites(const World& world, const Catalogue& cat, const RenderedScene& 
     auto v = site_view(world, scene.image, scene.nominal_camera, s.name, faces);
     if (!v) continue;
     bool blocked = std::find(scene.blocked.begin(), scene.blocked.end(), s.name) != scene.blocked.end();
-    out.sites.push_back({v->marker_fraction, v->visible, v->registered, blocked ? 1 : 0});
+    out.sites.push_back({v->marker_fraction, v->visible, v->registered, v->tint, blocked ? 1 : 0, noise_to_string(scene.noise)});
   }
 }
 }  // namespace
@@ -349,12 +356,23 @@ CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, co
   auto one = [&](int i) {
     cv::RNG rng(opts.seed * 1000003ull + uint64_t(i) * 7919ull + 17);
     SceneSpec spec;
-    spec.kind = i % 2 ? SceneKind::state : SceneKind::workspace;
+    // Scenes as the block world's tasks make them: half are workspace scenes of a task with two
+    // spares (22 blocks, 5 of them distractors, 2 of those look-alikes: a faint texture of a
+    // material), a quarter workspace scenes of a plain task (12 blocks, 3 plain distractors), a
+    // quarter state scenes (towers on sites). What a probability means depends on the mix: a
+    // face read as stone is right less often where more distractors imitate stone.
+    spec.kind = i % 4 == 3 ? SceneKind::state : SceneKind::workspace;
+    const bool crowded = i % 4 == 1 || i % 4 == 2;
+    const size_t nb = crowded ? 22 : 12, nd = crowded ? 5 : 3;
     std::vector<int> ids(cat.blocks.size());
     std::iota(ids.begin(), ids.end(), 0);
-    for (size_t k = 0; k < 12; ++k) std::swap(ids[k], ids[size_t(rng.uniform(int(k), int(ids.size())))]);
-    spec.task.blocks.assign(ids.begin(), ids.begin() + 12);
-    spec.task.distractors.assign(ids.begin() + 9, ids.begin() + 12);
+    for (size_t k = 0; k < nb; ++k) std::swap(ids[k], ids[size_t(rng.uniform(int(k), int(ids.size())))]);
+    spec.task.blocks.assign(ids.begin(), ids.begin() + long(nb));
+    spec.task.distractors.assign(ids.begin() + long(nb - nd), ids.begin() + long(nb));
+    for (size_t k = 0; crowded && k < 2; ++k)
+      spec.task.lookalikes.push_back({spec.task.distractors[k],
+                                      cat.materials[size_t(rng.uniform(0, int(cat.materials.size())))],
+                                      rng.uniform(0.25, 0.5)});
     std::vector<std::string> sites;
     for (const Site& s : world.sites) sites.push_back(s.name);
     for (size_t k = 0; k < sites.size(); ++k) std::swap(sites[k], sites[size_t(rng.uniform(int(k), int(sites.size())))]);
@@ -368,8 +386,20 @@ CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, co
       }
     }
     int nblocked = rng.uniform(0, 3);
-    for (int k = 0; k < nblocked; ++k) spec.task.blocked.push_back(sites[next++]);
-    int nk = rng.uniform(1, 4);
+    for (int k = 0; k < nblocked; ++k) {
+      spec.task.blocked.push_back(sites[next++]);
+      // markers plain, faint or partly hidden, one in three each (as tasks with spares have them)
+      Task::Marker m;
+      m.site = spec.task.blocked.back();
+      switch (rng.uniform(0, 3)) {
+        case 0: break;
+        case 1: m.alpha = rng.uniform(0.25, 0.5); break;
+        default: m.hidden = rng.uniform(0.4, 0.75), m.angle = rng.uniform(0.0, 6.283185307179586);
+      }
+      spec.task.markers.push_back(m);
+    }
+    // One knob in half the scenes (as a sweep of one knob sees them), two or three otherwise.
+    int nk = rng.uniform(0, 2) ? 1 : rng.uniform(2, 4);
     for (int k = 0; k < nk; ++k)
       set_noise(spec.noise, knobs[size_t(rng.uniform(0, int(knobs.size()) - 1))], rng.uniform(0.0, opts.max_level));
     spec.noise.clutter = opts.clutter;
@@ -433,7 +463,7 @@ Calibration fit_calibration(const World& world, const Catalogue& cat, const Cali
   for (int a = 0; a < kAttributes; ++a) {
     std::vector<std::vector<double>> s;
     std::vector<int> y;
-    std::vector<std::array<double, 2>> quality;
+    std::vector<std::array<double, kQuality>> quality;
     for (const FaceSample& f : fit.faces) {
       s.push_back(c.attributes.scores(Attribute(a), f.feats));
       y.push_back(f.label[size_t(a)]);
@@ -450,16 +480,18 @@ Calibration fit_calibration(const World& world, const Catalogue& cat, const Cali
       auto p = softmax(s[i], m.temperature);
       size_t top = size_t(std::max_element(p.begin(), p.end()) - p.begin());
       double q = std::clamp(p[top], 1e-12, 1 - 1e-12);
-      px.push_back({1.0, std::log(q), -std::log(1 - q), quality[i][0], quality[i][1]});
+      px.push_back(NaiveBayesClassifier::Model::top_map_features(q, quality[i], top, p.size()));
       py.push_back(int(top) == y[i]);
     }
-    // Five parameters need enough errors to be fitted: with fewer than 30 wrong top labels (or
-    // right ones) the temperature alone is kept.
+    // The conditional map's parameters (18 + 3 per label) need enough errors to be fitted: with fewer than 60
+    // wrong top labels (or right ones) the temperature alone is kept. A small ridge keeps the
+    // quality terms from running off where few faces are wrong.
     const long right = std::count(py.begin(), py.end(), 1), wrong = long(py.size()) - right;
-    if (right >= 30 && wrong >= 30) {
-      std::array<double, 5> w{0, 1, 1, 0, 0};
-      minimize(new LogisticNll(px, py, 0.0), w.data());
-      m.top_cal = w;
+    if (right >= 60 && wrong >= 60) {
+      std::vector<double> w(px[0].size(), 0.0);
+      w[1] = 1, w[2] = 1;
+      minimize(new LogisticNll(px, py, 1e-5), w.data(), 1000);
+      m.top_map = w;
     }
   }
   // Detection correctness on both sets' detections.
@@ -482,7 +514,7 @@ Calibration fit_calibration(const World& world, const Catalogue& cat, const Cali
   std::vector<int> sy;
   for (const CalibrationSet* set : {&train, &fit})
     for (const SiteSample& s : set->sites) {
-      auto f = marker_features(s.marker_fraction, s.visible, s.registered);
+      auto f = marker_features(s.marker_fraction, s.visible, s.registered, s.tint);
       sx.emplace_back(f.begin(), f.end());
       sy.push_back(s.blocked);
     }
@@ -561,16 +593,17 @@ cv::Mat reliability_diagram(const std::string& title, const std::vector<double>&
 
 std::vector<Reliability> reliability(const Calibration& c, const CalibrationSet& set) {
   std::vector<Reliability> out;
-  Reliability det{"detection", {}, {}, {}};
+  Reliability det{"detection", {}, {}, {}, {}};
   for (const DetectionSample& d : set.detections) {
     // Before calibration: the detector is trusted, less so per corrected bit.
     det.p_raw.push_back(std::max(0.5, 0.99 - 0.2 * d.det.hamming));
     det.p_cal.push_back(c.p_correct(d.det));
     det.y.push_back(d.correct);
+    det.noise.push_back(d.noise);
   }
   out.push_back(det);
   for (int a = 0; a < kAttributes; ++a) {
-    Reliability r{attribute_name(Attribute(a)), {}, {}, {}};
+    Reliability r{attribute_name(Attribute(a)), {}, {}, {}, {}};
     const auto& m = c.attributes.model(Attribute(a));
     for (const FaceSample& f : set.faces) {
       auto s = c.attributes.scores(Attribute(a), f.feats);
@@ -579,16 +612,18 @@ std::vector<Reliability> reliability(const Calibration& c, const CalibrationSet&
       r.p_raw.push_back(raw[top]);
       r.p_cal.push_back(cal[top]);
       r.y.push_back(int(top) == f.label[size_t(a)]);
+      r.noise.push_back(f.noise);
     }
     out.push_back(r);
   }
   if (!set.sites.empty()) {
-    Reliability b{"blocked", {}, {}, {}};
+    Reliability b{"blocked", {}, {}, {}, {}};
     const Calibration before;  // the marker model before fitting
     for (const SiteSample& s : set.sites) {
-      b.p_raw.push_back(before.p_blocked(s.marker_fraction, s.visible, s.registered));
-      b.p_cal.push_back(c.p_blocked(s.marker_fraction, s.visible, s.registered));
+      b.p_raw.push_back(before.p_blocked(s.marker_fraction, s.visible, s.registered, s.tint));
+      b.p_cal.push_back(c.p_blocked(s.marker_fraction, s.visible, s.registered, s.tint));
       b.y.push_back(s.blocked);
+      b.noise.push_back(s.noise);
     }
     out.push_back(b);
   }

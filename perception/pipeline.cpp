@@ -116,6 +116,47 @@ std::optional<SiteView> site_view(const World& world, const cv::Mat& image, cons
       hit += std::abs(int(p[0]) - marker_hue) <= 5 && chroma(image(bb).at<cv::Vec3b>(y, x)) > min_chroma;
     }
   if (n <= 20) return std::nullopt;
+  // Tint: the uncovered disc's median red-blue difference against the site square's corners'
+  // (outside the disc), over what a plain marker would add in the world's colours.
+  double tint = 0;
+  {
+    // Medians, so that an object that is not a detected face (a card, a block whose tag was
+    // missed) over part of the site moves it only when it covers most of it.
+    auto rb = [](const cv::Vec3b& p) { return int(p[2]) - int(p[0]); };
+    auto median = [](std::vector<int>& v) {
+      std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+      return double(v[v.size() / 2]);
+    };
+    std::vector<int> dv, cvv;
+    for (int y = 0; y < bb.height; ++y)
+      for (int x = 0; x < bb.width; ++x)
+        if (mask.at<uint8_t>(y, x) && !covered.at<uint8_t>(y, x)) dv.push_back(rb(image(bb).at<cv::Vec3b>(y, x)));
+    for (int k = 0; k < 4; ++k) {
+      const double a = 3.14159265358979 / 4 + k * 3.14159265358979 / 2;
+      for (double rr : {0.56, 0.62})
+        for (double da : {-0.12, 0.0, 0.12}) {
+          double u, v;
+          if (!cam.project({s->center[0] + rr * world.site_size * std::cos(a + da),
+                            s->center[1] + rr * world.site_size * std::sin(a + da), 0},
+                           u, v))
+            continue;
+          const int px = int(std::lround(u * sx)), py = int(std::lround(v * sy));
+          if (px < 0 || py < 0 || px >= image.cols || py >= image.rows) continue;
+          bool in_face = false;
+          for (const auto& f : faces) {
+            std::vector<cv::Point2f> q;
+            for (const cv::Point2d& c : f) q.emplace_back(float(c.x), float(c.y));
+            in_face = in_face || cv::pointPolygonTest(q, cv::Point2f(float(px), float(py)), false) >= 0;
+          }
+          if (in_face) continue;
+          cvv.push_back(rb(image.at<cv::Vec3b>(py, px)));
+        }
+    }
+    const auto& m = world.marker_rgb;
+    const auto& t = world.table_rgb;
+    const double excess = (m[0] - m[2]) - 1.18 * (t[0] - t[2]);
+    if (dv.size() > 20 && cvv.size() >= 6 && excess > 1) tint = (median(dv) - median(cvv)) / excess;
+  }
   // Registration: where the camera is what it is believed to be, the site's dark outline lies
   // where its square projects. Points along the four edges (darkest of three offsets around
   // the edge, for a pixel's error) against the table just outside them, where no face covers.
@@ -162,7 +203,7 @@ std::optional<SiteView> site_view(const World& world, const cv::Mat& image, cons
       line += best, table += out, ++pairs;
     }
   const double registered = pairs >= 8 ? (table - line) / (table + 1) : 0;
-  return SiteView{double(hit) / n, double(seen) / n, registered};
+  return SiteView{double(hit) / n, double(seen) / n, registered, tint};
 }
 
 std::vector<SiteObservation> Perceiver::observe_sites(const cv::Mat& image, const Camera& cam,
@@ -178,7 +219,7 @@ std::vector<SiteObservation> Perceiver::observe_sites(const cv::Mat& image, cons
     SiteObservation o{s.name, false, cal_.blocked_prior};
     if (auto v = site_view(world_, image, cam, s.name, occluders)) {
       o.seen = true;
-      o.p_blocked = cal_.p_blocked(v->marker_fraction, v->visible, v->registered);
+      o.p_blocked = cal_.p_blocked(v->marker_fraction, v->visible, v->registered, v->tint);
       for (const Detection& d : dets)
         if (d.site == s.name) o.p_blocked = std::min(o.p_blocked, 0.02);  // a block stands there
     }

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -265,6 +266,41 @@ TEST(Perceiver, SiteViewMeasuresCoverAndRegistration) {
   EXPECT_EQ(v->visible, 0.0);
   const auto& cal = perc.calibration();
   EXPECT_GT(cal.p_blocked(0, 0, v->registered), 2 * cal.p_blocked(0, 1, 0.3));
+}
+
+// Scenes with spares: look-alike distractors and faint or partly hidden markers are drawn as
+// the task says, deterministically, and the marker model sees what plain colour tests miss.
+TEST(Render, SparesScenesAreDeterministicAndFaintMarkersAreNotFree) {
+  sp::Perceiver perc(kData);
+  sp::SceneSpec spec;
+  spec.task = perc.world().default_task;
+  spec.task.state.clear();
+  spec.task.blocked = {"s12", "s32", "s21"};
+  spec.task.markers = {{"s12", 0.35, 0, 0}, {"s32", 1, 0.6, 0.8}};  // faint; partly hidden; s21 plain
+  spec.task.lookalikes = {{spec.task.distractors.at(0), "stone", 0.4}};
+  auto a = sp::render_scene(perc.world(), perc.catalogue(), spec, 5), b = sp::render_scene(perc.world(), perc.catalogue(), spec, 5);
+  ASSERT_EQ(a.image.size(), b.image.size());
+  EXPECT_EQ(cv::norm(a.image, b.image, cv::NORM_INF), 0.0);
+  EXPECT_EQ(a.truth_json(), b.truth_json());
+  auto truth = nlohmann::json::parse(a.truth_json());
+  EXPECT_EQ(truth.at("lookalikes").size(), 1u);
+  EXPECT_EQ(truth.at("markers").size(), 2u);
+  // The look-alike's face differs from the plain one it would be.
+  sp::SceneSpec plain = spec;
+  plain.task.lookalikes.clear();
+  EXPECT_GT(cv::norm(a.image, sp::render_scene(perc.world(), perc.catalogue(), plain, 5).image, cv::NORM_L1), 0.0);
+  auto r = perc.perceive(a.image, a.camera);
+  double free_max = 0;
+  std::map<std::string, double> pb;
+  for (const sp::SiteObservation& o : r.sites) {
+    pb[o.site] = o.p_blocked;
+    if (o.seen && std::find(spec.task.blocked.begin(), spec.task.blocked.end(), o.site) == spec.task.blocked.end())
+      free_max = std::max(free_max, o.p_blocked);
+  }
+  EXPECT_LT(free_max, 0.05);
+  EXPECT_GT(pb["s21"], 0.9);                    // plain
+  EXPECT_GT(pb["s12"], std::max(0.2, 10 * free_max));  // faint
+  EXPECT_GT(pb["s32"], std::max(0.2, 10 * free_max));  // partly hidden
 }
 
 TEST(Cli, PerceiveSurvivesBadFiles) {

@@ -44,6 +44,8 @@ struct FacePatch {
   /// JPEG blockiness around the face: log of the mean grey step across the image's 8x8 block
   /// boundaries over the mean step elsewhere (steps of at most 6 levels; about 0 uncompressed).
   double blockiness = 0;
+  /// The tag's black square's side in image pixels (from the homography).
+  double tag_px = 0;
 };
 
 /// Rectifies the face around a tag with homography `H` (tag coords -> image px). Pixels outside
@@ -53,10 +55,13 @@ FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& H, con
 /// Feature vectors per attribute, computed from a face patch.
 struct FaceFeatures {
   std::array<std::vector<double>, kAttributes> f;
-  /// How well the face is seen (for calibration): the tag's contrast (white - black) / 255 and
-  /// its edge sharpness (mean gradient over the tag relative to that contrast).
-  std::array<double, 2> quality{};
+  /// How well the face is seen (for calibration): the tag's contrast (white - black) / 255, its
+  /// edge sharpness (mean gradient over the tag relative to that contrast), the sensor noise
+  /// around the face (grey levels / 10), the image's JPEG blockiness there, and the tag's size
+  /// (log(tag_px / 30)): what the image says of the conditions the face is seen in.
+  std::array<double, 5> quality{};
 };
+inline constexpr int kQuality = 5;
 FaceFeatures face_features(const FacePatch& face, const World& world);
 
 /// The hook: anything that maps an attribute and a face's features (or the face itself) to a
@@ -86,6 +91,16 @@ class NaiveBayesClassifier : public AttributeClassifier {
     /// top_cal = {c, a, b, d0, d1}; the other labels share 1 - q' in their proportions.
     /// Identity: {0, 1, 1, 0, 0}.
     std::array<double, 5> top_cal{0.0, 1.0, 1.0, 0.0, 0.0};
+    /// When not empty (3 + 3 kQuality + 3 K weights, K labels), replaces top_cal: a beta
+    /// calibration of the top label whose slopes and shift depend on every quality feature x_k
+    /// (the conditions the face is seen in) and on which label is on top, so that it holds
+    /// within each condition and for each label, not only pooled over them:
+    /// q' = sigmoid(w . [1, log q, -log(1-q), x_k..., x_k log q..., -x_k log(1-q)...,
+    ///                   [top = j], [top = j] log q, -[top = j] log(1-q) for each label j]).
+    std::vector<double> top_map;
+    /// The features of top_map for a top label `top` of probability q among `labels` labels.
+    static std::vector<double> top_map_features(double q, const std::array<double, kQuality>& quality, size_t top,
+                                                size_t labels);
     /// When not empty, the label's log-score is a multinomial logistic model instead of the
     /// Gaussians: weights[k][0] + sum_d weights[k][d + 1] (f[d] - center[d]) / scale[d]
     /// (materials: fitted with Ceres, since a texture is told from noise by how its statistics
@@ -93,7 +108,7 @@ class NaiveBayesClassifier : public AttributeClassifier {
     std::vector<std::vector<double>> weights;
     std::vector<double> center, scale;
     /// Calibrated probabilities from log-scores: softmax at the temperature, then top_cal.
-    std::vector<double> probabilities(const std::vector<double>& scores, const std::array<double, 2>& quality) const;
+    std::vector<double> probabilities(const std::vector<double>& scores, const std::array<double, kQuality>& quality) const;
   };
   NaiveBayesClassifier() = default;
   explicit NaiveBayesClassifier(std::array<Model, kAttributes> m) : models_(std::move(m)) {}

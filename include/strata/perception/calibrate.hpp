@@ -30,11 +30,13 @@ std::array<double, kDetectionFeatures> detection_features(const Detection& d);
 /// Their names, as written in calibration JSON.
 const std::array<const char*, kDetectionFeatures>& detection_feature_names();
 
-/// The obstacle-marker model's features of a seen site: 1, f, v, r, f r, v r (marker fraction,
-/// visible share, registration: SiteView). The products let the marker's colour count for more
-/// where the site is seen where it is expected.
-inline constexpr int kMarkerFeatures = 6;
-std::array<double, kMarkerFeatures> marker_features(double marker_fraction, double visible, double registered);
+/// The obstacle-marker model's features of a seen site: 1, f, v, r, f r, v r, t, t r (marker
+/// fraction, visible share, registration, tint: SiteView). The products let the marker's colour
+/// count for more where the site is seen where it is expected; the tint sees faint markers that
+/// no pixel of which passes the marker-colour test.
+inline constexpr int kMarkerFeatures = 8;
+std::array<double, kMarkerFeatures> marker_features(double marker_fraction, double visible, double registered,
+                                                    double tint = 0);
 
 struct Calibration {
   /// Logistic weights of detection_features; overwritten by fitting or loading.
@@ -50,11 +52,11 @@ struct Calibration {
   /// full view, where it is expected, without the marker's colour is confidently free; one
   /// hidden behind blocks or seen through a camera that is not where it is believed to be stays
   /// near the rate of markers missed that way.
-  std::array<double, 6> marker{-2.52, 14.0, 0.0, 0.0, 0.0, 0.0};
+  std::array<double, kMarkerFeatures> marker{-2.52, 14.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   bool marker_fitted = false;
 
   double p_correct(const Detection& d) const;
-  double p_blocked(double marker_fraction, double visible = 1, double registered = 0) const;
+  double p_blocked(double marker_fraction, double visible = 1, double registered = 0, double tint = 0) const;
   /// JSON round trip; load throws PerceptionError naming the path.
   std::string to_json() const;
   static Calibration from_json(const std::string& text, const std::string& path = "");
@@ -66,6 +68,7 @@ struct Calibration {
 struct DetectionSample {
   Detection det;
   bool correct = false;
+  std::string noise;  ///< noise_to_string of its scene
 };
 /// One correctly identified block's face with its true attribute labels (indices into the
 /// classifier's labels: catalogue order, materials "none" last for distractors).
@@ -80,7 +83,9 @@ struct SiteSample {
   double marker_fraction = 0;
   double visible = 1;     ///< share of the site's region not covered by a detected block's face
   double registered = 0;  ///< SiteView::registered
+  double tint = 0;        ///< SiteView::tint
   int blocked = 0;
+  std::string noise;      ///< noise_to_string of its scene
 };
 
 struct CalibrationSet {
@@ -126,6 +131,11 @@ struct SiteView {
   /// (table + 1) in grey levels along the edges, where no face covers them (0 when too little
   /// of the outline is seen); drops when the camera is not where it is believed to be.
   double registered = 0;
+  /// How far the disc's uncovered pixels lean from the site square's own colour (seen in its
+  /// corners, outside the disc) towards the marker's: the median red-blue difference over the
+  /// disc minus the corners', over the marker's excess in the world's colours (about 1 for a
+  /// plain marker, its opacity for a faint one, 0 for a free site).
+  double tint = 0;
 };
 std::optional<SiteView> site_view(const World& world, const cv::Mat& image, const Camera& cam, const std::string& site,
                                   const std::vector<Detection>& occluders);
@@ -145,6 +155,7 @@ struct Reliability {
   std::string target;
   std::vector<double> p_raw, p_cal;
   std::vector<int> y;
+  std::vector<std::string> noise;  ///< each sample's scene noise (noise_to_string)
 };
 std::vector<Reliability> reliability(const Calibration& c, const CalibrationSet& set);
 
