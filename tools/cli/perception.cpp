@@ -16,7 +16,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli.hpp"
+#include "strata/domain/world.hpp"
 #include "strata/perception/perception.hpp"
+#include "scene_task.hpp"
 
 namespace strata::cli {
 
@@ -149,7 +151,7 @@ sp::Noise noise_arg(const Args& a) {
 
 int cmd_render(const std::vector<std::string>& argv) {
   Args a(argv, {});
-  a.check_known({"scene", "seed", "count", "noise", "out", "data"});
+  a.check_known({"scene", "seed", "count", "noise", "out", "data", "spares"});
   if (!a.has("out")) throw UsageError("--out DIR is required");
   const std::string dir = data_dir(a);
   sp::World world = sp::World::load(dir + "/block_assembly/world.json");
@@ -160,7 +162,15 @@ int cmd_render(const std::vector<std::string>& argv) {
   const uint64_t seed = a.get_u64("seed", 1), count = a.get_u64("count", 1);
   fs::path out = *a.get("out");
   fs::create_directories(out);
+  // --spares N: the block world's test task of repetition (seed, i) with N spares per needed
+  // material, look-alikes and faint or partly hidden markers (as strata robustness renders it).
+  const int spares = int(a.get_u64("spares", 0));
+  if (spares > 0 && spec.kind != sp::SceneKind::workspace) throw UsageError("--spares goes with --scene workspace");
   for (uint64_t i = 0; i < count; ++i) {
+    if (spares > 0) {
+      const domain::Catalogue& dcat = domain::embedded_world().catalogue;
+      spec.task = scene_task(domain::generate_repetition(dcat, seed, int(i), spares).test);
+    }
     sp::RenderedScene s = sp::render_scene(world, cat, spec, seed + i);
     std::string stem = a.get_or("scene", "workspace") + "_" + std::to_string(seed + i);
     write_png(out / (stem + ".png"), s.image);
@@ -263,7 +273,7 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   sp::World world = sp::World::load(dir + "/block_assembly/world.json");
   sp::Catalogue cat = sp::Catalogue::load(dir + "/block_assembly/catalogue.json");
   sp::Detector det(world, cat);
-  const int n = int(std::max<uint64_t>(3, a.get_u64("scenes", 600)));
+  const int n = int(std::max<uint64_t>(3, a.get_u64("scenes", 900)));
   const uint64_t seed = a.get_u64("seed", 1);
   sp::CalibrationSetOptions o;
   o.scenes = n / 3;
@@ -295,6 +305,42 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   }
   std::printf("(ECE: equal-mass bins, 10; detection 'before' = trusting the detector: 0.99 - 0.2 * hamming;\n"
               " attribute 'before' = naive Bayes at temperature 1, top label)\n");
+  // Within conditions: the held-out samples of scenes with one knob (clutter aside), by knob and
+  // level (0-1, 1-2, 2-3): calibration that holds pooled need not hold within each.
+  std::printf("\nheld-out, scenes with one knob: mean p / accuracy / ECE after calibration\n%-10s %-6s", "knob", "level");
+  const auto rel = sp::reliability(c, test);
+  for (const sp::Reliability& r : rel) std::printf(" %-22s", r.target.c_str());
+  std::printf("\n");
+  for (const std::string& k : sp::noise_knobs()) {
+    if (k == "clutter") continue;
+    for (int b = 0; b < 3; ++b) {
+      std::printf("%-10s %d-%d   ", k.c_str(), b, b + 1);
+      for (const sp::Reliability& r : rel) {
+        std::vector<double> p;
+        std::vector<int> y;
+        for (size_t i = 0; i < r.y.size(); ++i) {
+          sp::Noise nz = sp::parse_noise(r.noise[i]);
+          nz.clutter = 1;  // the calibration sets' clutter is the same in every scene
+          sp::Noise rest = nz;
+          sp::set_noise(rest, k, 0);
+          if (!sp::noise_to_string(rest).empty()) continue;  // another knob is on too
+          const std::string str = sp::noise_to_string(nz);    // "" or "k=level"
+          const double level = str.empty() ? 0 : std::stod(str.substr(str.find('=') + 1));
+          if (level < b || (level >= b + 1 && b < 2)) continue;
+          p.push_back(r.p_cal[i]);
+          y.push_back(r.y[i]);
+        }
+        if (p.size() < 20) { std::printf(" %-22s", "-"); continue; }
+        double mp = 0, acc = 0;
+        for (size_t i = 0; i < p.size(); ++i) mp += p[i], acc += y[i];
+        char cell[64];
+        std::snprintf(cell, sizeof cell, "%.3f/%.3f/%.3f n%zu", mp / double(p.size()), acc / double(p.size()),
+                      sp::ece_equal_mass(p, y), p.size());
+        std::printf(" %-22s", cell);
+      }
+      std::printf("\n");
+    }
+  }
   return 0;
 }
 
