@@ -102,7 +102,7 @@ static const Command kCommands[] = {
      "learn a program from a Popper task directory (bk.pl, exs.pl, bias.pl)", cmd_learn},
 #endif
 #if STRATA_PERCEPTION
-    {"render", "render [--scene workspace|state] [--seed S] [--count N] [--noise KNOB=LEVEL,...] --out DIR",
+    {"render", "render [--scene workspace|state] [--seed S] [--count N] [--noise KNOB=LEVEL,...] [--spares N] --out DIR",
      "render block-world scenes with AprilTags and their ground-truth JSON", STRATA_PCMD(cmd_render)},
     {"perceive", "perceive [--calibration C.json] [--mode perceived|catalogue] [--max-pixels N] [--camera CAM.json] "
                  "[--emit problog] [--out atoms.jsonl] [--decimate F] [--sigma F] [--refine 0|1] [--detector-threads N] IMAGE|DIR",
@@ -138,8 +138,8 @@ static const Command kCommands[] = {
 #endif
 #endif
 #if defined(STRATA_HAVE_plan) && STRATA_PERCEPTION && defined(STRATA_HAVE_domain)
-    {"robustness", "robustness --noise KNOB --out DIR [--levels 0,1,2,3] [--scenes N] [--seed S] [--rules H.pl] "
-                   "[--mode catalogue|perceived] [--calibration C.json] [--heights 2,3,4] [-j N]",
+    {"robustness", "robustness --noise KNOB|--knobs K1,K2,...|all --out DIR [--levels 0,1,2,3] [--scenes N] [--seed S] "
+                   "[--spares N] [--rules H.pl] [--mode catalogue|perceived] [--calibration C.json] [--heights 2,3,4] [-j N]",
      "goal satisfaction against a noise knob's levels for the probabilistic planner, a crisp baseline and an oracle, "
      "on the same rendered scenes; JSON and plots", STRATA_PCMD(cmd_robustness)},
 #endif

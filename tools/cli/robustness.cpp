@@ -3,7 +3,10 @@
 // same (paired) scenes — the probabilistic planner on the calibrated atoms, a crisp baseline
 // that thresholds detections at 0.5 and takes each attribute's most probable value, and an
 // oracle with the scene's true atoms — and each plan is executed in the simulator and judged
-// in the true world with H_GT.
+// in the true world with H_GT. Per level it reports success with intervals, the plan
+// probability's calibration (ECE, Brier, log loss), the paired difference probabilistic - crisp,
+// and the calibration of the atoms themselves (per kind of atom, and of the events a plan
+// assumes, with their dependence within a scene); --knobs runs several knobs in one call.
 #if defined(STRATA_HAVE_plan) && defined(STRATA_HAVE_perception) && defined(STRATA_HAVE_domain)
 #include <unistd.h>
 
@@ -13,6 +16,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -26,6 +31,8 @@
 #include "strata/perception/render.hpp"
 #include "strata/plan/plan.hpp"
 #include "strata/prob/problog.hpp"
+#include "scene_task.hpp"
+#include "svg.hpp"
 
 namespace strata::cli {
 
@@ -36,6 +43,12 @@ using json = nlohmann::json;
 
 const char* const kMethods[] = {"probabilistic", "crisp", "oracle"};
 constexpr int kNumMethods = 3;
+// The kinds of atoms whose calibration is reported: detections (block/1), the top label of each
+// attribute of a truly present block, obstacle markers (blocked/1), and the events a
+// probabilistic plan assumes (each used block real and of the material its level needs, each
+// used site free).
+const char* const kAtomKinds[] = {"block", "color", "material", "shape", "blocked", "plan_events"};
+constexpr int kNumAtomKinds = 6;
 
 struct Outcome {
   bool has_plan = false;
@@ -45,11 +58,24 @@ struct Outcome {
   std::string reason;
 };
 
+struct Pred {
+  double p;
+  int y;
+};
+struct Event {
+  std::string what;  // "block(b7)&material(b7,stone)" or "\\+blocked(s21)"
+  double p;
+};
+
 struct SceneRecord {
   int level_index = 0, scene = 0;
   std::string task;
   int detections = 0;
   Outcome out[kNumMethods];
+  std::vector<Pred> atoms[kNumAtomKinds];  // the probabilistic method's atoms with their truth
+  std::vector<Event> false_events;         // the probabilistic plan's assumptions that are false
+  std::vector<Event> crisp_false_events;   // the crisp plan's, with their perceived probabilities
+  double plan_cpu_ms = 0;                  // the probabilistic planner's CPU time (not written to files)
   std::string error;  // a scene that could not be evaluated (counted as failures of every method)
 };
 
@@ -116,8 +142,95 @@ Outcome judge(const plan::Result& r, const domain::World& world, const domain::B
   return o;
 }
 
+std::string functor(const std::string& atom) { return atom.substr(0, atom.find('(')); }
+
+std::map<std::string, double> atom_probabilities(const perception::Grounding& g) {
+  std::map<std::string, double> p;  // atom -> its probability (a group's atoms given its condition)
+  for (const auto& a : g.atoms) p[a.atom] = a.p;
+  for (const auto& grp : g.groups)
+    for (const auto& a : grp.atoms) p[a.atom] = a.p;
+  return p;
+}
+
+// The events a plan assumes, with their perceived probabilities `p` and their truth: each used
+// site free, each used block real and of the material its level needs (the catalogue's
+// material of that level: stone z1, brick z2, glass z3, wood z4, as in the block world's H_GT).
+std::vector<std::pair<std::string, Pred>> plan_events(const std::vector<plan::Tower>& towers,
+                                                      const std::map<std::string, double>& p,
+                                                      const std::set<std::string>& truth, const domain::World& world) {
+  std::vector<std::pair<std::string, Pred>> out;
+  const auto& mats = world.catalogue.materials;
+  for (const plan::Tower& t : towers) {
+    auto it = p.find("blocked(" + t.site + ")");
+    out.push_back({"\\+blocked(" + t.site + ")",
+                   {it == p.end() ? 1.0 : 1 - it->second, int(!truth.count("blocked(" + t.site + ")"))}});
+    for (size_t k = 0; k < t.blocks.size() && k < mats.size(); ++k) {
+      const std::string& b = t.blocks[k];
+      const std::string blk = "block(" + b + ")", mat = "material(" + b + "," + mats[k] + ")";
+      auto pb = p.find(blk), pm = p.find(mat);
+      // absent from the atoms: not perceived at all
+      double pe = (pb == p.end() ? 0.0 : pb->second) * (pm == p.end() ? 0.0 : pm->second);
+      out.push_back({blk + "&" + mat, {pe, int(truth.count(blk) && truth.count(mat))}});
+    }
+  }
+  return out;
+}
+
+// The probabilistic method's atoms against the scene's truth (see kAtomKinds). The material a
+// tower position needs is the catalogue's material of that level (stone z1, brick z2, glass z3,
+// wood z4: the block world's H_GT).
+void score_atoms(SceneRecord& rec, const perception::Grounding& g, const plan::Result& r,
+                 const std::vector<std::string>& true_atoms, const domain::World& world) {
+  std::set<std::string> truth(true_atoms.begin(), true_atoms.end());
+  for (const auto& a : g.atoms) {
+    const std::string f = functor(a.atom);
+    if (f == "block") rec.atoms[0].push_back({a.p, int(truth.count(a.atom))});
+    if (f == "blocked") rec.atoms[4].push_back({a.p, int(truth.count(a.atom))});
+  }
+  for (const auto& grp : g.groups) {
+    if (grp.atoms.empty()) continue;
+    const std::string f = functor(grp.atoms[0].atom);
+    int kind = f == "color" ? 1 : f == "material" ? 2 : f == "shape" ? 3 : -1;
+    if (kind < 0 || (!grp.condition.empty() && !truth.count(grp.condition))) continue;
+    const logic::WeightedAtom* best = nullptr;
+    double none = 1;
+    bool any_true = false;
+    for (const auto& a : grp.atoms) {
+      none -= a.p;
+      any_true = any_true || truth.count(a.atom);
+      if (!best || a.p > best->p) best = &a;
+    }
+    if (none > best->p)
+      rec.atoms[kind].push_back({std::max(0.0, none), any_true ? 0 : 1});
+    else
+      rec.atoms[kind].push_back({best->p, int(truth.count(best->atom))});
+  }
+  if (!r.best) return;
+  for (const auto& [e, pred] : plan_events(r.best->towers, atom_probabilities(g), truth, world)) {
+    rec.atoms[5].push_back(pred);
+    if (!pred.y) rec.false_events.push_back({e, pred.p});
+  }
+}
+
+double brier(const std::vector<double>& p, const std::vector<int>& y) {
+  double s = 0;
+  for (size_t i = 0; i < p.size(); ++i) s += (p[i] - y[i]) * (p[i] - y[i]);
+  return p.empty() ? 0 : s / double(p.size());
+}
+
+// Mean negative log-likelihood with probabilities clipped to [1e-6, 1 - 1e-6] (a certain plan
+// that fails costs 13.8, not infinity).
+double log_loss(const std::vector<double>& p, const std::vector<int>& y) {
+  double s = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    double q = std::clamp(p[i], 1e-6, 1 - 1e-6);
+    s -= y[i] ? std::log(q) : std::log(1 - q);
+  }
+  return p.empty() ? 0 : s / double(p.size());
+}
+
 struct MethodSummary {
-  double rate = 0, lo = 0, hi = 1, mean_probability = 0, ece = 0;
+  double rate = 0, lo = 0, hi = 1, mean_probability = 0, ece = 0, brier = 0, log_loss = 0;
   size_t successes = 0, plans = 0;
 };
 
@@ -138,240 +251,227 @@ MethodSummary summarise(const std::vector<const SceneRecord*>& rs, int m) {
   std::tie(s.lo, s.hi) = prob::wilson_interval(double(s.successes), n);
   s.mean_probability = n > 0 ? s.mean_probability / n : 0;
   s.ece = p.empty() ? 0 : perception::ece_equal_mass(p, y, std::min<int>(10, int(p.size())));
+  s.brier = brier(p, y);
+  s.log_loss = log_loss(p, y);
   return s;
 }
 
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
+// Calibration of one kind of atom over some scenes, and how its errors depend on each other
+// within a scene: `dispersion` is the variance over scenes of (errors - expected errors) divided
+// by the variance independent atoms would give (sum of p(1 - p)); 1 for independent errors,
+// above 1 when errors come together in some scenes.
+json atom_report(const std::vector<const SceneRecord*>& rs, int kind) {
+  std::vector<double> p;
+  std::vector<int> y;
+  double var_obs = 0, var_ind = 0, mean_p = 0, acc = 0;
+  for (const SceneRecord* r : rs) {
+    double err = 0, expect = 0;
+    for (const Pred& a : r->atoms[kind]) {
+      p.push_back(a.p);
+      y.push_back(a.y);
+      err += 1 - a.y;
+      expect += 1 - a.p;
+      var_ind += a.p * (1 - a.p);
+      mean_p += a.p;
+      acc += a.y;
+    }
+    var_obs += (err - expect) * (err - expect);
+  }
+  const double n = double(p.size());
+  json j = {{"atoms", p.size()}};
+  if (p.empty()) return j;
+  j["mean_p"] = mean_p / n;
+  j["accuracy"] = acc / n;
+  j["ece"] = perception::ece_equal_mass(p, y, std::min<int>(10, int(p.size())));
+  j["brier"] = brier(p, y);
+  if (var_ind > 1e-12) j["dispersion"] = var_obs / var_ind;
+  return j;
 }
 
-// Success rate against noise level, one line per method with 95% intervals.
-std::string success_svg(const std::string& knob, const std::vector<double>& levels,
-                        const std::vector<std::vector<MethodSummary>>& sum) {
-  const int W = 640, H = 420, x0 = 70, y0 = 40, pw = 420, ph = 300;
-  const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c"};
-  double lmin = *std::min_element(levels.begin(), levels.end()), lmax = *std::max_element(levels.begin(), levels.end());
-  if (lmax <= lmin) lmax = lmin + 1;
-  auto X = [&](double l) { return x0 + (l - lmin) / (lmax - lmin) * pw; };
-  auto Y = [&](double v) { return y0 + ph - v * ph; };
-  std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
-    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    << "<text x=\"" << x0 + pw / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">Goal satisfaction against "
-    << knob << " noise (95% intervals)</text>\n"
-    << "<rect x=\"" << x0 << "\" y=\"" << y0 << "\" width=\"" << pw << "\" height=\"" << ph
-    << "\" fill=\"none\" stroke=\"black\"/>\n";
-  for (int t = 0; t <= 4; ++t) {
-    double v = t / 4.0;
-    o << "<line x1=\"" << x0 - 4 << "\" y1=\"" << fmt(Y(v)) << "\" x2=\"" << x0 << "\" y2=\"" << fmt(Y(v))
-      << "\" stroke=\"black\"/><text x=\"" << x0 - 8 << "\" y=\"" << fmt(Y(v) + 4) << "\" text-anchor=\"end\">"
-      << int(v * 100) << "%</text>\n";
-  }
-  for (double l : levels)
-    o << "<line x1=\"" << fmt(X(l)) << "\" y1=\"" << y0 + ph << "\" x2=\"" << fmt(X(l)) << "\" y2=\"" << y0 + ph + 4
-      << "\" stroke=\"black\"/><text x=\"" << fmt(X(l)) << "\" y=\"" << y0 + ph + 18 << "\" text-anchor=\"middle\">"
-      << fmt(l) << "</text>\n";
-  o << "<text x=\"" << x0 + pw / 2 << "\" y=\"" << y0 + ph + 36 << "\" text-anchor=\"middle\">" << knob
-    << " level</text>\n";
+// Success rate against noise level in `panel`, one line per method with 95% intervals.
+void success_panel(svg::Doc& d, const svg::Panel& pan, const std::string& title, const std::vector<double>& levels,
+                   const std::vector<std::vector<MethodSummary>>& sum, bool legend) {
+  d.text(pan.x0 + pan.pw / 2, pan.y0 - 10, title, "middle", 13);
+  d.axes(pan, levels, "level", "goal satisfaction", true);
   for (int m = 0; m < kNumMethods; ++m) {
     double dx = (m - 1) * 4.0;  // side by side, so the intervals do not hide each other
-    o << "<polyline fill=\"none\" stroke-width=\"2\" stroke=\"" << colours[m] << "\" points=\"";
-    for (size_t i = 0; i < levels.size(); ++i) o << fmt(X(levels[i]) + dx) << "," << fmt(Y(sum[i][m].rate)) << " ";
-    o << "\"/>\n";
-    for (size_t i = 0; i < levels.size(); ++i)
-      o << "<line x1=\"" << fmt(X(levels[i]) + dx) << "\" y1=\"" << fmt(Y(sum[i][m].lo)) << "\" x2=\""
-        << fmt(X(levels[i]) + dx) << "\" y2=\"" << fmt(Y(sum[i][m].hi)) << "\" stroke=\"" << colours[m] << "\"/>"
-        << "<circle cx=\"" << fmt(X(levels[i]) + dx) << "\" cy=\"" << fmt(Y(sum[i][m].rate)) << "\" r=\"3\" fill=\""
-        << colours[m] << "\"/>\n";
-    o << "<text x=\"" << x0 + pw + 12 << "\" y=\"" << y0 + 16 + 18 * m << "\" fill=\"" << colours[m] << "\">"
-      << kMethods[m] << "</text>\n";
+    std::vector<std::pair<double, double>> pts;
+    for (size_t i = 0; i < levels.size(); ++i) pts.emplace_back(pan.X(levels[i]) + dx, pan.Y(sum[i][size_t(m)].rate));
+    d.polyline(pts, svg::colour(m));
+    for (size_t i = 0; i < levels.size(); ++i) {
+      d.line(pts[i].first, pan.Y(sum[i][size_t(m)].lo), pts[i].first, pan.Y(sum[i][size_t(m)].hi), svg::colour(m));
+      d.circle(pts[i].first, pts[i].second, 3, svg::colour(m));
+    }
+    if (legend) d.text(pan.x0 + pan.pw + 12, pan.y0 + 16 + 18 * m, kMethods[m], "start", 12, svg::colour(m));
   }
-  o << "</svg>\n";
-  return o.str();
 }
 
-// Reliability of the probabilistic planner's plan probability: observed success against mean
-// predicted probability per equal-mass bin.
-std::string reliability_svg(std::vector<std::pair<double, int>> py, double ece) {
-  const int W = 460, H = 440, x0 = 60, y0 = 40, pw = 340, ph = 340;
+// Reliability of predicted probabilities: observed frequency against mean prediction per
+// equal-mass bin, in `panel`.
+void reliability_panel(svg::Doc& d, const svg::Panel& pan, const std::string& title,
+                       std::vector<std::pair<double, int>> py) {
   std::sort(py.begin(), py.end());
+  d.text(pan.x0 + pan.pw / 2, pan.y0 - 10, title, "middle", 13);
+  d.axes(pan, {0, 0.25, 0.5, 0.75, 1}, "predicted plan probability", "observed goal satisfaction", false);
+  d.line(pan.X(0), pan.Y(0), pan.X(1), pan.Y(1), "#999", " stroke-dasharray=\"4,3\"");
   int bins = std::min<int>(10, int(py.size()));
-  std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
-    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    << "<text x=\"" << x0 + pw / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">Plan probability "
-    << "reliability (ECE " << fmt(ece) << ", equal-mass bins)</text>\n"
-    << "<rect x=\"" << x0 << "\" y=\"" << y0 << "\" width=\"" << pw << "\" height=\"" << ph
-    << "\" fill=\"none\" stroke=\"black\"/>\n<line x1=\"" << x0 << "\" y1=\"" << y0 + ph << "\" x2=\"" << x0 + pw
-    << "\" y2=\"" << y0 << "\" stroke=\"#999\" stroke-dasharray=\"4,3\"/>\n";
-  for (int t = 0; t <= 4; ++t) {
-    double v = t / 4.0;
-    o << "<text x=\"" << x0 - 8 << "\" y=\"" << fmt(y0 + ph - v * ph + 4) << "\" text-anchor=\"end\">" << fmt(v)
-      << "</text><text x=\"" << fmt(x0 + v * pw) << "\" y=\"" << y0 + ph + 18 << "\" text-anchor=\"middle\">" << fmt(v)
-      << "</text>\n";
-  }
-  o << "<text x=\"" << x0 + pw / 2 << "\" y=\"" << y0 + ph + 36
-    << "\" text-anchor=\"middle\">predicted plan probability</text>\n"
-    << "<text x=\"16\" y=\"" << y0 + ph / 2 << "\" transform=\"rotate(-90 16 " << y0 + ph / 2
-    << ")\" text-anchor=\"middle\">observed goal satisfaction</text>\n";
   for (int b = 0; b < bins; ++b) {
     size_t s = py.size() * size_t(b) / size_t(bins), e = py.size() * size_t(b + 1) / size_t(bins);
     if (e <= s) continue;
     double mp = 0, my = 0;
     for (size_t i = s; i < e; ++i) mp += py[i].first, my += py[i].second;
     mp /= double(e - s), my /= double(e - s);
-    o << "<circle cx=\"" << fmt(x0 + mp * pw) << "\" cy=\"" << fmt(y0 + ph - my * ph) << "\" r=\"5\" fill=\"#1f77b4\"/>\n";
+    d.circle(pan.X(mp), pan.Y(my), 5, svg::colour(0));
   }
-  o << "</svg>\n";
-  return o.str();
 }
 
+std::string fmt(double v) { return svg::num(v); }
+
+// An output file replaced whole: written beside it, then renamed.
 void write_file(const fs::path& p, const std::string& text) {
   fs::path tmp = p;
   tmp += ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary);
-    if (!out || !(out << text) || !out.flush()) throw std::runtime_error(p.string() + ": cannot write");
+    if (!out || !(out << text) || !out.flush()) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw std::runtime_error(p.string() + ": cannot write");
+    }
   }
   fs::rename(tmp, p);
 }
 
-}  // namespace
+// Everything fixed for one call: the rules, the options, perception, the paired scenes.
+struct Setup {
+  std::vector<double> levels;
+  int scenes = 20, spares = 0;
+  uint64_t seed = 1;
+  std::string mode = "catalogue", program, rules_name;
+  plan::PlanOptions po;
+  unsigned jobs = 1;
+  const domain::World* world = nullptr;
+  const perception::Perceiver* perc = nullptr;
+};
 
-int cmd_robustness(const std::vector<std::string>& argv) {
-  Args a(argv, {});
-  a.check_known({"noise", "levels", "scenes", "seed", "out", "rules", "calibration", "data", "j", "heights", "mode"});
-  if (!a.positional().empty()) throw UsageError("unexpected argument " + a.positional()[0]);
-  auto knob = a.get("noise");
-  auto out_dir = a.get("out");
-  if (!knob || !out_dir) throw UsageError("--noise KNOB and --out DIR are required");
-  {
-    const auto& ks = perception::noise_knobs();
-    if (std::find(ks.begin(), ks.end(), *knob) == ks.end()) {
-      std::string all;
-      for (const auto& k : ks) all += (all.empty() ? "" : ", ") + k;
-      throw UsageError("--noise: unknown knob " + *knob + " (knobs: " + all + ")");
+// The result of one knob's sweep: records and summaries, robustness.json's object.
+struct Sweep {
+  std::string knob;
+  std::vector<SceneRecord> records;
+  std::vector<std::vector<MethodSummary>> sums;  // [level][method]
+  std::vector<std::pair<double, int>> py;        // the probabilistic plans' (P, success), all levels
+  json result;
+  size_t errors = 0;
+};
+
+class Progress {
+ public:
+  explicit Progress(size_t total) : total_(total), tty_(isatty(2)) {}
+  void tick() {
+    std::lock_guard<std::mutex> lk(mu_);
+    size_t d = ++done_;
+    if (tty_) {
+      int width = 30, filled = int(double(d) / double(total_) * width);
+      std::fprintf(stderr, "\r[%s%s] %zu/%zu scenes", std::string(size_t(filled), '#').c_str(),
+                   std::string(size_t(width - filled), ' ').c_str(), d, total_);
+      if (d == total_) std::fprintf(stderr, "\n");
+    } else if (d == total_ || d % std::max<size_t>(1, total_ / 10) == 0) {
+      std::fprintf(stderr, "strata robustness: %zu/%zu scenes\n", d, total_);
     }
   }
-  std::vector<double> levels = parse_levels(a.get_or("levels", "0,1,2,3"));
-  int scenes = int(a.get_u64("scenes", 20));
-  if (scenes <= 0) throw UsageError("--scenes must be positive");
-  uint64_t seed = a.get_u64("seed", 1);
-  // catalogue: identity (and so the attributes) from the tag, the uncertainty is the detection's;
-  // perceived: attributes read from the image as well
-  std::string mode = a.get_or("mode", "catalogue");
-  if (mode != "catalogue" && mode != "perceived") throw UsageError("--mode takes catalogue or perceived");
-  unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  unsigned jobs = unsigned(std::max<uint64_t>(1, a.get_u64("j", hw)));
 
-  const domain::World& world = domain::embedded_world();
-  std::string rules_name = "H_GT (datasets/block_assembly/h_gt.pl)";
-  std::string rules = world.h_gt;
-  if (auto r = a.get("rules")) {
-    rules = read_text(*r);
-    rules_name = *r;
+ private:
+  size_t total_, done_ = 0;
+  bool tty_;
+  std::mutex mu_;
+};
+
+void run_scene(const Setup& st, const std::string& knob, plan::Session& session, SceneRecord& rec) {
+  const domain::World& world = *st.world;
+  const perception::Perceiver& perc = *st.perc;
+  domain::Repetition rep = domain::generate_repetition(world.catalogue, st.seed, rec.scene, st.spares);
+  const domain::BlockTask& task = rep.test;
+  rec.task = task.name;
+  perception::SceneSpec spec;
+  spec.kind = perception::SceneKind::workspace;
+  spec.task = scene_task(task);
+  perception::set_noise(spec.noise, knob, st.levels[size_t(rec.level_index)]);
+  uint64_t scene_seed = domain::derive_seed(st.seed, 0x5ce9e, uint64_t(rec.scene));
+  perception::RenderedScene scene = perception::render_scene(perc.world(), perc.catalogue(), spec, scene_seed);
+  perception::SceneResult sr = perc.perceive(scene.image);
+  rec.detections = int(sr.blocks.size());
+  if (st.mode == "catalogue") {
+    perception::GroundOptions go;
+    go.mode = perception::GroundingMode::catalogue;
+    go.state = false;
+    go.catalogue = &perc.catalogue();
+    go.distractors = task.distractors;
+    go.blocked_prior = perc.calibration().blocked_prior;
+    sr.grounding = perception::ground(sr.blocks, sr.sites, go);
   }
-  std::string program = world.bk + "\n" + rules + "\n" + world.objective + "\n";
-  plan::PlanOptions po;
-  po.k = 0;
-  if (auto h = a.get("heights")) {
-    po.heights.clear();
-    std::stringstream ss(*h);
-    std::string item;
-    while (std::getline(ss, item, ',')) po.heights.push_back(std::atoi(item.c_str()));
+  // (a) the probabilistic planner on the calibrated atoms
+  plan::Result pr = session.plan(sr.grounding.atoms, sr.grounding.groups);
+  rec.plan_cpu_ms = pr.stats.cpu_ms;
+  rec.out[0] = judge(pr, world, task);
+  score_atoms(rec, sr.grounding, pr, scene.true_atoms, world);
+  // (b) thresholded atoms, planned as certain
+  plan::AtomsText crisp = threshold(sr.grounding);
+  plan::Result cr = session.plan(crisp.atoms, crisp.groups);
+  rec.out[1] = judge(cr, world, task);
+  if (cr.best && !rec.out[1].success) {  // what the crisp plan took for certain that was not, and how likely perception said it was
+    std::set<std::string> truth(scene.true_atoms.begin(), scene.true_atoms.end());
+    for (const auto& [e, pred] : plan_events(cr.best->towers, atom_probabilities(sr.grounding), truth, world))
+      if (!pred.y) rec.crisp_false_events.push_back({e, pred.p});
   }
-  { plan::Session check(program, po, rules_name); }  // the rules load: errors now, not per scene
-  perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""));
+  // (c) the oracle: the scene's true atoms
+  std::vector<logic::WeightedAtom> truth;
+  for (const auto& t : scene.true_atoms) truth.push_back({t, 1.0});
+  rec.out[2] = judge(session.plan(truth), world, task);
+}
 
-  std::error_code ec;
-  fs::create_directories(*out_dir, ec);
-  if (ec) throw std::runtime_error(*out_dir + ": cannot create: " + ec.message());
-
+Sweep run_sweep(const Setup& st, const std::string& knob, Progress& progress) {
+  Sweep sw;
+  sw.knob = knob;
+  const std::vector<double>& levels = st.levels;
   // Work items: (level, scene); the same scenes (task, layout, seed) at every level.
-  size_t total = levels.size() * size_t(scenes);
-  std::vector<SceneRecord> records(total);
-  std::atomic<size_t> next{0}, done{0};
-  std::mutex progress_mu;
-  bool tty = isatty(2);
+  size_t total = levels.size() * size_t(st.scenes);
+  sw.records.resize(total);
+  std::atomic<size_t> next{0};
   auto worker = [&] {
-    plan::Session session(program, po, rules_name);
+    plan::Session session(st.program, st.po, st.rules_name);
     for (;;) {
       size_t w = next++;
       if (w >= total) break;
-      SceneRecord& rec = records[w];
-      rec.level_index = int(w / size_t(scenes));
-      rec.scene = int(w % size_t(scenes));
+      SceneRecord& rec = sw.records[w];
+      rec.level_index = int(w / size_t(st.scenes));
+      rec.scene = int(w % size_t(st.scenes));
       try {
-        domain::Repetition rep = domain::generate_repetition(world.catalogue, seed, rec.scene);
-        const domain::BlockTask& task = rep.test;
-        rec.task = task.name;
-        perception::SceneSpec spec;
-        spec.kind = perception::SceneKind::workspace;
-        spec.task.blocks = task.blocks;
-        spec.task.distractors = task.distractors;
-        spec.task.blocked = task.blocked;
-        perception::set_noise(spec.noise, *knob, levels[size_t(rec.level_index)]);
-        uint64_t scene_seed = domain::derive_seed(seed, 0x5ce9e, uint64_t(rec.scene));
-        perception::RenderedScene scene = perception::render_scene(perc.world(), perc.catalogue(), spec, scene_seed);
-        perception::SceneResult sr = perc.perceive(scene.image);
-        rec.detections = int(sr.blocks.size());
-        if (mode == "catalogue") {
-          perception::GroundOptions go;
-          go.mode = perception::GroundingMode::catalogue;
-          go.state = false;
-          go.catalogue = &perc.catalogue();
-          go.distractors = task.distractors;
-          go.blocked_prior = perc.calibration().blocked_prior;
-          sr.grounding = perception::ground(sr.blocks, sr.sites, go);
-        }
-        // (a) the probabilistic planner on the calibrated atoms
-        rec.out[0] = judge(session.plan(sr.grounding.atoms, sr.grounding.groups), world, task);
-        // (b) thresholded atoms, planned as certain
-        plan::AtomsText crisp = threshold(sr.grounding);
-        rec.out[1] = judge(session.plan(crisp.atoms, crisp.groups), world, task);
-        // (c) the oracle: the scene's true atoms
-        std::vector<logic::WeightedAtom> truth;
-        for (const auto& t : scene.true_atoms) truth.push_back({t, 1.0});
-        rec.out[2] = judge(session.plan(truth), world, task);
+        run_scene(st, knob, session, rec);
       } catch (const std::exception& e) {
         rec.error = e.what();
       }
-      size_t d = ++done;
-      std::lock_guard<std::mutex> lk(progress_mu);
-      if (tty) {
-        int width = 30, filled = int(double(d) / double(total) * width);
-        std::fprintf(stderr, "\r[%s%s] %zu/%zu scenes", std::string(size_t(filled), '#').c_str(),
-                     std::string(size_t(width - filled), ' ').c_str(), d, total);
-        if (d == total) std::fprintf(stderr, "\n");
-      } else if (d == total || d % std::max<size_t>(1, total / 10) == 0) {
-        std::fprintf(stderr, "strata robustness: %zu/%zu scenes\n", d, total);
-      }
+      progress.tick();
     }
   };
   std::vector<std::thread> pool;
-  for (unsigned t = 0; t < std::min<unsigned>(jobs, unsigned(total)); ++t) pool.emplace_back(worker);
+  for (unsigned t = 0; t < std::min<unsigned>(st.jobs, unsigned(total)); ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
 
   // Summaries per level and method, paired differences, calibration over all levels.
   json per_level = json::array();
-  std::vector<std::vector<MethodSummary>> sums;
-  std::vector<std::pair<double, int>> all_py;
-  size_t errors = 0;
   for (size_t li = 0; li < levels.size(); ++li) {
     std::vector<const SceneRecord*> rs;
-    for (const auto& r : records)
+    for (const auto& r : sw.records)
       if (size_t(r.level_index) == li) rs.push_back(&r);
     std::vector<MethodSummary> s;
     json methods = json::object();
     for (int m = 0; m < kNumMethods; ++m) {
       s.push_back(summarise(rs, m));
-      methods[kMethods[m]] = {{"goal_satisfaction", s.back().rate},
-                              {"ci95", {s.back().lo, s.back().hi}},
-                              {"plans", s.back().plans},
-                              {"mean_plan_probability", s.back().mean_probability},
-                              {"ece", s.back().ece}};
+      const MethodSummary& x = s.back();
+      methods[kMethods[m]] = {{"goal_satisfaction", x.rate}, {"ci95", {x.lo, x.hi}},
+                              {"plans", x.plans},           {"mean_plan_probability", x.mean_probability},
+                              {"ece", x.ece},               {"brier", x.brier},
+                              {"log_loss", x.log_loss}};
     }
     // paired difference probabilistic - crisp over the same scenes
     double mean = 0, var = 0;
@@ -382,61 +482,273 @@ int cmd_robustness(const std::vector<std::string>& argv) {
       var += d * d;
     }
     double se = rs.size() > 1 ? std::sqrt(var / double(rs.size() - 1) / double(rs.size())) : 0;
+    json atoms = json::object();
+    for (int k = 0; k < kNumAtomKinds; ++k) atoms[kAtomKinds[k]] = atom_report(rs, k);
     for (const SceneRecord* r : rs) {
-      errors += !r->error.empty();
-      all_py.emplace_back(r->out[0].has_plan ? r->out[0].probability : 0.0, r->out[0].success ? 1 : 0);
+      sw.errors += !r->error.empty();
+      sw.py.emplace_back(r->out[0].has_plan ? r->out[0].probability : 0.0, r->out[0].success ? 1 : 0);
     }
     per_level.push_back({{"level", levels[li]},
                          {"scenes", rs.size()},
                          {"methods", methods},
                          {"paired_difference_probabilistic_minus_crisp",
-                          {{"mean", mean}, {"ci95", {mean - 1.96 * se, mean + 1.96 * se}}}}});
-    sums.push_back(std::move(s));
+                          {{"mean", mean}, {"ci95", {mean - 1.96 * se, mean + 1.96 * se}}}},
+                         {"atoms", atoms}});
+    sw.sums.push_back(std::move(s));
   }
   std::vector<double> ps;
   std::vector<int> ys;
-  for (auto [p, y] : all_py) ps.push_back(p), ys.push_back(y);
-  double ece = perception::ece_equal_mass(ps, ys, std::min<int>(10, int(ps.size())));
-  json result = {{"noise", *knob},
-                 {"levels", levels},
-                 {"scenes_per_level", scenes},
-                 {"seed", seed},
-                 {"rules", rules_name},
-                 {"grounding", mode},
-                 {"heights", po.heights},
-                 {"methods", {"probabilistic: the most probable plan on the calibrated atoms",
-                              "crisp: detections thresholded at 0.5, attributes at their most probable value",
-                              "oracle: the scene's true atoms"}},
-                 {"per_level", per_level},
-                 {"probabilistic_plan_probability_ece", ece},
-                 {"scenes_failed", errors}};
-  fs::path dir(*out_dir);
-  write_file(dir / "robustness.json", result.dump(2) + "\n");
+  for (auto [p, y] : sw.py) ps.push_back(p), ys.push_back(y);
+  std::vector<const SceneRecord*> all;
+  for (const auto& r : sw.records) all.push_back(&r);
+  json atoms = json::object();
+  for (int k = 0; k < kNumAtomKinds; ++k) atoms[kAtomKinds[k]] = atom_report(all, k);
+  sw.result = {{"noise", knob},
+               {"levels", levels},
+               {"scenes_per_level", st.scenes},
+               {"seed", st.seed},
+               {"spares", st.spares},
+               {"rules", st.rules_name},
+               {"grounding", st.mode},
+               {"heights", st.po.heights},
+               {"methods", {"probabilistic: the most probable plan on the calibrated atoms",
+                            "crisp: detections thresholded at 0.5, attributes at their most probable value",
+                            "oracle: the scene's true atoms"}},
+               {"per_level", per_level},
+               {"probabilistic_plan_probability_ece", perception::ece_equal_mass(ps, ys, std::min<int>(10, int(ps.size())))},
+               {"probabilistic_plan_probability_brier", brier(ps, ys)},
+               {"probabilistic_plan_probability_log_loss", log_loss(ps, ys)},
+               {"atoms", atoms},
+               {"scenes_failed", sw.errors}};
+  return sw;
+}
+
+// robustness.json, scenes.jsonl, robustness.svg and reliability.svg of one sweep in `dir`.
+void write_sweep(const Sweep& sw, const Setup& st, const fs::path& dir) {
+  write_file(dir / "robustness.json", sw.result.dump(2) + "\n");
   std::string lines;
-  for (const auto& r : records) {
-    json j = {{"level", levels[size_t(r.level_index)]}, {"scene", r.scene}, {"task", r.task}, {"detections", r.detections}};
+  for (const auto& r : sw.records) {
+    json j = {{"level", st.levels[size_t(r.level_index)]}, {"scene", r.scene}, {"task", r.task}, {"detections", r.detections}};
     if (!r.error.empty()) j["error"] = r.error;
+    json fe = json::array();
+    for (const Event& e : r.false_events) fe.push_back({{"event", e.what}, {"p", e.p}});
     for (int m = 0; m < kNumMethods; ++m) {
       const Outcome& o = r.out[m];
       j[kMethods[m]] = {{"success", o.success}, {"probability", o.probability}, {"plan", o.plan}};
       if (!o.reason.empty()) j[kMethods[m]]["reason"] = o.reason;
     }
+    if (!fe.empty()) j["probabilistic"]["false_assumptions"] = fe;
+    json cf = json::array();
+    for (const Event& e : r.crisp_false_events) cf.push_back({{"event", e.what}, {"perceived_p", e.p}});
+    if (!cf.empty()) j["crisp"]["false_assumptions"] = cf;
     lines += j.dump() + "\n";
   }
   write_file(dir / "scenes.jsonl", lines);
-  write_file(dir / "robustness.svg", success_svg(*knob, levels, sums));
-  write_file(dir / "reliability.svg", reliability_svg(all_py, ece));
+  {
+    svg::Doc d(640, 420);
+    success_panel(d, {70, 40, 420, 300, st.levels.front(), st.levels.back()},
+                  "Goal satisfaction against " + sw.knob + " noise (95% intervals)", st.levels, sw.sums, true);
+    write_file(dir / "robustness.svg", d.str());
+  }
+  {
+    svg::Doc d(460, 440);
+    reliability_panel(d, {70, 40, 340, 340, 0, 1},
+                      sw.knob + ": plan probability (ECE " + fmt(sw.result["probabilistic_plan_probability_ece"]) + ")",
+                      sw.py);
+    write_file(dir / "reliability.svg", d.str());
+  }
+}
 
-  std::printf("%-8s %-15s %-22s %-15s %s\n", "level", "method", "goal satisfaction", "mean P(plan)", "ECE");
-  for (size_t li = 0; li < levels.size(); ++li)
+void print_sweep(const Sweep& sw, const Setup& st) {
+  std::printf("%-10s %-8s %-15s %-22s %-13s %-7s %s\n", "knob", "level", "method", "goal satisfaction", "mean P(plan)",
+              "ECE", "Brier");
+  for (size_t li = 0; li < st.levels.size(); ++li)
     for (int m = 0; m < kNumMethods; ++m) {
-      const MethodSummary& s = sums[li][size_t(m)];
-      std::printf("%-8s %-15s %5.1f%% [%5.1f, %5.1f]   %-15.3f %.3f\n", fmt(levels[li]).c_str(), kMethods[m],
-                  100 * s.rate, 100 * s.lo, 100 * s.hi, s.mean_probability, s.ece);
+      const MethodSummary& s = sw.sums[li][size_t(m)];
+      std::printf("%-10s %-8s %-15s %5.1f%% [%5.1f, %5.1f]   %-13.3f %-7.3f %.3f\n", sw.knob.c_str(),
+                  fmt(st.levels[li]).c_str(), kMethods[m], 100 * s.rate, 100 * s.lo, 100 * s.hi, s.mean_probability,
+                  s.ece, s.brier);
     }
-  std::printf("probabilistic plan probability ECE over all levels: %.3f\n", ece);
-  if (errors) std::printf("%zu scenes could not be evaluated (see scenes.jsonl)\n", errors);
-  std::printf("wrote %s, scenes.jsonl, robustness.svg, reliability.svg in %s\n", "robustness.json", out_dir->c_str());
+  std::printf("%s: probabilistic plan probability over all levels: ECE %.3f, Brier %.3f\n", sw.knob.c_str(),
+              double(sw.result["probabilistic_plan_probability_ece"]),
+              double(sw.result["probabilistic_plan_probability_brier"]));
+  if (sw.errors) std::printf("%zu scenes could not be evaluated (see scenes.jsonl)\n", sw.errors);
+  // The first scene where acting on the probabilities made the difference, and why.
+  for (const SceneRecord& r : sw.records) {
+    if (!r.out[0].success || r.out[1].success || r.crisp_false_events.empty()) continue;
+    const Event& e = r.crisp_false_events.front();
+    std::string towers;
+    for (const auto& t : r.out[0].plan.at("towers")) {
+      if (!towers.empty()) towers += "; ";
+      towers.append(t.at("site").get<std::string>()).append(":");
+      for (const auto& b : t.at("blocks")) towers += " " + b.get<std::string>();
+    }
+    std::printf("%s level %s, scene %d: the crisp plan failed: it took %s as certain, which perception gave P = %.3f;\n"
+                "  the probabilistic plan (P = %.3f) reached the goal: %s\n",
+                sw.knob.c_str(), fmt(st.levels[size_t(r.level_index)]).c_str(), r.scene, e.what.c_str(), e.p,
+                r.out[0].probability, towers.c_str());
+    break;
+  }
+}
+
+}  // namespace
+
+int cmd_robustness(const std::vector<std::string>& argv) {
+  Args a(argv, {});
+  a.check_known({"noise", "knobs", "levels", "scenes", "seed", "out", "rules", "calibration", "data", "j", "heights",
+                 "mode", "spares"});
+  if (!a.positional().empty()) throw UsageError("unexpected argument " + a.positional()[0]);
+  auto out_dir = a.get("out");
+  if ((!a.has("noise") && !a.has("knobs")) || !out_dir)
+    throw UsageError("--noise KNOB (or --knobs K1,K2,...|all) and --out DIR are required");
+  if (a.has("noise") && a.has("knobs")) throw UsageError("give --noise KNOB or --knobs K1,K2,..., not both");
+  const auto& known = perception::noise_knobs();
+  std::vector<std::string> knobs;
+  if (auto k = a.get("noise")) {
+    knobs.push_back(*k);
+  } else {
+    std::string list = *a.get("knobs");
+    if (list == "all") {
+      knobs = known;
+    } else {
+      std::stringstream ss(list);
+      std::string item;
+      while (std::getline(ss, item, ','))
+        if (std::find(knobs.begin(), knobs.end(), item) == knobs.end()) knobs.push_back(item);
+    }
+  }
+  for (const std::string& k : knobs)
+    if (std::find(known.begin(), known.end(), k) == known.end()) {
+      std::string all;
+      for (const auto& x : known) all += (all.empty() ? "" : ", ") + x;
+      throw UsageError("unknown knob '" + k + "' (knobs: " + all + ")");
+    }
+  if (knobs.empty()) throw UsageError("--knobs names no knob");
+  Setup st;
+  st.levels = parse_levels(a.get_or("levels", "0,1,2,3"));
+  std::sort(st.levels.begin(), st.levels.end());
+  st.scenes = int(a.get_u64("scenes", 20));
+  if (st.scenes <= 0) throw UsageError("--scenes must be positive");
+  uint64_t spares = a.get_u64("spares", 0);
+  if (spares > 4) throw UsageError("--spares takes 0 to 4");
+  st.spares = int(spares);
+  st.seed = a.get_u64("seed", 1);
+  // catalogue: identity (and so the attributes) from the tag, the uncertainty is the detection's;
+  // perceived: attributes read from the image as well
+  st.mode = a.get_or("mode", "catalogue");
+  if (st.mode != "catalogue" && st.mode != "perceived") throw UsageError("--mode takes catalogue or perceived");
+  unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  st.jobs = unsigned(std::max<uint64_t>(1, a.get_u64("j", hw)));
+
+  const domain::World& world = domain::embedded_world();
+  st.world = &world;
+  st.rules_name = "H_GT (datasets/block_assembly/h_gt.pl)";
+  std::string rules = world.h_gt;
+  if (auto r = a.get("rules")) {
+    rules = read_text(*r);
+    st.rules_name = *r;
+  }
+  st.program = world.bk + "\n" + rules + "\n" + world.objective + "\n";
+  st.po.k = 0;
+  if (auto h = a.get("heights")) {
+    st.po.heights.clear();
+    std::stringstream ss(*h);
+    std::string item;
+    while (std::getline(ss, item, ',')) st.po.heights.push_back(std::atoi(item.c_str()));
+  }
+  { plan::Session check(st.program, st.po, st.rules_name); }  // the rules load: errors now, not per scene
+  perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""));
+  st.perc = &perc;
+
+  std::error_code ec;
+  fs::create_directories(*out_dir, ec);
+  if (ec) throw std::runtime_error(*out_dir + ": cannot create: " + ec.message());
+  const fs::path dir(*out_dir);
+  const bool several = a.has("knobs");
+  Progress progress(knobs.size() * st.levels.size() * size_t(st.scenes));
+  std::vector<Sweep> sweeps;
+  for (const std::string& k : knobs) {
+    sweeps.push_back(run_sweep(st, k, progress));
+    fs::path d = several ? dir / k : dir;
+    fs::create_directories(d, ec);
+    if (ec) throw std::runtime_error(d.string() + ": cannot create: " + ec.message());
+    write_sweep(sweeps.back(), st, d);
+  }
+  for (const Sweep& sw : sweeps) print_sweep(sw, st);
+  {  // timing goes to stderr only: the files are the same for any -j and machine
+    std::vector<double> ms;
+    for (const Sweep& sw : sweeps)
+      for (const SceneRecord& r : sw.records)
+        if (r.error.empty()) ms.push_back(r.plan_cpu_ms);
+    if (!ms.empty()) {
+      std::sort(ms.begin(), ms.end());
+      std::fprintf(stderr, "strata robustness: probabilistic planning %.1f ms CPU per scene (median of %zu; max %.1f)\n",
+                   ms[ms.size() / 2], ms.size(), ms.back());
+    }
+  }
+  if (!several) {
+    std::printf("wrote robustness.json, scenes.jsonl, robustness.svg, reliability.svg in %s\n", out_dir->c_str());
+    return 0;
+  }
+  // The summary over knobs: one table (summary.json, summary.tsv), one plot of every knob, and
+  // the plan probability's calibration pooled over all sweeps.
+  std::vector<double> ps;
+  std::vector<int> ys;
+  std::vector<std::pair<double, int>> all_py;
+  json table = json::array();
+  std::string tsv = "knob\tlevel\tmethod\tscenes\tgoal_satisfaction\tci95_lo\tci95_hi\tmean_plan_probability\tece\tbrier\tlog_loss\n";
+  for (const Sweep& sw : sweeps) {
+    for (auto [p, y] : sw.py) ps.push_back(p), ys.push_back(y), all_py.emplace_back(p, y);
+    for (size_t li = 0; li < st.levels.size(); ++li)
+      for (int m = 0; m < kNumMethods; ++m) {
+        const MethodSummary& s = sw.sums[li][size_t(m)];
+        table.push_back({{"knob", sw.knob}, {"level", st.levels[li]}, {"method", kMethods[m]}, {"goal_satisfaction", s.rate},
+                         {"ci95", {s.lo, s.hi}}, {"mean_plan_probability", s.mean_probability}, {"ece", s.ece},
+                         {"brier", s.brier}, {"log_loss", s.log_loss}});
+        tsv += sw.knob + "\t" + fmt(st.levels[li]) + "\t" + kMethods[m] + "\t" + std::to_string(st.scenes) + "\t" +
+               fmt(s.rate) + "\t" + fmt(s.lo) + "\t" + fmt(s.hi) + "\t" + fmt(s.mean_probability) + "\t" + fmt(s.ece) +
+               "\t" + fmt(s.brier) + "\t" + fmt(s.log_loss) + "\n";
+      }
+  }
+  json per_knob = json::object();
+  for (const Sweep& sw : sweeps)
+    per_knob[sw.knob] = {{"ece", sw.result["probabilistic_plan_probability_ece"]},
+                         {"brier", sw.result["probabilistic_plan_probability_brier"]},
+                         {"log_loss", sw.result["probabilistic_plan_probability_log_loss"]}};
+  const double pooled_ece = perception::ece_equal_mass(ps, ys, std::min<int>(10, int(ps.size())));
+  json summary = {{"knobs", knobs},
+                  {"levels", st.levels},
+                  {"scenes_per_level", st.scenes},
+                  {"seed", st.seed},
+                  {"spares", st.spares},
+                  {"rules", st.rules_name},
+                  {"grounding", st.mode},
+                  {"table", table},
+                  {"probabilistic_plan_probability", {{"pooled", {{"ece", pooled_ece}, {"brier", brier(ps, ys)},
+                                                                  {"log_loss", log_loss(ps, ys)}}},
+                                                      {"per_knob", per_knob}}}};
+  write_file(dir / "summary.json", summary.dump(2) + "\n");
+  write_file(dir / "summary.tsv", tsv);
+  {
+    const int cols = std::min<int>(3, int(sweeps.size())), rows = (int(sweeps.size()) + cols - 1) / cols;
+    const double cw = 330, rh = 290;
+    svg::Doc d(int(cols * cw + 130), int(rows * rh + 40));
+    for (size_t i = 0; i < sweeps.size(); ++i) {
+      const double x = 70 + double(i % size_t(cols)) * cw, y = 50 + double(i / size_t(cols)) * rh;
+      success_panel(d, {x, y, cw - 100, rh - 100, st.levels.front(), st.levels.back()}, sweeps[i].knob, st.levels,
+                    sweeps[i].sums, i + 1 == size_t(cols) || sweeps.size() == 1);
+    }
+    write_file(dir / "robustness.svg", d.str());
+  }
+  {
+    svg::Doc d(460, 440);
+    reliability_panel(d, {70, 40, 340, 340, 0, 1}, "all knobs: plan probability (ECE " + fmt(pooled_ece) + ")", all_py);
+    write_file(dir / "reliability.svg", d.str());
+  }
+  std::printf("pooled over %zu knobs: probabilistic plan probability ECE %.3f, Brier %.3f\n", sweeps.size(), pooled_ece,
+              brier(ps, ys));
+  std::printf("wrote summary.json, summary.tsv, robustness.svg, reliability.svg in %s and one folder per knob\n",
+              out_dir->c_str());
   return 0;
 }
 
