@@ -257,13 +257,16 @@ MethodSummary summarise(const std::vector<const SceneRecord*>& rs, int m) {
 }
 
 // Calibration of one kind of atom over some scenes, and how its errors depend on each other
-// within a scene: `dispersion` is the variance over scenes of (errors - expected errors) divided
-// by the variance independent atoms would give (sum of p(1 - p)); 1 for independent errors,
-// above 1 when errors come together in some scenes.
+// within a scene: `dispersion` is the variance over scenes of a scene's errors less the errors
+// its probabilities expect (about that difference's mean, so that a bias shared by all scenes
+// does not count), divided by the variance independent atoms would give (the sum of p(1 - p));
+// about 1 for errors independent given the probabilities, above 1 when errors come together in
+// some scenes (something the probabilities do not see makes a whole scene harder).
 json atom_report(const std::vector<const SceneRecord*>& rs, int kind) {
   std::vector<double> p;
   std::vector<int> y;
-  double var_obs = 0, var_ind = 0, mean_p = 0, acc = 0;
+  std::vector<double> excess;  // per scene: errors - expected errors
+  double var_ind = 0, mean_p = 0, acc = 0;
   for (const SceneRecord* r : rs) {
     double err = 0, expect = 0;
     for (const Pred& a : r->atoms[kind]) {
@@ -275,8 +278,11 @@ json atom_report(const std::vector<const SceneRecord*>& rs, int kind) {
       mean_p += a.p;
       acc += a.y;
     }
-    var_obs += (err - expect) * (err - expect);
+    excess.push_back(err - expect);
   }
+  double mean_excess = 0, var_obs = 0;
+  for (double e : excess) mean_excess += e / double(std::max<size_t>(1, excess.size()));
+  for (double e : excess) var_obs += (e - mean_excess) * (e - mean_excess);
   const double n = double(p.size());
   json j = {{"atoms", p.size()}};
   if (p.empty()) return j;

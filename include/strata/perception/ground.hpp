@@ -40,7 +40,11 @@ struct GroundOptions {
   GroundingMode mode = GroundingMode::perceived;
   bool state = true;               ///< emit at/3
   double blocked_prior = 0.3;      ///< for unseen sites
-  double min_attribute_p = 0.005;  ///< attribute atoms below this are left in the "none" mass
+  /// Attribute atoms below this are left in the "none" mass: a label under 2% never makes a
+  /// plan's block (a tower using it has P < 0.02), while each one adds candidate towers (0.005
+  /// made planning a scene with spares 1.3x slower, with the same plans and probabilities to 3
+  /// digits on the acceptance sweeps).
+  double min_attribute_p = 0.02;
   const Catalogue* catalogue = nullptr;     ///< needed in catalogue mode
   std::vector<int> distractors;    ///< catalogue mode: no material for these
 };
