@@ -452,7 +452,9 @@ std::vector<double> NaiveBayesClassifier::Model::top_map_features(double q, cons
 }
 
 std::vector<double> NaiveBayesClassifier::Model::probabilities(const std::vector<double>& scores,
-                                                               const std::array<double, kQuality>& quality) const {
+                                                               const std::array<double, kQuality>& quality,
+                                                               bool plain) const {
+  const std::vector<double>& top_map = plain && !top_map_plain.empty() ? top_map_plain : this->top_map;
   std::vector<double> p = softmax(scores, temperature);
   if (p.size() < 2 || (top_map.empty() && top_cal == std::array<double, 5>{0.0, 1.0, 1.0, 0.0, 0.0})) return p;
   const size_t top = size_t(std::max_element(p.begin(), p.end()) - p.begin());
@@ -473,8 +475,12 @@ std::vector<double> NaiveBayesClassifier::Model::probabilities(const std::vector
 }
 
 Distribution NaiveBayesClassifier::classify(Attribute a, const FaceFeatures& feats) const {
+  return classify(a, feats, false);
+}
+
+Distribution NaiveBayesClassifier::classify(Attribute a, const FaceFeatures& feats, bool plain) const {
   const Model& m = models_[int(a)];
-  auto p = m.probabilities(scores(a, feats), feats.quality);
+  auto p = m.probabilities(scores(a, feats), feats.quality, plain);
   const double floor = 1e-4;
   for (double& x : p) x = (x + floor) / (1 + floor * double(p.size()));
   return Distribution{m.labels, p};

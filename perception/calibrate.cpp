@@ -160,6 +160,7 @@ json model_json(const NaiveBayesClassifier::Model& m) {
   json j = {{"labels", m.labels}, {"components_per_label", m.sub}, {"mean", m.mean}, {"var", m.var}, {"log_prior", m.log_prior},
             {"temperature", m.temperature}, {"top_calibration", m.top_cal}};
   if (!m.top_map.empty()) j["top_map"] = m.top_map;
+  if (!m.top_map_plain.empty()) j["top_map_plain"] = m.top_map_plain;
   if (!m.weights.empty()) j["logistic"] = {{"center", m.center}, {"scale", m.scale}, {"weights", m.weights}};
   return j;
 }
@@ -266,6 +267,11 @@ Calibration Calibration::from_json(const std::string& text, const std::string& p
         if (mk.top_map.size() != want)
           throw PerceptionError(path, "top_map must have " + std::to_string(want) + " weights");
       }
+      if (m.contains("top_map_plain")) {
+        mk.top_map_plain = m.at("top_map_plain").get<std::vector<double>>();
+        if (mk.top_map_plain.size() != mk.top_map.size())
+          throw PerceptionError(path, "top_map_plain must have as many weights as top_map");
+      }
       if (m.contains("logistic")) {
         const json& l = m.at("logistic");
         mk.center = l.at("center").get<std::vector<double>>();
@@ -362,7 +368,7 @@ CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, co
     // quarter state scenes (towers on sites). What a probability means depends on the mix: a
     // face read as stone is right less often where more distractors imitate stone.
     spec.kind = i % 4 == 3 ? SceneKind::state : SceneKind::workspace;
-    const bool crowded = i % 4 == 1 || i % 4 == 2;
+    const bool crowded = !opts.plain && (i % 4 == 1 || i % 4 == 2);
     const size_t nb = crowded ? 22 : 12, nd = crowded ? 5 : 3;
     std::vector<int> ids(cat.blocks.size());
     std::iota(ids.begin(), ids.end(), 0);
@@ -439,8 +445,34 @@ CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, co
   return set;
 }
 
+namespace {
+// The conditional top-label map of attribute `a` (at the model's temperature) on `faces`; empty
+// when they hold fewer than 60 wrong or right top labels.
+std::vector<double> fit_top_map(const NaiveBayesClassifier& cls, Attribute a, const std::vector<FaceSample>& faces) {
+  const auto& m = cls.model(a);
+  std::vector<std::vector<double>> px;
+  std::vector<int> py;
+  for (const FaceSample& f : faces) {
+    auto p = softmax(cls.scores(a, f.feats), m.temperature);
+    size_t top = size_t(std::max_element(p.begin(), p.end()) - p.begin());
+    double q = std::clamp(p[top], 1e-12, 1 - 1e-12);
+    px.push_back(NaiveBayesClassifier::Model::top_map_features(q, f.feats.quality, top, p.size()));
+    py.push_back(int(top) == f.label[size_t(a)]);
+  }
+  // The map's parameters (18 + 3 per label) need enough errors to be fitted: with fewer than 60
+  // wrong top labels (or right ones) the temperature alone is kept. A small ridge keeps the
+  // quality terms from running off where few faces are wrong.
+  const long right = std::count(py.begin(), py.end(), 1), wrong = long(py.size()) - right;
+  if (right < 60 || wrong < 60) return {};
+  std::vector<double> w(px[0].size(), 0.0);
+  w[1] = 1, w[2] = 1;
+  minimize(new LogisticNll(px, py, 1e-5), w.data(), 1000);
+  return w;
+}
+}  // namespace
+
 Calibration fit_calibration(const World& world, const Catalogue& cat, const CalibrationSet& train,
-                            const CalibrationSet& fit) {
+                            const CalibrationSet& fit, const CalibrationSet* fit_plain) {
   (void)world;
   Calibration c;
   // Attribute classifier on the training faces.
@@ -473,26 +505,9 @@ Calibration fit_calibration(const World& world, const Catalogue& cat, const Cali
     if (!s.empty()) minimize(new TemperatureNll(s, y), &tau);
     auto& m = c.attributes.model(Attribute(a));
     m.temperature = std::exp(tau);
-    // Beta calibration of the top label at that temperature, on the same faces.
-    std::vector<std::vector<double>> px;
-    std::vector<int> py;
-    for (size_t i = 0; i < s.size(); ++i) {
-      auto p = softmax(s[i], m.temperature);
-      size_t top = size_t(std::max_element(p.begin(), p.end()) - p.begin());
-      double q = std::clamp(p[top], 1e-12, 1 - 1e-12);
-      px.push_back(NaiveBayesClassifier::Model::top_map_features(q, quality[i], top, p.size()));
-      py.push_back(int(top) == y[i]);
-    }
-    // The conditional map's parameters (18 + 3 per label) need enough errors to be fitted: with fewer than 60
-    // wrong top labels (or right ones) the temperature alone is kept. A small ridge keeps the
-    // quality terms from running off where few faces are wrong.
-    const long right = std::count(py.begin(), py.end(), 1), wrong = long(py.size()) - right;
-    if (right >= 60 && wrong >= 60) {
-      std::vector<double> w(px[0].size(), 0.0);
-      w[1] = 1, w[2] = 1;
-      minimize(new LogisticNll(px, py, 1e-5), w.data(), 1000);
-      m.top_map = w;
-    }
+    // The top label's map at that temperature, on the same faces, and on plain tasks' faces.
+    m.top_map = fit_top_map(c.attributes, Attribute(a), fit.faces);
+    if (fit_plain && !m.top_map.empty()) m.top_map_plain = fit_top_map(c.attributes, Attribute(a), fit_plain->faces);
   }
   // Detection correctness on both sets' detections.
   std::vector<std::vector<double>> x;
@@ -591,7 +606,7 @@ cv::Mat reliability_diagram(const std::string& title, const std::vector<double>&
   return img;
 }
 
-std::vector<Reliability> reliability(const Calibration& c, const CalibrationSet& set) {
+std::vector<Reliability> reliability(const Calibration& c, const CalibrationSet& set, bool plain) {
   std::vector<Reliability> out;
   Reliability det{"detection", {}, {}, {}, {}};
   for (const DetectionSample& d : set.detections) {
@@ -607,7 +622,7 @@ std::vector<Reliability> reliability(const Calibration& c, const CalibrationSet&
     const auto& m = c.attributes.model(Attribute(a));
     for (const FaceSample& f : set.faces) {
       auto s = c.attributes.scores(Attribute(a), f.feats);
-      auto raw = softmax(s, 1.0), cal = m.probabilities(s, f.feats.quality);
+      auto raw = softmax(s, 1.0), cal = m.probabilities(s, f.feats.quality, plain);
       size_t top = size_t(std::max_element(cal.begin(), cal.end()) - cal.begin());
       r.p_raw.push_back(raw[top]);
       r.p_cal.push_back(cal[top]);

@@ -245,7 +245,8 @@ SceneResult Perceiver::perceive_detections(const cv::Mat& image, const Camera& c
       pb.attrs = dists[i];
     } else if (classify) {
       FaceFeatures f = face_features(extract_face(image, d.H, world_), world_);
-      for (int a = 0; a < kAttributes; ++a) pb.attrs[size_t(a)] = cal_.attributes.classify(Attribute(a), f);
+      const bool plain = opts_.population == Population::plain;
+      for (int a = 0; a < kAttributes; ++a) pb.attrs[size_t(a)] = cal_.attributes.classify(Attribute(a), f, plain);
     }
     r.blocks.push_back(std::move(pb));
   }

@@ -105,7 +105,8 @@ static const Command kCommands[] = {
     {"render", "render [--scene workspace|state] [--seed S] [--count N] [--noise KNOB=LEVEL,...] [--spares N] --out DIR",
      "render block-world scenes with AprilTags and their ground-truth JSON", STRATA_PCMD(cmd_render)},
     {"perceive", "perceive [--calibration C.json] [--mode perceived|catalogue] [--max-pixels N] [--camera CAM.json] "
-                 "[--emit problog] [--out atoms.jsonl] [--decimate F] [--sigma F] [--refine 0|1] [--detector-threads N] IMAGE|DIR",
+                 "[--emit problog] [--out atoms.jsonl] [--decimate F] [--sigma F] [--refine 0|1] [--detector-threads N] "
+                 "[--population spares|plain] IMAGE|DIR",
      "detect tagged blocks in images and ground them into weighted atoms (one JSON line per image)", STRATA_PCMD(cmd_perceive)},
     {"calibrate", "calibrate [--scenes N] [--seed S] [--max-level L] [--report DIR] --out C.json",
      "render calibration sets, fit detection and attribute confidences (Ceres), report NLL and ECE", STRATA_PCMD(cmd_calibrate)},

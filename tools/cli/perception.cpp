@@ -184,7 +184,7 @@ int cmd_render(const std::vector<std::string>& argv) {
 int cmd_perceive(const std::vector<std::string>& argv) {
   Args a(argv, {});
   a.check_known({"calibration", "out", "max-pixels", "mode", "camera", "data", "emit", "decimate", "sigma", "refine",
-                 "detector-threads"});
+                 "detector-threads", "population"});
   if (a.positional().size() != 1) throw UsageError("expected one IMAGE or DIR");
   sp::PerceiveOptions po;
   std::string mode = a.get_or("mode", "perceived");
@@ -195,6 +195,9 @@ int cmd_perceive(const std::vector<std::string>& argv) {
   po.detector.sigma = float(a.get_double("sigma", po.detector.sigma));
   po.detector.refine = a.get_u64("refine", po.detector.refine ? 1 : 0) != 0;
   po.detector.threads = int(a.get_u64("detector-threads", uint64_t(po.detector.threads)));
+  const std::string population = a.get_or("population", "spares");
+  if (population == "plain") po.population = sp::Population::plain;
+  else if (population != "spares") throw UsageError("--population takes spares or plain");
   if (!(po.detector.decimate >= 1) || !(po.detector.sigma >= 0) || po.detector.threads < 1)
     throw UsageError("--decimate must be >= 1, --sigma >= 0, --detector-threads >= 1");
   std::string emit = a.get_or("emit", "");
@@ -287,7 +290,12 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   o.seed = seed * 3 + 2;
   o.progress = progress("held-out set");
   sp::CalibrationSet test = sp::make_calibration_set(world, cat, det, o);
-  sp::Calibration c = sp::fit_calibration(world, cat, train, fit);
+  // The plain population's maps: a fitting set of plain tasks' scenes (no look-alikes).
+  o.seed = seed * 3 + 1;
+  o.plain = true;
+  o.progress = progress("fitting set, plain tasks");
+  sp::CalibrationSet fit_plain = sp::make_calibration_set(world, cat, det, o);
+  sp::Calibration c = sp::fit_calibration(world, cat, train, fit, &fit_plain);
   c.save(*a.get("out"));
   std::printf("calibration written to %s (%zu+%zu detections, %zu+%zu faces)\n", a.get("out")->c_str(),
               train.detections.size(), fit.detections.size(), train.faces.size(), fit.faces.size());

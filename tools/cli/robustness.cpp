@@ -514,6 +514,7 @@ Sweep run_sweep(const Setup& st, const std::string& knob, Progress& progress) {
                {"scenes_per_level", st.scenes},
                {"seed", st.seed},
                {"spares", st.spares},
+               {"population", st.spares > 0 ? "spares" : "plain"},
                {"rules", st.rules_name},
                {"grounding", st.mode},
                {"heights", st.po.heights},
@@ -663,7 +664,11 @@ int cmd_robustness(const std::vector<std::string>& argv) {
     while (std::getline(ss, item, ',')) st.po.heights.push_back(std::atoi(item.c_str()));
   }
   { plan::Session check(st.program, st.po, st.rules_name); }  // the rules load: errors now, not per scene
-  perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""));
+  // The population the attribute probabilities are calibrated for: tasks with spares hold
+  // look-alike distractors, plain tasks none (PerceiveOptions::population).
+  perception::PerceiveOptions popts;
+  popts.population = st.spares > 0 ? perception::Population::spares : perception::Population::plain;
+  perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""), popts);
   st.perc = &perc;
 
   std::error_code ec;

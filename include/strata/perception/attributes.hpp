@@ -98,6 +98,10 @@ class NaiveBayesClassifier : public AttributeClassifier {
     /// q' = sigmoid(w . [1, log q, -log(1-q), x_k..., x_k log q..., -x_k log(1-q)...,
     ///                   [top = j], [top = j] log q, -[top = j] log(1-q) for each label j]).
     std::vector<double> top_map;
+    /// The same map fitted on plain tasks' scenes (no look-alike distractors): how often a face
+    /// read as a material is one depends on how many faces imitate one, a property of the scenes
+    /// (Population), not of one image. Empty: top_map serves both.
+    std::vector<double> top_map_plain;
     /// The features of top_map for a top label `top` of probability q among `labels` labels.
     static std::vector<double> top_map_features(double q, const std::array<double, kQuality>& quality, size_t top,
                                                 size_t labels);
@@ -108,7 +112,8 @@ class NaiveBayesClassifier : public AttributeClassifier {
     std::vector<std::vector<double>> weights;
     std::vector<double> center, scale;
     /// Calibrated probabilities from log-scores: softmax at the temperature, then top_cal.
-    std::vector<double> probabilities(const std::vector<double>& scores, const std::array<double, kQuality>& quality) const;
+    std::vector<double> probabilities(const std::vector<double>& scores, const std::array<double, kQuality>& quality,
+                                      bool plain = false) const;
   };
   NaiveBayesClassifier() = default;
   explicit NaiveBayesClassifier(std::array<Model, kAttributes> m) : models_(std::move(m)) {}
@@ -125,6 +130,8 @@ class NaiveBayesClassifier : public AttributeClassifier {
   /// Model::probabilities of the scores, floored at 1e-4 per label (renormalised): a perceived
   /// value is never certain.
   Distribution classify(Attribute a, const FaceFeatures& feats) const override;
+  /// As classify, calibrated for plain tasks' scenes when `plain` (Model::top_map_plain).
+  Distribution classify(Attribute a, const FaceFeatures& feats, bool plain) const;
   /// Log-scores before temperature (for calibration): the Gaussians' log-likelihoods, or the
   /// logistic model's logits when the model has weights.
   std::vector<double> scores(Attribute a, const FaceFeatures& feats) const;

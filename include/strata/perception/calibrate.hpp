@@ -101,6 +101,9 @@ struct CalibrationSetOptions {
   double max_level = 3;  ///< each scene draws 1-3 knobs at random levels up to this
   double clutter = 3;    ///< clutter level (near-miss cards give the negatives)
   int threads = 0;        ///< scenes rendered and detected in parallel (0: one per core)
+  /// Plain tasks' scenes only: 12 blocks with plain distractors (three workspace scenes in four,
+  /// the rest state scenes), for the plain population's maps (Model::top_map_plain).
+  bool plain = false;
   /// Called after each scene with (done, total), under a lock; may be empty.
   std::function<void(int, int)> progress;
 };
@@ -113,9 +116,11 @@ CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, co
 void label_scene(const World& world, const Catalogue& cat, const RenderedScene& scene,
                  const std::vector<Detection>& dets, const cv::Mat& image, CalibrationSet& out);
 
-/// Fits the classifier on `train` and the detection model and temperatures on `fit` (Ceres).
+/// Fits the classifier on `train` and the detection model and temperatures on `fit` (Ceres);
+/// with `fit_plain` (a set made with CalibrationSetOptions::plain) also the attributes' maps for
+/// plain tasks (Model::top_map_plain).
 Calibration fit_calibration(const World& world, const Catalogue& cat, const CalibrationSet& train,
-                            const CalibrationSet& fit);
+                            const CalibrationSet& fit, const CalibrationSet* fit_plain = nullptr);
 
 /// The fraction of the central region of `site` (its disc of 0.4 site sizes, projected with
 /// `cam`) whose pixels have the obstacle marker's colour; nullopt when the site is out of view
@@ -157,6 +162,6 @@ struct Reliability {
   std::vector<int> y;
   std::vector<std::string> noise;  ///< each sample's scene noise (noise_to_string)
 };
-std::vector<Reliability> reliability(const Calibration& c, const CalibrationSet& set);
+std::vector<Reliability> reliability(const Calibration& c, const CalibrationSet& set, bool plain = false);
 
 }  // namespace strata::perception

@@ -21,10 +21,17 @@
 
 namespace strata::perception {
 
+/// Which scenes the attribute probabilities are calibrated for (a property of the scenes, not of
+/// one image): `spares`, tasks with spare blocks and look-alike distractors as
+/// generate_repetition(..., spares) makes them (the calibration's default population); `plain`,
+/// tasks whose distractors are all plain (no face imitates a material).
+enum class Population { spares, plain };
+
 struct PerceiveOptions {
   GroundingMode mode = GroundingMode::perceived;
   bool state = true;
   DetectorOptions detector;
+  Population population = Population::spares;
 };
 
 struct SceneResult {
