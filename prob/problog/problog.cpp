@@ -3,6 +3,8 @@
 // and weighted model counting.
 #include "strata/prob/problog.hpp"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cerrno>
@@ -14,6 +16,8 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "strata/logic/engine.hpp"
+#include "strata/logic/io.hpp"
 #include "strata/logic/parser.hpp"
 #include "strata/logic/writer.hpp"
 #include "strata/prob/wmc.hpp"
@@ -179,6 +183,9 @@ struct ProbLog::Impl {
     }
     std::string b = text(body, ops);
     if (head.is_compound("query", 1)) {
+      if (head.args[0].kind == Ast::Kind::Var && body.kind == Ast::Kind::Atom && body.name == "true")
+        throw ProbLogError(loc_prefix(rc.loc) + "error: query(" + text(head.args[0], ops) +
+                           ") has a variable for its query: it would ask for every atom the program can prove");
       program << "'$query'(" << text(head.args[0], ops) << ") :- " << b << ".\n";
       return;
     }
@@ -229,20 +236,23 @@ struct ProbLog::Impl {
     std::string base = loading.empty() ? std::string() : loading.back();
     std::string dir = base.find('/') == std::string::npos ? std::string() : base.substr(0, base.rfind('/') + 1);
     std::string path = (!rel.empty() && rel[0] == '/') ? rel : dir + rel;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-      in.clear();
-      in.open(path + ".pl", std::ios::binary);
-      if (!in) throw ProbLogError(loc_prefix(loc) + "error: consult: cannot open " + path + " (nor " + path + ".pl)");
+    struct stat st;
+    if (stat(path.c_str(), &st) != 0) {
+      if (stat((path + ".pl").c_str(), &st) != 0)
+        throw ProbLogError(loc_prefix(loc) + "error: consult: cannot open " + path + " (nor " + path + ".pl)");
       path += ".pl";
     }
     for (const auto& x : loaded)
       if (x == path) return;
     for (const auto& x : loading)
       if (x == path) return;
-    std::stringstream ss;
-    ss << in.rdbuf();
-    load_text(ss.str(), path);
+    std::string text;
+    try {
+      text = logic::read_file(path);
+    } catch (const logic::IoError& e) {
+      throw ProbLogError(loc_prefix(loc) + "error: consult: " + e.what());
+    }
+    load_text(text, path);
   }
 
   void load_text(const std::string& src, const std::string& file) {
@@ -296,16 +306,68 @@ ProbLog ProbLog::from_string(const std::string& text, const std::string& name, P
 }
 
 ProbLog ProbLog::from_file(const std::string& path, ProbLogOptions opts) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ProbLogError(path + ": cannot open: " + std::strerror(errno));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return from_string(ss.str(), path, opts);
+  std::string text;
+  try {
+    text = logic::read_file(path);
+  } catch (const logic::IoError& e) {
+    throw ProbLogError(e.what());
+  }
+  return from_string(text, path, opts);
 }
 
-void ProbLog::add_evidence(const std::string& atom, bool value) {
+namespace {
+// A term given on its own (a command-line query or evidence), checked callable, as program text.
+logic::Ast read_callable(const std::string& text, const std::string& source, logic::OpTable& ops, const char* what) {
+  logic::ReadClause rc;
+  try {
+    rc = logic::parse_term(text, source, ops);
+  } catch (const logic::ParseError& e) {
+    throw ProbLogError(e.what());
+  }
+  using K = logic::Ast::Kind;
+  if (rc.term.kind != K::Atom && rc.term.kind != K::Compound)
+    throw ProbLogError(source + ":1:1: error: " + what + " must be an atom or a compound term, not " +
+                       logic::format_term(rc.term, ops));
+  return rc.term;
+}
+}  // namespace
+
+void ProbLog::add_evidence(const std::string& atom, bool value, const std::string& source) {
+  logic::Ast t = read_callable(atom, source, impl_->ops, "evidence");
   impl_->grounded = false;
-  impl_->program << "'$evidence'((" << atom << ")," << (value ? "true" : "false") << ").\n";
+  impl_->program << "'$evidence'((" << logic::format_term(t, impl_->ops, {true, true, false}) << ")," << (value ? "true" : "false")
+                 << ").\n";
+}
+
+void ProbLog::add_evidence_text(const std::string& text, const std::string& source) {
+  logic::Ast t = read_callable(text, source, impl_->ops, "evidence");
+  std::vector<const logic::Ast*> items, todo{&t};
+  while (!todo.empty()) {  // the items of a;b;c, left to right
+    const logic::Ast* x = todo.back();
+    todo.pop_back();
+    if (x->is_compound(";", 2)) {
+      todo.push_back(&x->args[1]);
+      todo.push_back(&x->args[0]);
+    } else {
+      items.push_back(x);
+    }
+  }
+  for (const logic::Ast* x : items) {
+    const logic::Ast* atom = x;
+    bool value = true;
+    if (x->is_compound("=", 2) && x->args[1].kind == logic::Ast::Kind::Atom &&
+        (x->args[1].name == "true" || x->args[1].name == "false")) {
+      atom = &x->args[0];
+      value = x->args[1].name == "true";
+    }
+    using K = logic::Ast::Kind;
+    if (atom->kind != K::Atom && atom->kind != K::Compound)
+      throw ProbLogError(source + ":1:1: error: evidence must be an atom or a compound term, not " +
+                         logic::format_term(*atom, impl_->ops));
+    impl_->grounded = false;
+    impl_->program << "'$evidence'((" << logic::format_term(*atom, impl_->ops, {true, true, false}) << "),"
+                   << (value ? "true" : "false") << ").\n";
+  }
 }
 
 void ProbLog::add_weighted(const std::vector<logic::WeightedAtom>& atoms,
@@ -649,7 +711,9 @@ void ProbLog::set_probability(const std::string& atom, double p) {
 }
 
 std::vector<Explanation> ProbLog::explain(const std::string& query, size_t k) {
-  impl_->program << "'$query'((" << query << ")).\n";
+  if (k == 0) throw ProbLogError("explain: the number of explanations (k) must be at least 1");
+  logic::Ast qt = read_callable(query, "<query>", impl_->ops, "the query");
+  impl_->program << "'$query'((" << logic::format_term(qt, impl_->ops, {true, true, false}) << ")).\n";
   impl_->grounded = false;
   ground();
   Impl& m = *impl_;

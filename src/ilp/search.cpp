@@ -1365,6 +1365,7 @@ class Search {
 
   void finish(bool complete) {
     finishing_ = true;
+    tester_.clear_deadline();
     res_.complete_search = complete;
     res_.limit = limit_;
     std::vector<Clause> prog = best_prog_;

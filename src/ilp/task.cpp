@@ -8,6 +8,8 @@
 
 #include "strata/ilp/learner.hpp"
 #include "prolog_reader.hpp"
+#include "strata/logic/engine.hpp"
+#include "strata/logic/io.hpp"
 #include "strata/logic/parser.hpp"
 
 namespace strata::ilp {
@@ -15,14 +17,11 @@ namespace strata::ilp {
 namespace {
 
 std::string read_file(const std::string& path) {
-  struct stat st;
-  if (stat(path.c_str(), &st) != 0) throw TaskError(path + ": cannot open: " + std::strerror(errno));
-  if (S_ISDIR(st.st_mode)) throw TaskError(path + ": cannot open: is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw TaskError(path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  try {
+    return logic::read_file(path);
+  } catch (const logic::IoError& e) {
+    throw TaskError(e.what());
+  }
 }
 
 bool ground(const logic::Ast& t) {

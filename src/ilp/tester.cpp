@@ -120,6 +120,15 @@ Tester::Tester(const Task& task, const Lang& lang, const LearnOptions& opts, Lea
     : lang_(lang), stats_(stats) {
   logic::EngineOptions eo;
   eo.unknown_fails = true;  // Popper's tasks call predicates that may have no clauses
+  // The search's timeout and memory limit hold inside every engine query too (loading the
+  // background, a test that backtracks for ever, a builtin that allocates gigabytes).
+  if (opts.timeout > 0 && opts.timeout < logic::kNoTimeLimit)
+    eo.limits.deadline = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(opts.timeout * 1e6));
+  // While the background loads, its clauses take memory of their own (about 32 bytes a byte of
+  // text at most); the search's memory limit counts from the end of loading (see below).
+  const size_t max_memory = size_t(opts.max_memory_mb) << 20;
+  if (opts.max_memory_mb > 0)
+    eo.limits.max_resident_bytes = logic::resident_ceiling(max_memory + 32 * task.background.size());
   engine_ = std::make_unique<logic::Engine>(eo);
   load_background(task);
   check_body_preds(task.background_name);
@@ -144,6 +153,7 @@ Tester::Tester(const Task& task, const Lang& lang, const LearnOptions& opts, Lea
     }
   }
   prepare_cover();
+  if (opts.max_memory_mb > 0) engine_->options().limits.max_resident_bytes = logic::resident_ceiling(max_memory);
 }
 
 int64_t Tester::count_answers(const std::string& name, int arity, uint64_t max_steps) {
@@ -382,6 +392,8 @@ Outcome Tester::run_full(bool pos, uint32_t i) {
   engine_->options().limits.max_steps = quick_steps_;
   return o;
 }
+
+void Tester::clear_deadline() { engine_->options().limits.deadline = {}; }
 
 void Tester::unload() {
   if (!loaded_) return;

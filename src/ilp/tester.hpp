@@ -52,6 +52,9 @@ class Tester {
   void load(const std::vector<const Clause*>& prog);
   /// Removes the loaded hypothesis.
   void unload();
+  /// Lifts the deadline (LearnOptions::timeout) that every engine query has otherwise: the
+  /// final tests of the program found go to the end.
+  void clear_deadline();
   /// Runs positive (pos) or negative example i against the background and the loaded hypothesis.
   /// A hypothesis with a recursive clause is first run with a smaller step bound (a tenth of
   /// LearnOptions::max_steps, at least 1000; most that exceed it never terminate): an example cut

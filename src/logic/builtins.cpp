@@ -1,11 +1,14 @@
 // Builtin predicates written in C++ (deterministic ones; nondeterministic builtins are written
 // in Prolog in library.cpp, over C++ helpers that return lists).
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "machine.hpp"
+#include "strata/logic/io.hpp"
 #include "strata/logic/parser.hpp"
 #include "strata/logic/writer.hpp"
 
@@ -633,6 +636,7 @@ bool bi_length(Machine& m, Cell* a) {
   int64_t want = int_of(len);
   if (want < 0) m.domain_error("not_less_than_zero", len);
   if (want < n) return false;
+  m.need_heap(size_t(want - n) * 3);  // a variable and a list cell per item
   std::vector<Cell> items(size_t(want - n));
   for (auto& x : items) x = m.new_var();
   return m.unify(l, m.make_list(items, nil()));
@@ -1203,17 +1207,17 @@ bool bi_use_module(Machine& m, Cell* a) {
 }
 bool bi_consult(Machine& m, Cell* a) {
   std::string path = m.text_of(a[0]);
-  std::ifstream in(path, std::ios::binary);
-  if (!in && path.size() < 3) in.open(path + ".pl", std::ios::binary);
-  if (!in) {
-    std::ifstream in2(path + ".pl", std::ios::binary);
-    if (!in2) m.existence_error("source_sink", a[0]);
-    in.swap(in2);
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) {
+    if (stat((path + ".pl").c_str(), &st) != 0) m.existence_error("source_sink", a[0]);
     path += ".pl";
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
+  std::string text;
+  try {
+    text = read_file(path, std::min(kMaxFileBytes, m.opts.limits.max_memory_bytes));
+  } catch (const IoError&) {
+    m.permission_error("open", "source_sink", a[0]);
+  }
   bool was = m.loading_user;
   m.loading_user = true;
   m.consult(text, path);

@@ -445,6 +445,10 @@ void Machine::consult(std::string_view text, const std::string& name) {
     } catch (PrologError& e) {
       H = h0;
       throw ParseError(rc->loc, e.what(), parser.line_text(rc->loc.line));
+    } catch (LimitExceeded& e) {
+      // A directive that ran into a limit: an error at the directive (the load stops there).
+      H = h0;
+      throw ParseError(rc->loc, std::string("directive stopped: ") + e.what(), parser.line_text(rc->loc.line));
     }
     H = h0;
   }
@@ -461,6 +465,9 @@ void Machine::run_directive(Cell goal, const Location& loc) {
     close_query();
     warn(std::string("goal (directive) raised an exception: ") + e.what());
     return;
+  } catch (...) {  // a limit, halt/0,1: the directive's query is closed before it goes on
+    close_query();
+    throw;
   }
   close_query();
 }

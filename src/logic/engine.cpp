@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "machine.hpp"
+#include "strata/logic/io.hpp"
 #include "strata/logic/writer.hpp"
 
 namespace strata::logic {
@@ -77,15 +78,8 @@ Engine::Engine(EngineOptions opts) : m_(std::make_unique<Machine>(std::move(opts
 Engine::~Engine() = default;
 
 void Engine::consult_file(const std::string& path) {
-  struct stat st;
-  if (stat(path.c_str(), &st) != 0) throw IoError(path + ": cannot open: " + std::strerror(errno));
-  if (S_ISDIR(st.st_mode)) throw IoError(path + ": cannot open: is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw IoError(path + ": read error");
-  consult_string(ss.str(), path);
+  // The text is capped by the term heap too: a program larger than its heap cannot be loaded.
+  consult_string(read_file(path, std::min(kMaxFileBytes, m_->opts.limits.max_memory_bytes)), path);
 }
 
 void Engine::consult_string(std::string_view text, const std::string& name) {

@@ -1,7 +1,9 @@
 // Terms, tables, unification, ordering, templates and conversions of the abstract machine.
 #include "machine.hpp"
 
+#include <fcntl.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -56,7 +58,14 @@ Machine::Machine(EngineOptions o) : opts(std::move(o)) {
   static_assert(sizeof(kWellKnown) / sizeof(kWellKnown[0]) == A_COUNT);
   for (const char* s : kWellKnown) syms.intern(s);
 
+  // The heap is reserved (MAP_NORESERVE), but a reservation beyond the physical memory fails
+  // or would only end in the kernel's OOM killer: clamp it.
   size_t heap_bytes = std::max<size_t>(opts.limits.max_memory_bytes, size_t(1) << 20);
+  long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page > 0 && heap_bytes / size_t(page) > size_t(pages)) {
+    heap_bytes = size_t(pages) * size_t(page);
+    opts.limits.max_memory_bytes = heap_bytes;
+  }
   heap_region_ = Region(heap_bytes);
   heap_base_init();
   size_t cp_entries = std::max<size_t>(heap_bytes / 64 / sizeof(Choice), 1 << 16);
@@ -75,6 +84,8 @@ Machine::Machine(EngineOptions o) : opts(std::move(o)) {
 void Machine::heap_base_init() {
   heap_base = reinterpret_cast<Cell*>(heap_region_.base());
   heap_limit = heap_base + heap_region_.size() / sizeof(Cell);
+  heap_end_ = heap_limit;
+  heap_touched_ = heap_base;
   H = heap_base;
   HB = heap_base;
 }
@@ -732,6 +743,50 @@ void Machine::representation_error(std::string_view what) {
 void Machine::permission_error(std::string_view action, std::string_view type, Cell culprit) {
   Cell a[3] = {atom_cell(action), atom_cell(type), culprit};
   throw_term(error_term(*this, make_struct(functor("permission_error", 3), a, 3)));
+}
+
+size_t resident_bytes() {
+  static const long page = sysconf(_SC_PAGESIZE);
+  int fd = ::open("/proc/self/statm", O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return 0;
+  char buf[128];
+  ssize_t n = ::read(fd, buf, sizeof buf - 1);
+  ::close(fd);
+  if (n <= 0 || page <= 0) return 0;
+  buf[n] = 0;
+  unsigned long size = 0, rss = 0;
+  if (std::sscanf(buf, "%lu %lu", &size, &rss) != 2) return 0;
+  return size_t(rss) * size_t(page);
+}
+
+void Machine::check_resident() {
+  size_t ceiling = opts.limits.max_resident_bytes;
+  if (ceiling == 0) {
+    heap_limit = heap_end_;
+    return;
+  }
+  next_rss_sample_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(5);
+  size_t r = resident_bytes();
+  if (r == 0) {
+    heap_limit = heap_end_;
+    return;
+  }
+  if (r > ceiling)
+    throw LimitExceeded("memory", "memory limit exceeded (resident memory " + std::to_string(r >> 20) +
+                                      " MB, above the limit of " + std::to_string(ceiling >> 20) + " MB)");
+  if (H > heap_touched_) heap_touched_ = H;
+  // The heap may grow past the pages it has touched by what the ceiling still allows.
+  size_t room = (ceiling - r) / sizeof(Cell);
+  Cell* top = heap_touched_;
+  heap_limit = size_t(heap_end_ - top) > room ? top + room : heap_end_;
+}
+
+void Machine::heap_overflow(size_t n) {
+  if (heap_limit != heap_end_) {
+    check_resident();
+    if (static_cast<size_t>(heap_limit - H) >= n) return;
+  }
+  memory_exceeded();
 }
 
 void Machine::memory_exceeded() {

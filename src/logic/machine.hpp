@@ -324,9 +324,15 @@ class Machine {
   Cell* heap_limit = nullptr;
   Cell* alloc(size_t n) {
     Cell* p = H;
-    if (static_cast<size_t>(heap_limit - H) < n) memory_exceeded();
+    if (static_cast<size_t>(heap_limit - H) < n) heap_overflow(n);
     H += n;
     return p;
+  }
+  /// Checks, before a builtin builds a structure of `n` cells through a C++ buffer (length/2's
+  /// list), that the heap (and Limits::max_resident_bytes) has room for it: the buffer must not
+  /// take the memory the heap would be refused.
+  void need_heap(size_t n) {
+    if (static_cast<size_t>(heap_limit - H) < n) heap_overflow(n);
   }
   Cell new_var() {
     Cell* p = alloc(1);
@@ -414,6 +420,12 @@ class Machine {
   [[noreturn]] void representation_error(std::string_view what);
   [[noreturn]] void permission_error(std::string_view action, std::string_view type, Cell culprit);
   [[noreturn]] void memory_exceeded();
+  /// alloc(n) past heap_limit: throws unless heap_limit is a soft bound below the heap's end
+  /// (set from Limits::max_resident_bytes) that a fresh sample of resident memory raises.
+  void heap_overflow(size_t n);
+  /// Samples resident memory (Limits::max_resident_bytes): throws when it is above the ceiling,
+  /// else sets heap_limit so that the heap grows by no more than the memory still allowed.
+  void check_resident();
   Cell pred_indicator(uint32_t name, uint32_t arity);
 
   // --- arithmetic
@@ -518,6 +530,9 @@ class Machine {
   std::chrono::steady_clock::time_point deadline_;
   bool has_deadline_ = false;
   uint64_t next_time_check_ = 0;
+  Cell* heap_end_ = nullptr;       ///< the heap region's end (heap_limit may be a soft bound below it)
+  Cell* heap_touched_ = nullptr;   ///< the highest heap top seen (its pages are resident already)
+  std::chrono::steady_clock::time_point next_rss_sample_{};
   int query_depth_ = 0;
   size_t query_base_b_ = 0;
   Cell* query_base_h_ = nullptr;

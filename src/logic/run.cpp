@@ -154,10 +154,16 @@ void Machine::check_limits() {
   const Limits& L = opts.limits;
   if (step_limit_ && inferences >= step_limit_)
     throw LimitExceeded("steps", "inference step limit (" + std::to_string(L.max_steps) + ") exceeded");
-  if (has_deadline_ && std::chrono::steady_clock::now() > deadline_) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%g", L.max_seconds);
-    throw LimitExceeded("time", std::string("time limit (") + buf + " s) exceeded");
+  if (has_deadline_ || L.max_resident_bytes) {
+    auto now = std::chrono::steady_clock::now();
+    if (has_deadline_ && now > deadline_) {
+      if (!(L.max_seconds > 0 && L.max_seconds < kNoTimeLimit))
+        throw LimitExceeded("time", "time limit exceeded (the deadline passed)");
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%g", L.max_seconds);
+      throw LimitExceeded("time", std::string("time limit (") + buf + " s) exceeded");
+    }
+    if (L.max_resident_bytes && now >= next_rss_sample_) check_resident();
   }
   if (trail.size() * sizeof(TrailEntry) > L.max_memory_bytes) memory_exceeded();
   uint64_t next = inferences + 4096;
@@ -266,7 +272,7 @@ bool Machine::call_pred(Pred* p, uint32_t arity, Env* ce, const Goal* cp, uint64
   switch (p->kind) {
     case PredKind::User: return call_user(p, arity, ce, cp, depth, B);  // cut local to the call
     case PredKind::Builtin:
-      ++inferences;
+      if (++inferences >= next_time_check_) check_limits();
       if (!p->fn(*this, A)) return false;
       E = ce;
       P = cp;
@@ -556,6 +562,8 @@ bool Machine::handle_throw(Cell ball, bool& ok) {
 bool Machine::backtrack() {
   for (;;) {
     if (B == 0) return false;
+    // A redo is a step: limits hold in loops of pure backtracking (between(1,inf,_), fail).
+    if (++inferences >= next_time_check_) check_limits();
     Choice& c = cps[B - 1];
     undo_trail(c.tr);
     H = c.h;
@@ -948,10 +956,15 @@ void Machine::open_query(Cell goal) {
   query_base_tr_ = trail.size();
   inferences_at_start_ = inferences;
   step_limit_ = opts.limits.max_steps ? inferences + opts.limits.max_steps : 0;
-  has_deadline_ = opts.limits.max_seconds > 0;
-  if (has_deadline_)
-    deadline_ = std::chrono::steady_clock::now() +
-                std::chrono::microseconds(int64_t(opts.limits.max_seconds * 1e6));
+  // max_seconds: 0, NaN, infinity or anything beyond kNoTimeLimit is no limit (and no overflow).
+  const Limits& L = opts.limits;
+  deadline_ = std::chrono::steady_clock::time_point::max();
+  if (L.max_seconds > 0 && L.max_seconds < kNoTimeLimit)
+    deadline_ = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(L.max_seconds * 1e6));
+  if (L.deadline != std::chrono::steady_clock::time_point{} && L.deadline < deadline_) deadline_ = L.deadline;
+  has_deadline_ = deadline_ != std::chrono::steady_clock::time_point::max();
+  next_rss_sample_ = {};  // the first check (at the first step) samples resident memory
+  heap_limit = heap_end_;
   next_time_check_ = inferences + 1;
   push_choice(ChoiceKind::Barrier, 0, nullptr, nullptr, 0, 0);
   Env* qe = make_env(nullptr, 1, nullptr, nullptr, B, 1);

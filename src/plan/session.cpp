@@ -1269,7 +1269,10 @@ void Session::Impl::search(Structure& s, Result& res) {
   push_candidate(0, 0, 0);
   std::vector<int> found;
   const size_t want = opts.k + 1;
-  const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(opts.timeout_s));
+  // Beyond about 31 years (logic::kNoTimeLimit) a timeout is none; clamped, it cannot overflow.
+  const auto deadline =
+      t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(std::min(opts.timeout_s, 1e9)));
+  auto past_deadline = [&] { return opts.timeout_s > 0 && Clock::now() > deadline; };
   double best_rejected = -1;  // the best exact probability found below the floor
   while (!q.empty() && found.size() < want) {
     if (res.stats.expansions >= opts.max_expansions) {
@@ -1316,6 +1319,13 @@ void Session::Impl::search(Structure& s, Result& res) {
 
   t0 = Clock::now();
   for (size_t f = 0; f < found.size(); ++f) {
+    // The timeout holds here too (--k 1000000 explains many plans): the best plan is always
+    // built, the alternatives until the deadline.
+    if (f > 0 && past_deadline()) {
+      res.stats.limit_hit = "timeout";
+      res.exact = false;
+      break;
+    }
     const Node& leaf = nodes[found[f]];
     std::vector<int> chain;  // slots 0..n
     for (int x = found[f]; x > 0; x = nodes[x].parent) chain.push_back(x);
@@ -1364,6 +1374,11 @@ void Session::Impl::search(Structure& s, Result& res) {
           if (it == best_use.end() || s.slots[i][j].p > it->second.first) best_use[b] = {s.slots[i][j].p, {i, j}};
         }
     for (const auto& [b, u] : best_use) {
+      if (past_deadline()) {
+        res.stats.limit_hit = "timeout";
+        res.exact = false;
+        break;
+      }
       const Candidate& c = s.slots[u.second.first][u.second.second];
       Avoided a;
       a.block = b;

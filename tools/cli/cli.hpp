@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "strata/logic/engine.hpp"
+
 namespace strata::cli {
 
 /// A usage error: the CLI prints it with the command's usage and exits 2.
@@ -24,7 +26,12 @@ class Args {
   std::optional<std::string> get(const std::string& name) const;
   std::string get_or(const std::string& name, const std::string& dflt) const;
   uint64_t get_u64(const std::string& name, uint64_t dflt) const;
+  /// A finite non-negative number (NaN and infinity are refused).
   double get_double(const std::string& name, double dflt) const;
+  /// A timeout in seconds: non-negative, NaN refused; "inf" (or anything above
+  /// logic::kNoTimeLimit, about 31 years) is clamped to kNoTimeLimit, which every layer reads as
+  /// "no limit" and which converts to clock durations without overflow.
+  double get_seconds(const std::string& name, double dflt) const;
   const std::vector<std::string>& positional() const { return pos_; }
   /// Throws UsageError for any option not in `known`.
   void check_known(const std::vector<std::string>& known) const;
@@ -47,6 +54,10 @@ int forward_perception(const std::vector<std::string>& args);
 std::string default_data_dir();
 /// A whole file's bytes; throws std::runtime_error naming the path and the reason.
 std::string read_text(const std::string& path);
+/// The engine limits of the options --max-depth, --max-steps, --timeout (seconds, one deadline
+/// from now for the whole command; `default_timeout` when absent) and --max-memory (MB: the term
+/// heap, and the growth of resident memory from now, which counts builtins' allocations).
+logic::Limits limit_options(const Args& a, double default_timeout);
 /// Whether a file name has an image's extension (png, jpg, jpeg, pgm, ppm, bmp; any case).
 bool is_image_path(const std::string& path);
 

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "cli.hpp"
+#include "output.hpp"
 #include "strata/domain/demos.hpp"
 #include "strata/domain/metrics.hpp"
 #include "strata/domain/planner.hpp"
@@ -42,11 +43,7 @@ const BlockTask& pick_task(const Repetition& r, const std::string& which) {
   return r.train[size_t(k)];
 }
 
-void write_file(const std::string& path, const std::string& text) {
-  std::ofstream o(path, std::ios::binary);
-  o << text;
-  if (!o) throw std::runtime_error(path + ": cannot write");
-}
+void write_file(const std::string& path, const std::string& text) { write_file_atomic(path, text); }
 
 std::string pct(double x) {
   char b[16];
@@ -107,7 +104,7 @@ int cmd_train(const std::vector<std::string>& argv) {
   to.seed = seed;
   to.rep = rep;
   to.task = int(&pick_task(r, which) - &r.train[0]);
-  to.timeout = a.get_double("timeout", to.timeout);
+  to.timeout = a.get_seconds("timeout", to.timeout);
   if (auto d = a.get("export")) to.export_dir = *d;
   TrainResult tr = train_rules(w, to);
   std::fprintf(stderr, "task %s: %zu demonstrations\n", tr.task_name.c_str(), tr.demonstrations);
@@ -136,7 +133,7 @@ int cmd_experiment(const std::vector<std::string>& argv) {
   o.select = a.get_or("select", "random");
   if (o.select != "random" && o.select != "informative")
     throw UsageError("--select needs random or informative, got '" + o.select + "'");
-  o.learn.timeout = a.get_double("timeout", o.learn.timeout);
+  o.learn.timeout = a.get_seconds("timeout", o.learn.timeout);
   if (auto e = a.get("export")) o.export_dir = *e;
   if (auto f = a.get("fractions")) {
     o.fractions.clear();

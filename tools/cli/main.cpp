@@ -1,5 +1,6 @@
 // strata — command-line entry point. Each subcommand is a thin wrapper over a library call.
 #include <cctype>
+#include <cmath>
 #include <pthread.h>
 #include <unistd.h>
 
@@ -18,6 +19,9 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "output.hpp"
+#include "strata/logic/engine.hpp"
+#include "strata/logic/io.hpp"
 
 namespace strata::cli {
 
@@ -56,14 +60,7 @@ int forward_perception(const std::vector<std::string>& args) {
                            std::strerror(errno));
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot read: " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw std::runtime_error(path + ": read error");
-  return ss.str();
-}
+std::string read_text(const std::string& path) { return logic::read_file(path); }
 
 bool is_image_path(const std::string& path) {
   std::string e = std::filesystem::path(path).extension().string();
@@ -208,8 +205,19 @@ double Args::get_double(const std::string& name, double dflt) const {
   if (!v) return dflt;
   char* end = nullptr;
   double x = std::strtod(v->c_str(), &end);
-  if (v->empty() || *end || x < 0) throw UsageError("option --" + name + " needs a non-negative number, got '" + *v + "'");
+  if (v->empty() || *end || !(x >= 0) || std::isinf(x))
+    throw UsageError("option --" + name + " needs a non-negative number, got '" + *v + "'");
   return x;
+}
+
+double Args::get_seconds(const std::string& name, double dflt) const {
+  auto v = get(name);
+  if (!v) return dflt;
+  char* end = nullptr;
+  double x = std::strtod(v->c_str(), &end);
+  if (v->empty() || *end || !(x >= 0))  // NaN fails x >= 0
+    throw UsageError("option --" + name + " needs a non-negative number of seconds or 'inf', got '" + *v + "'");
+  return std::min(x, logic::kNoTimeLimit);
 }
 
 void Args::check_known(const std::vector<std::string>& known) const {
@@ -256,11 +264,19 @@ void* run_main(void* p) {
     } catch (const UsageError& e) {
       std::fprintf(stderr, "strata %s: error: %s\nusage: strata %s\n", c.name, e.what(), c.usage);
       job.rc = 2;
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "strata %s: error: out of memory (lower the limits, e.g. --max-memory)\n", c.name);
+      job.rc = 2;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "strata %s: error: %s\n", c.name, e.what());
       job.rc = 2;
     }
-    std::fflush(stdout);
+    // No command succeeds after losing output: a failed write to stdout (a full disk, a closed
+    // pipe, /dev/full) is an error.
+    if (!check_stdout()) {
+      std::fprintf(stderr, "strata %s: error: cannot write the output: %s\n", c.name, std::strerror(errno));
+      job.rc = 2;
+    }
     return nullptr;
   }
   std::fprintf(stderr, "strata: error: unknown command '%s'\n", name.c_str());
@@ -284,6 +300,9 @@ int main(int argc, char** argv) {
   } else {
     pthread_join(t, nullptr);
   }
-  std::cout.flush();
+  if (!strata::cli::check_stdout() && job.rc == 0) {
+    std::fprintf(stderr, "strata: error: cannot write the output: %s\n", std::strerror(errno));
+    job.rc = 2;
+  }
   return job.rc;
 }

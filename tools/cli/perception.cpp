@@ -9,6 +9,8 @@
 #include <functional>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <memory>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -16,6 +18,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli.hpp"
+#include "image.hpp"
+#include "output.hpp"
 #include "strata/perception/perception.hpp"
 
 namespace strata::cli {
@@ -28,11 +32,7 @@ namespace {
 
 std::string data_dir(const Args& a) { return a.get_or("data", sp::default_data_dir()); }
 
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-  if (!out) throw sp::PerceptionError(p.string(), "cannot write file");
-}
+void write_file(const fs::path& p, const std::string& text) { write_file_atomic(p.string(), text); }
 
 void write_png(const fs::path& p, const cv::Mat& img) {
   if (!cv::imwrite(p.string(), img)) throw sp::PerceptionError(p.string(), "cannot write image");
@@ -83,7 +83,8 @@ bool header_dims(const std::vector<uint8_t>& b, uint64_t& w, uint64_t& h) {
   return false;
 }
 
-// Reads and decodes an image file, refusing it before decoding when it has more than max_pixels.
+}  // namespace
+
 cv::Mat read_image(const std::string& path, uint64_t max_pixels) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw sp::PerceptionError(path, "cannot open file");
@@ -95,7 +96,14 @@ cv::Mat read_image(const std::string& path, uint64_t max_pixels) {
   buf.resize(size_t(in.gcount()));
   bool more = buf.size() == head && in.peek() != std::char_traits<char>::eof();
   auto read_rest = [&] {
-    buf.insert(buf.end(), std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    std::vector<uint8_t> chunk(1 << 20);
+    while (in) {
+      in.read(reinterpret_cast<char*>(chunk.data()), std::streamsize(chunk.size()));
+      buf.insert(buf.end(), chunk.begin(), chunk.begin() + in.gcount());
+      if (buf.size() > kMaxImageFileBytes)
+        throw sp::PerceptionError(path, "file is larger than " + std::to_string(kMaxImageFileBytes >> 20) + " MB");
+    }
+    if (in.bad()) throw sp::PerceptionError(path, "read error");
     more = false;
   };
   if (buf.empty()) throw sp::PerceptionError(path, "empty file");
@@ -120,6 +128,8 @@ cv::Mat read_image(const std::string& path, uint64_t max_pixels) {
   if (img.empty()) throw sp::PerceptionError(path, "cannot decode image (corrupt or truncated)");
   return img;
 }
+
+namespace {
 
 
 json result_json(const std::string& image, const sp::SceneResult& r) {
@@ -189,32 +199,43 @@ int cmd_perceive(const std::vector<std::string>& argv) {
     throw UsageError("--decimate must be >= 1, --sigma >= 0, --detector-threads >= 1");
   std::string emit = a.get_or("emit", "");
   if (!emit.empty() && emit != "problog") throw UsageError("--emit takes 'problog'");
-  const uint64_t max_pixels = a.get_u64("max-pixels", 40000000);
+  const uint64_t max_pixels = a.get_u64("max-pixels", kDefaultMaxPixels);
   sp::Perceiver perc(data_dir(a), a.get_or("calibration", ""), po);
   sp::Camera base = a.has("camera") ? sp::load_camera(*a.get("camera")) : perc.world().camera;
   fs::path in = a.positional()[0];
   std::vector<std::string> files;
+  std::map<std::string, std::string> unreadable;  // a symlink loop, a dangling link: an error line each
   std::error_code ec;
   if (fs::is_directory(in, ec)) {
-    for (const auto& e : fs::recursive_directory_iterator(in, ec))
-      if (e.is_regular_file() && is_image_path(e.path())) files.push_back(e.path().string());
+    for (auto it = fs::recursive_directory_iterator(in, fs::directory_options::skip_permission_denied, ec);
+         it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      if (ec) break;
+      std::error_code fe;
+      bool regular = it->is_regular_file(fe);
+      if (!is_image_path(it->path())) continue;
+      if (fe) unreadable[it->path().string()] = fe.message();
+      if (fe || regular) files.push_back(it->path().string());
+    }
+    if (ec) throw sp::PerceptionError(in.string(), "cannot list the folder: " + ec.message());
     std::sort(files.begin(), files.end());
   } else if (fs::exists(in, ec)) {
     files.push_back(in.string());
   } else {
     throw sp::PerceptionError(in.string(), "no such file or directory");
   }
-  std::ofstream fout;
-  std::ostream* out = &std::cout;
+  std::unique_ptr<LockedOutput> fout;
   if (a.has("out")) {
-    fout.open(*a.get("out"), std::ios::binary);
-    if (!fout) throw sp::PerceptionError(*a.get("out"), "cannot write file");
-    out = &fout;
+    std::vector<std::string> inputs = files;
+    for (const char* o : {"calibration", "camera"}) inputs.push_back(a.get_or(o, ""));
+    refuse_output_over_input(*a.get("out"), inputs);
+    fout = std::make_unique<LockedOutput>(*a.get("out"), false);
   }
   int errors = 0;
   for (size_t i = 0; i < files.size(); ++i) {
     json line;
     try {
+      if (auto bad = unreadable.find(files[i]); bad != unreadable.end())
+        throw sp::PerceptionError(files[i], bad->second);
       cv::Mat img = read_image(files[i], max_pixels);
       sp::SceneResult r = perc.perceive(img, base.scaled_to(img.cols, img.rows));
       line = result_json(files[i], r);
@@ -226,12 +247,13 @@ int cmd_perceive(const std::vector<std::string>& argv) {
       line = {{"image", files[i]}, {"error", files[i] + ": " + e.what()}};
       ++errors;
     }
-    *out << line.dump() << "\n";
+    if (fout) fout->write(line.dump() + "\n");  // checked: a full disk is an error
+    else std::cout << line.dump() << "\n";
     if (files.size() > 1) std::fprintf(stderr, "\rperceived %zu/%zu", i + 1, files.size());
   }
   if (files.size() > 1) std::fprintf(stderr, "\n");
   if (errors) std::fprintf(stderr, "strata perceive: %d of %zu images could not be read (see their 'error')\n", errors, files.size());
-  out->flush();
+  if (fout) fout->close();
   return 0;
 }
 

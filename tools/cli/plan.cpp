@@ -19,8 +19,11 @@
 #ifdef STRATA_HAVE_perception
 #include <opencv2/imgcodecs.hpp>
 
+#include "image.hpp"
 #include "strata/perception/perception.hpp"
 #endif
+#include "output.hpp"
+#include "strata/logic/io.hpp"
 
 namespace strata::cli {
 
@@ -49,7 +52,7 @@ plan::PlanOptions plan_options(const Args& a, size_t default_k) {
   o.k = a.get_u64("k", default_k);
   o.min_prob = a.get_double("min-prob", 0);
   if (o.min_prob < 0 || o.min_prob > 1) throw UsageError("--min-prob takes a probability in [0,1]");
-  o.timeout_s = a.get_double("timeout", o.timeout_s);
+  o.timeout_s = a.get_seconds("timeout", o.timeout_s);
   o.max_expansions = a.get_u64("max-expansions", o.max_expansions);
   o.max_candidates = a.get_u64("max-candidates", o.max_candidates);
   o.max_steps = a.get_u64("max-steps", o.max_steps);
@@ -91,7 +94,19 @@ std::string companion(const Args& a, const std::string& opt, const std::string& 
   std::snprintf(name, sizeof name, "rules-seed1-%016llx.pl", (unsigned long long)h);
   fs::path path = dir / name;
   std::error_code ec;
-  if (fs::exists(path, ec) && fs::file_size(path, ec) > 0) {
+  // An entry is whole when it ends with kEnd (written last, and atomically renamed into place);
+  // anything else -- truncated, emptied, edited -- is rebuilt, never fatal.
+  static const std::string kEnd = "% end of strata's rules cache\n";
+  bool whole = false;
+  if (fs::exists(path, ec)) {
+    try {
+      std::string text = read_text(path.string());
+      whole = text.size() > kEnd.size() && text.compare(text.size() - kEnd.size(), kEnd.size(), kEnd) == 0;
+    } catch (const std::exception&) {
+    }
+    if (!whole && !quiet) std::fprintf(stderr, "strata batch: the cached rules %s are damaged: learning them again\n", path.c_str());
+  }
+  if (whole) {
     if (!quiet) std::fprintf(stderr, "strata batch: rules learned from the embedded demonstrations (cached: %s)\n",
                              path.c_str());
     return path.string();
@@ -101,14 +116,8 @@ std::string companion(const Args& a, const std::string& opt, const std::string& 
   if (!tr.complete) throw std::runtime_error("learning the default rules failed: a target was not learned");
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir.string() + ": cannot create the cache folder: " + ec.message());
-  fs::path tmp = path;
-  tmp += ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out || !(out << tr.text) || !out.flush()) throw std::runtime_error(tmp.string() + ": cannot write");
-  }
-  fs::rename(tmp, path, ec);  // atomic: concurrent runs each write a whole file
-  if (ec) throw std::runtime_error(path.string() + ": cannot write: " + ec.message());
+  // atomic (a temporary file renamed into place, removed on failure): concurrent runs each write a whole file
+  write_file_atomic(path.string(), tr.text + (tr.text.empty() || tr.text.back() == '\n' ? "" : "\n") + kEnd);
   if (!quiet) std::fprintf(stderr, "strata batch: learned and cached in %s\n", path.c_str());
   return path.string();
 }
@@ -128,7 +137,7 @@ int cmd_plan(const std::vector<std::string>& argv) {
   Args a(argv, {"json", "stages"});
   a.check_known({"rules", "atoms", "bk", "objective", "heights", "k", "min-prob", "json", "stages", "timeout",
                  "max-expansions", "max-candidates", "max-steps", "lineage-steps", "data", "calibration", "explain",
-                 "grounding"});
+                 "grounding", "max-pixels"});
   if (!a.positional().empty()) throw UsageError("unexpected argument " + a.positional()[0]);
   if (!a.has("rules")) throw UsageError("--rules H.pl is required");
   if (!a.has("atoms")) throw UsageError("--atoms ATOMS.pl|IMAGE is required");
@@ -147,8 +156,7 @@ int cmd_plan(const std::vector<std::string>& argv) {
   if (is_image_path(atoms_path)) {
 #ifdef STRATA_HAVE_perception
     perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""));
-    cv::Mat img = cv::imread(atoms_path, cv::IMREAD_COLOR);
-    if (img.empty()) throw std::runtime_error(atoms_path + ": cannot read image");
+    cv::Mat img = read_image(atoms_path, a.get_u64("max-pixels", kDefaultMaxPixels));
     perception::SceneResult sr = perc.perceive(img);
     at.atoms = sr.grounding.atoms;
     at.groups = sr.grounding.groups;
@@ -235,17 +243,15 @@ using json = nlohmann::ordered_json;
 json plan_json(const plan::Plan& p) { return json::parse(plan::to_json(p)); }
 
 // One image, start to end; never throws (a failure is an error line).
-std::string process(const std::string& path, const perception::Perceiver& perc, plan::Session& session) {
+std::string process(const std::string& path, const perception::Perceiver& perc, plan::Session& session,
+                    uint64_t max_pixels) {
   using Clock = std::chrono::steady_clock;
   auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   json line;
   line["image"] = path;
   try {
     auto t0 = Clock::now();
-    std::error_code ec;
-    if (fs::file_size(path, ec) == 0 || ec) throw std::runtime_error(ec ? ec.message() : "empty file");
-    cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
-    if (img.empty()) throw std::runtime_error("not a readable image (truncated, corrupt or another format)");
+    cv::Mat img = read_image(path, max_pixels);
     auto t1 = Clock::now();
     perception::SceneResult sr = perc.perceive(img, perc.world().camera.scaled_to(img.cols, img.rows));
     auto t2 = Clock::now();
@@ -281,28 +287,42 @@ bool batch_image(const fs::path& p) {
   return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".pgm";
 }
 
-// Images already in `out` (complete lines); a partial last line (a killed run) is cut off.
-std::set<std::string> resume_done(const std::string& out) {
+// Images already in `out` (complete lines), which the caller holds locked; a partial last line
+// (a killed run) is cut off. Error lines count as done (the same file fails the same way) unless
+// `retry_errors`: they are then removed from the file, and their images are done again.
+std::set<std::string> resume_done(const std::string& path, LockedOutput& out, bool retry_errors) {
   std::set<std::string> done;
-  std::error_code ec;
-  if (!fs::exists(out, ec)) return done;
-  std::string text = read_text(out);
+  std::string text = logic::read_file(path, size_t(64) << 30);  // a results file may be large
+  std::string kept;  // with retry_errors: the lines kept
   size_t keep = 0, start = 0;
+  bool dropped = false;
   while (start < text.size()) {
     size_t nl = text.find('\n', start);
     if (nl == std::string::npos) break;
     try {
       json j = json::parse(text.substr(start, nl - start));
-      if (j.contains("image")) done.insert(j["image"].get<std::string>());
+      bool error = j.contains("error");
+      if (retry_errors && error) {
+        dropped = true;
+      } else {
+        if (j.contains("image")) done.insert(j["image"].get<std::string>());
+        kept.append(text, start, nl + 1 - start);
+      }
       keep = nl + 1;
     } catch (const std::exception&) {
       break;  // a damaged line: it and what follows are redone
     }
     start = nl + 1;
   }
-  if (keep < text.size()) fs::resize_file(out, keep, ec);
-  if (ec) throw std::runtime_error(out + ": cannot truncate: " + ec.message());
-  return done;  // (error lines count as done: the same file fails the same way)
+  if (dropped) {
+    // Rewritten in place, under the lock; a run killed meanwhile loses only lines that the next
+    // --resume redoes.
+    out.truncate(0);
+    out.write(kept);
+  } else if (keep < text.size()) {
+    out.truncate(keep);
+  }
+  return done;
 }
 
 }  // namespace
@@ -314,10 +334,12 @@ int cmd_batch(const std::vector<std::string>& argv0) {
     else if (x.rfind("-j", 0) == 0 && x.size() > 2 && x[2] != '-') argv.push_back("--j"), argv.push_back(x.substr(2));
     else argv.push_back(x);
   }
-  Args a(argv, {"resume", "strict", "quiet"});
+  Args a(argv, {"resume", "strict", "quiet", "retry-errors"});
   a.check_known({"rules", "bk", "objective", "calibration", "out", "j", "resume", "strict", "shard", "heights", "k",
                  "min-prob", "data", "quiet", "timeout", "max-candidates", "max-expansions", "max-steps", "lineage-steps",
-                 "grounding"});
+                 "grounding", "max-pixels", "retry-errors"});
+  if (a.has("retry-errors") && !a.has("resume")) throw UsageError("--retry-errors goes with --resume");
+  const uint64_t max_pixels = a.get_u64("max-pixels", kDefaultMaxPixels);
   if (a.positional().size() != 1) throw UsageError("expected one DIR");
   if (!a.has("out")) throw UsageError("--out results.jsonl is required");
   std::string rules_path, out_path = *a.get("out");
@@ -346,35 +368,51 @@ int cmd_batch(const std::vector<std::string>& argv0) {
       throw UsageError("--shard takes I/N with 0 <= I < N, e.g. 0/4");
   }
   std::string program;
+  std::vector<std::string> inputs{a.get_or("calibration", "")};
   for (const std::string& f : {companion(a, "bk", "bk.pl", rules_path), rules_path,
                                companion(a, "objective", "objective.pl", rules_path)})
-    if (!f.empty()) program += read_text(f) + "\n";
+    if (!f.empty()) {
+      program += read_text(f) + "\n";
+      inputs.push_back(f);
+    }
   plan::Session check(program, o, rules_path);  // the rules load (errors now, not per image)
 
   fs::path dir = a.positional()[0];
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir.string() + ": not a directory");
   std::vector<std::string> all;
+  std::map<std::string, std::string> unreadable;  // entries that cannot be read: an error line each
   for (auto it = fs::recursive_directory_iterator(dir, fs::directory_options::skip_permission_denied, ec);
        it != fs::recursive_directory_iterator(); it.increment(ec)) {
     if (ec) break;
-    if (it->is_regular_file(ec) && batch_image(it->path())) all.push_back(it->path().string());
+    std::error_code fe;
+    bool regular = it->is_regular_file(fe);
+    if (fe && batch_image(it->path())) {
+      // a symlink loop, a dangling link: its own error line, and the run goes on
+      all.push_back(it->path().string());
+      unreadable[it->path().string()] = it->path().string() + ": " + fe.message();
+    } else if (regular && batch_image(it->path())) {
+      all.push_back(it->path().string());
+    }
   }
+  if (ec) throw std::runtime_error(dir.string() + ": cannot list the folder: " + ec.message());
   std::sort(all.begin(), all.end());
+  inputs.insert(inputs.end(), all.begin(), all.end());
+  refuse_output_over_input(out_path, inputs);
   std::vector<std::string> files;
   for (size_t i = 0; i < all.size(); ++i)
     if (i % shards == shard) files.push_back(all[i]);
   size_t skipped = 0;
+  // Locked before it is read or truncated: a second run on the same --out refuses.
+  LockedOutput out(out_path, a.has("resume"));
   if (a.has("resume")) {
-    std::set<std::string> done = resume_done(out_path);
+    std::set<std::string> done = resume_done(out_path, out, a.has("retry-errors"));
     std::vector<std::string> rest;
     for (auto& f : files)
       if (done.count(f)) ++skipped;
       else rest.push_back(std::move(f));
     files = std::move(rest);
   }
-  std::FILE* out = std::fopen(out_path.c_str(), a.has("resume") ? "ab" : "wb");
-  if (!out) throw std::runtime_error(out_path + ": cannot write file");
 
   perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""));
   const size_t n = files.size();
@@ -397,7 +435,9 @@ int cmd_batch(const std::vector<std::string>& argv0) {
           cv_room.wait(lk, [&] { return i < next_write + window || stop; });
           if (stop) return;
         }
-        std::string line = process(files[i], perc, session);
+        auto bad = unreadable.find(files[i]);
+        std::string line = bad != unreadable.end() ? json{{"image", files[i]}, {"error", bad->second}}.dump() + "\n"
+                                                   : process(files[i], perc, session, max_pixels);
         std::lock_guard lk(mu);
         ready.emplace(i, std::move(line));
         cv_done.notify_all();
@@ -426,8 +466,17 @@ int cmd_batch(const std::vector<std::string>& argv0) {
       ready.erase(next_write);
     }
     if (line.rfind("{\"error\"", 0) == 0 || line.find("\"error\":") != std::string::npos) ++failed;
-    std::fwrite(line.data(), 1, line.size(), out);  // one whole line, then flushed
-    std::fflush(out);
+    try {
+      out.write(line);  // one whole line; a failed write (a full disk) stops the run
+    } catch (...) {
+      {
+        std::lock_guard lk(mu);
+        stop = true;
+        cv_room.notify_all();
+      }
+      for (auto& t : pool) t.join();
+      throw;
+    }
     {
       std::lock_guard lk(mu);
       ++next_write;
@@ -443,7 +492,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
     }
   }
   for (auto& t : pool) t.join();
-  std::fclose(out);
+  out.close();
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!quiet && tty && n) std::fprintf(stderr, "\n");
   if (!worker_error.empty()) throw std::runtime_error(worker_error);

@@ -1,5 +1,6 @@
 // strata prob: ProbLog inference.
 #ifdef STRATA_HAVE_prob
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -8,36 +9,27 @@
 
 namespace strata::cli {
 
+namespace {
+// The limits of prob, mpe and explain: --timeout, --max-steps, --max-depth and --max-memory
+// (MB: the grounding's term heap and resident growth, and the BDDs' nodes at ~64 bytes each).
+prob::ProbLogOptions problog_options(const Args& a) {
+  prob::ProbLogOptions o;
+  o.limits = limit_options(a, 300);
+  if (a.has("max-memory")) o.bdd_node_limit = std::min(o.bdd_node_limit, o.limits.max_memory_bytes / 64);
+  return o;
+}
+}  // namespace
+
 int cmd_prob(const std::vector<std::string>& argv) {
   Args a(argv, {"log"});
-  a.check_known({"emit", "evidence", "timeout", "max-steps", "max-depth", "approx", "samples", "seed", "depth", "log"});
+  a.check_known({"emit", "evidence", "timeout", "max-steps", "max-depth", "max-memory", "approx", "samples", "seed",
+                 "depth", "log"});
   if (a.positional().size() != 1) throw UsageError("expected one FILE.pl");
-  prob::ProbLogOptions o;
-  o.limits.max_seconds = a.get_double("timeout", 300);
-  o.limits.max_steps = a.get_u64("max-steps", o.limits.max_steps);
-  o.limits.max_depth = a.get_u64("max-depth", o.limits.max_depth);
+  prob::ProbLogOptions o = problog_options(a);
   try {
     prob::ProbLog pl = prob::ProbLog::from_file(a.positional()[0], o);
-    if (auto ev = a.get("evidence")) {
-      // --evidence 'atom' or 'atom=false'; several separated by ';'
-      std::string s = *ev;
-      size_t start = 0;
-      while (start <= s.size()) {
-        size_t end = s.find(';', start);
-        std::string item = s.substr(start, end == std::string::npos ? std::string::npos : end - start);
-        if (!item.empty()) {
-          bool value = true;
-          auto eq = item.rfind('=');
-          if (eq != std::string::npos && (item.substr(eq + 1) == "true" || item.substr(eq + 1) == "false")) {
-            value = item.substr(eq + 1) == "true";
-            item = item.substr(0, eq);
-          }
-          pl.add_evidence(item, value);
-        }
-        if (end == std::string::npos) break;
-        start = end + 1;
-      }
-    }
+    // --evidence 'atom', 'atom=false', several separated by ';': read as one term on its own
+    if (auto ev = a.get("evidence")) pl.add_evidence_text(*ev, "--evidence");
     if (auto emit = a.get("emit")) {
       if (*emit == "ground") std::cout << pl.ground().to_string();
       else if (*emit == "circuit" || *emit == "circuit.dot") std::cout << pl.circuit_dot();
@@ -56,7 +48,7 @@ int cmd_prob(const std::vector<std::string>& argv) {
         std::printf("%s: %.10g [%.10g, %.10g]\n", x.atom.c_str(), x.p, x.lower, x.upper);
       std::fflush(stdout);
     };
-    double budget = a.get_double("timeout", 300);
+    double budget = a.get_seconds("timeout", 300);
     if (approx == "sample") {
       prob::SampleOptions so;
       so.samples = a.get_u64("samples", so.samples);
@@ -70,7 +62,7 @@ int cmd_prob(const std::vector<std::string>& argv) {
     } else if (approx == "bounds") {
       prob::BoundsOptions bo;
       bo.max_depth = uint32_t(a.get_u64("depth", bo.max_depth));
-      bo.max_seconds = a.get_double("timeout", 10);
+      bo.max_seconds = a.get_seconds("timeout", 10);
       rep = pl.bounds(bo);
       print(rep);
       std::fprintf(stderr, "%% bounds: unfolded to depth %u, stopped by %s%s; lower <= P <= upper, "
@@ -93,13 +85,14 @@ int cmd_prob(const std::vector<std::string>& argv) {
 
 int cmd_explain(const std::vector<std::string>& argv) {
   Args a(argv, {});
-  a.check_known({"timeout", "k"});
+  a.check_known({"timeout", "k", "max-steps", "max-depth", "max-memory"});
   if (a.positional().size() != 2) throw UsageError("expected FILE.pl and QUERY");
-  prob::ProbLogOptions o;
-  o.limits.max_seconds = a.get_double("timeout", 300);
+  prob::ProbLogOptions o = problog_options(a);
   try {
     prob::ProbLog pl = prob::ProbLog::from_file(a.positional()[0], o);
-    auto ex = pl.explain(a.positional()[1], size_t(a.get_u64("k", 3)));
+    const uint64_t k = a.get_u64("k", 3);
+    if (k == 0) throw UsageError("--k must be at least 1");
+    auto ex = pl.explain(a.positional()[1], size_t(k));
     if (ex.empty()) {
       std::printf("%% %s has no explanation (its probability is 0)\n", a.positional()[1].c_str());
       return 1;
@@ -119,10 +112,9 @@ int cmd_explain(const std::vector<std::string>& argv) {
 
 int cmd_mpe(const std::vector<std::string>& argv) {
   Args a(argv, {});
-  a.check_known({"timeout"});
+  a.check_known({"timeout", "max-steps", "max-depth", "max-memory"});
   if (a.positional().size() != 1) throw UsageError("expected one FILE.pl");
-  prob::ProbLogOptions o;
-  o.limits.max_seconds = a.get_double("timeout", 300);
+  prob::ProbLogOptions o = problog_options(a);
   try {
     prob::ProbLog pl = prob::ProbLog::from_file(a.positional()[0], o);
     prob::MpeResult r = pl.mpe();

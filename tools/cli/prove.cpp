@@ -1,4 +1,5 @@
 // strata prove / strata check.
+#include <chrono>
 #include <iostream>
 
 #include "cli.hpp"
@@ -8,14 +9,26 @@ namespace strata::cli {
 
 using namespace strata::logic;
 
+logic::Limits limit_options(const Args& a, double default_timeout) {
+  logic::Limits l;
+  l.max_depth = a.get_u64("max-depth", l.max_depth);
+  l.max_steps = a.get_u64("max-steps", l.max_steps);
+  // One deadline for the whole command (the directives run while loading, then the query).
+  l.max_seconds = a.get_seconds("timeout", default_timeout);
+  if (l.max_seconds > 0 && l.max_seconds < logic::kNoTimeLimit)
+    l.deadline = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(l.max_seconds * 1e6));
+  uint64_t mb = a.get_u64("max-memory", l.max_memory_bytes >> 20);
+  if (mb < 1) throw UsageError("--max-memory must be at least 1 (MB)");
+  if (mb > (uint64_t(1) << 40)) throw UsageError("--max-memory is above 2^40 MB");
+  l.max_memory_bytes = size_t(mb) << 20;
+  // The memory the command may take beyond what it holds now, builtins' copies included.
+  l.max_resident_bytes = logic::resident_ceiling(l.max_memory_bytes);
+  return l;
+}
+
 static EngineOptions engine_options(const Args& a) {
   EngineOptions o;
-  o.limits.max_depth = a.get_u64("max-depth", o.limits.max_depth);
-  o.limits.max_steps = a.get_u64("max-steps", o.limits.max_steps);
-  o.limits.max_seconds = a.get_double("timeout", 300);
-  uint64_t mb = a.get_u64("max-memory", o.limits.max_memory_bytes >> 20);
-  if (mb < 1) throw UsageError("--max-memory must be at least 1 (MB)");
-  o.limits.max_memory_bytes = size_t(mb) << 20;
+  o.limits = limit_options(a, 300);
   return o;
 }
 
@@ -65,11 +78,14 @@ int cmd_prove(const std::vector<std::string>& argv) {
 
 int cmd_check(const std::vector<std::string>& argv) {
   Args a(argv, {});
-  a.check_known({});
+  a.check_known({"max-depth", "max-steps", "timeout", "max-memory"});
   if (a.positional().empty()) throw UsageError("expected at least one FILE.pl");
   int rc = 0;
   for (const std::string& f : a.positional()) {
-    Engine e;
+    // Directives run while the file loads: with limits (default 60 s), each file its own.
+    EngineOptions eo;
+    eo.limits = limit_options(a, 60);
+    Engine e(eo);
     try {
       e.consult_file(f);
       for (const std::string& w : e.warnings()) std::cerr << w;
@@ -79,6 +95,10 @@ int cmd_check(const std::vector<std::string>& argv) {
     } catch (const IoError& err) {
       std::cerr << "strata check: error: " << err.what() << "\n";
       rc = 2;
+    } catch (const HaltRequest& h) {
+      // halt/0,1 in a directive ends the load, as in SWI-Prolog: not an error of the file.
+      for (const std::string& w : e.warnings()) std::cerr << w;
+      std::cerr << f << ": note: halt(" << h.code() << ") called while loading; the rest of the file is not checked\n";
     }
   }
   return rc;

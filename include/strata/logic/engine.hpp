@@ -30,14 +30,36 @@
 
 namespace strata::logic {
 
-/// Resource limits of a proof. Each is checked while the proof runs; hitting one throws
-/// LimitExceeded naming it. Zero means "no limit" for steps and seconds.
+/// Resource limits of a proof. Each is checked while the proof runs -- on calls, on calls of
+/// builtins and on every backtrack into a clause, a builtin's alternatives (between/3, ...) or a
+/// table, so that a loop of pure backtracking (`between(1,inf,_), fail`) stops too; hitting one
+/// throws LimitExceeded naming it. Zero means "no limit" for steps, seconds and resident bytes.
+/// Time and resident memory are sampled every 4,096 steps (the resident memory at most every
+/// 5 ms, about 10 us a sample): a limit holds within that much work past it.
 struct Limits {
   uint64_t max_depth = 10'000'000;        ///< nested (non-tail) calls
-  uint64_t max_steps = 10'000'000'000ULL; ///< inference steps (predicate calls), per query
-  double max_seconds = 0;                 ///< wall time per query; 0: none
-  size_t max_memory_bytes = size_t(4) << 30;  ///< term heap size (trail and choicepoints extra)
+  uint64_t max_steps = 10'000'000'000ULL; ///< inference steps (calls and redos), per query
+  double max_seconds = 0;                 ///< wall time per query; 0, infinity or NaN: none
+  /// Term heap size (trail and choicepoints extra). The heap is reserved, not committed, and
+  /// never larger than the machine's physical memory (a larger request is clamped to it).
+  size_t max_memory_bytes = size_t(4) << 30;
+  /// An absolute deadline, shared by every query (a caller's overall timeout, such as the
+  /// learner's); the default (the clock's epoch) is none. The earlier of it and max_seconds holds.
+  std::chrono::steady_clock::time_point deadline{};
+  /// A ceiling on the process's resident memory (Linux: /proc/self/statm), which counts what
+  /// the term heap does not: findall/3 and assertz/1 copies, tables, atoms. 0: none.
+  /// resident_ceiling(mb) gives "the memory in use now plus mb".
+  size_t max_resident_bytes = 0;
 };
+
+/// Limits::max_seconds at or beyond this (about 31 years), infinity or NaN mean no time limit.
+inline constexpr double kNoTimeLimit = 1e9;
+
+/// The process's resident memory in bytes (Linux: /proc/self/statm; 0 where it cannot be read).
+size_t resident_bytes();
+/// The resident memory now plus `bytes`: a ceiling for Limits::max_resident_bytes that lets a
+/// proof grow by `bytes`.
+inline size_t resident_ceiling(size_t bytes) { return resident_bytes() + bytes; }
 
 struct EngineOptions {
   Limits limits;

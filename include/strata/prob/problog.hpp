@@ -155,8 +155,14 @@ class ProbLog {
   ProbLog& operator=(ProbLog&&) noexcept;
   ~ProbLog();
 
-  /// Adds evidence (e.g. from the command line) before grounding.
-  void add_evidence(const std::string& atom, bool value);
+  /// Adds evidence before grounding. `atom` is read as one term on its own (never pasted into
+  /// the program text): a ProbLogError with `source`:line:col locations when it is not a single
+  /// callable term.
+  void add_evidence(const std::string& atom, bool value, const std::string& source = "<evidence>");
+  /// Adds the evidence of a command-line text such as `calls(john)=false; alarm` (the form of
+  /// `strata prob --evidence`): one term, whose `;`-separated items are `Atom`, `Atom = true` or
+  /// `Atom = false` (spaces allowed). Errors are located in `source` (e.g. "--evidence").
+  void add_evidence_text(const std::string& text, const std::string& source = "--evidence");
   /// Adds weighted atoms and categorical groups (perception's hand-over) as probabilistic
   /// facts and annotated disjunctions of the program, before grounding.
   void add_weighted(const std::vector<logic::WeightedAtom>& atoms,
@@ -174,8 +180,9 @@ class ProbLog {
   std::string circuit_dot();
   /// The most probable explanation (MPE) of the evidence.
   MpeResult mpe();
-  /// The k most probable explanations of `query` (Prolog text, ground or not), each a
-  /// conjunction of probabilistic choices under which the query and the evidence hold.
+  /// The k most probable explanations of `query` (Prolog text, ground or not, read as one term
+  /// on its own: errors are located in "<query>"), each a conjunction of probabilistic choices
+  /// under which the query and the evidence hold. k = 0 is a ProbLogError.
   std::vector<Explanation> explain(const std::string& query, size_t k = 3);
   /// Changes the probability of a probabilistic atom (as text, e.g. "material(b17,stone)";
   /// for a head of an annotated disjunction, that head). The next evaluate() re-evaluates the
