@@ -49,6 +49,8 @@ case $name in
       printf ').\n'; } >"$tmp" ;;
   op_chain.pl)            # a :- b, b, ..., b. with 10,000 goals
     { printf 'a :- b'; repeat ', b' 9999; printf '.\nb.\n'; } >"$tmp" ;;
+  facts_500k.pl)          # f(0). ... f(499999).
+    seq 0 499999 | sed 's/.*/f(&)./' >"$tmp" ;;
   *) echo "gen_input.sh: unknown input $name" >&2; exit 2 ;;
 esac
 mv "$tmp" "$out"

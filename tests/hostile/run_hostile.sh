@@ -10,7 +10,8 @@ build=$(cd "$build" && pwd)
 
 line=$(grep -v '^#' "$src/cases.tsv" | awk -F'\t' -v n="$case_name" '$1 == n' | head -n 1)
 [ -n "$line" ] || { echo "error: no case '$case_name' in $src/cases.tsv" >&2; exit 2; }
-IFS=$'\t' read -r name argv want err_re out_re seconds <<<"$line"
+IFS=$'\t' read -r name argv want err_re out_re seconds max_rss <<<"$line"
+max_rss=${max_rss:--}
 
 # Generated inputs: make @BUILD@/<file> when missing or older than the generator.
 for f in $(grep -oE '@BUILD@/[A-Za-z0-9_.]+' <<<"$argv" | sed 's|@BUILD@/||' | sort -u); do
@@ -29,7 +30,10 @@ trap 'rm -rf "$work"' EXIT
 start=$(date +%s)
 rc=0
 # ulimit -f caps what a runaway CLI can write (SIGXFSZ then shows as a crash).
-( ulimit -f 65536; exec timeout -k 5 "$seconds" "$strata" "${args[@]}" ) \
+# With a max_rss field, GNU time reports the peak resident memory (KB) of the CLI.
+measure=()
+if [ "$max_rss" != - ] && [ -x /usr/bin/time ]; then measure=(/usr/bin/time -o "$work/rss" -f %M); fi
+( ulimit -f 65536; exec timeout -k 5 "$seconds" "${measure[@]}" "$strata" "${args[@]}" ) \
   >"$work/out" 2>"$work/err" </dev/null || rc=$?
 elapsed=$(( $(date +%s) - start ))
 
@@ -46,6 +50,10 @@ case $want in
   nonzero) { [ "$rc" -ge 1 ] && [ "$rc" -le 127 ]; } || fail+=("exit $rc, want nonzero") ;;
   *) [[ "|$want|" == *"|$rc|"* ]] || fail+=("exit $rc, want $want") ;;
 esac
+if [ ${#measure[@]} -gt 0 ] && [ -s "$work/rss" ]; then
+  rss_kb=$(tail -n 1 "$work/rss")
+  [ "$rss_kb" -le $(( max_rss * 1024 )) ] || fail+=("peak resident memory $(( rss_kb / 1024 )) MB > $max_rss MB")
+fi
 out_size=$(wc -c <"$work/out") err_size=$(wc -c <"$work/err")
 [ "$out_size" -le 10240 ] || fail+=("stdout is $out_size bytes (> 10 KiB)")
 [ "$err_size" -le 1048576 ] || fail+=("stderr is $err_size bytes (> 1 MiB)")
