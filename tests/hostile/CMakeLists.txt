@@ -11,3 +11,9 @@ foreach(entry ${hostile_names})
             ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/inputs ${name})
   set_tests_properties(hostile.${name} PROPERTIES LABELS hostile TIMEOUT 300)
 endforeach()
+# The output cases (full stdout, output over an input, locked --out, --retry-errors, symlink
+# loops, --max-pixels in batch, a damaged rules cache) need several commands each.
+add_test(NAME hostile.output
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/output_check.sh $<TARGET_FILE:strata>
+          ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/output-check)
+set_tests_properties(hostile.output PROPERTIES LABELS hostile TIMEOUT 300)
