@@ -139,6 +139,7 @@ struct ProbLog::Impl {
   std::ostringstream program;  // the rewritten Prolog program
   std::vector<std::string> defined;
   size_t next_clause = 0;
+  std::vector<std::pair<logic::Location, std::string>> clause_info;  ///< per probabilistic clause: where, its head
   logic::OpTable ops;
   bool grounded = false;
   GroundProgram gp;
@@ -203,6 +204,8 @@ struct ProbLog::Impl {
       return;
     }
     size_t k = next_clause++;
+    if (clause_info.size() <= k) clause_info.resize(k + 1);
+    clause_info[k] = {rc.loc, text(head, ops)};
     std::vector<std::string> vars;
     collect_vars(t, vars);
     std::string v = "v(" + std::to_string(k);
@@ -489,9 +492,18 @@ void ProbLog::Impl::run_grounding() {
           double sum = 0;
           for (size_t h = 0; h < ps.args.size(); ++h) {
             double p = ps.args[h].kind == Ast::Kind::Float ? ps.args[h].fval : double(ps.args[h].ival);
-            if (!(p >= 0 && p <= 1))
-              throw ProbLogError(name + ": error: probability " + logic::format_term(ps.args[h], ops) +
-                                 " outside [0,1] in " + grp);
+            if (!(p >= 0 && p <= 1)) {
+              // Located at the probabilistic clause, named by its head (not the internal v(K,...)).
+              const Ast& v = lit.args[2];
+              size_t k = v.args.empty() ? SIZE_MAX : size_t(v.args[0].ival);
+              std::string where = name + ": ", what = grp;
+              if (k < clause_info.size()) {
+                where = loc_prefix(clause_info[k].first);
+                what = clause_info[k].second;
+              }
+              throw ProbLogError(where + "error: probability " + logic::format_term(ps.args[h], ops) +
+                                 " is outside [0,1] in " + what);
+            }
             sum += p;
             ids.push_back(uint32_t(g.choices.size()));
             g.choices.push_back({grp, uint32_t(h), p});

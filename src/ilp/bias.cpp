@@ -442,8 +442,13 @@ class Interpreter {
       const AspStatement& st = origin("type/2");
       if (f.args[0].kind != AspTerm::Kind::Func) error(st, "type/2 needs a predicate name");
       std::vector<std::string> types = tuple_names(st, f.args[1], "the types of " + f.args[0].name);
-      for (PredSpec* s : find(f.args[0].name))
-        if (int(types.size()) == s->arity) s->types = types;
+      std::vector<PredSpec*> named = find(f.args[0].name);
+      bool matched = false;
+      for (PredSpec* s : named)
+        if (int(types.size()) == s->arity) s->types = types, matched = true;
+      if (!matched && named.size() == 1 && named[0] == &b.head)  // the head's arity mismatch, not a missing type/2
+        error(st, "type/2 gives " + f.args[0].name + " " + std::to_string(types.size()) + " types, but head_pred/2 gives it arity " +
+                      std::to_string(b.head.arity));
     }
     for (const AspTerm& f : facts_["direction/2"]) {
       const AspStatement& st = origin("direction/2");
@@ -455,8 +460,13 @@ class Interpreter {
         else if (n == "out") dirs.push_back(Direction::out);
         else error(st, "a direction is 'in' or 'out', not '" + n + "'");
       }
-      for (PredSpec* s : find(f.args[0].name))
-        if (int(dirs.size()) == s->arity) s->directions = dirs;
+      std::vector<PredSpec*> named = find(f.args[0].name);
+      bool matched = false;
+      for (PredSpec* s : named)
+        if (int(dirs.size()) == s->arity) s->directions = dirs, matched = true;
+      if (!matched && named.size() == 1 && named[0] == &b.head)
+        error(st, "direction/2 gives " + f.args[0].name + " " + std::to_string(dirs.size()) +
+                      " directions, but head_pred/2 gives it arity " + std::to_string(b.head.arity));
     }
     if (facts_.count("max_vars/1")) b.max_vars = int(int_setting("max_vars/1"));
     if (facts_.count("max_body/1")) b.max_body = int(int_setting("max_body/1"));

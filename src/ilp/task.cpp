@@ -81,7 +81,16 @@ Task read_task(const std::string& dir, const TaskReadOptions& opts) {
   t.background = read_file(bk_path);
   t.background_name = bk_path;
   t.bias = parse_bias(bias_text, bias_path, opts.bias);
+  size_t before = t.warnings.size();
   t.examples = parse_examples(exs_text, exs_path, t.bias.head, &t.warnings);
+  t.examples_skipped = t.warnings.size() - before;
+  if (opts.strict && t.examples_skipped > 0) {
+    std::string first = t.warnings[before];
+    const std::string warn = ": warning: syntax error, clause skipped (as SWI-Prolog does): ";
+    auto w = first.find(warn);
+    if (w != std::string::npos) first.replace(w, warn.size(), ": error: syntax error (--strict): ");
+    throw TaskError(first);
+  }
   return t;
 }
 

@@ -413,8 +413,8 @@ Outcome Tester::run(bool pos, uint32_t i) {
   } catch (const logic::LimitExceeded&) {
     if (!quick_) ++stats_.limit_hits;
     return Outcome::unknown;
-  } catch (const logic::PrologError&) {
-    ++stats_.errors;
+  } catch (const logic::PrologError& err) {
+    if (stats_.errors++ == 0) stats_.first_error = std::string(err.what()) + " (testing " + logic::format_term(x.goal, logic::OpTable()) + ")";
     return Outcome::unknown;
   } catch (const logic::HaltRequest&) {
     throw TaskError("the background knowledge called halt/0,1 while testing a hypothesis");

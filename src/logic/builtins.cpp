@@ -1337,6 +1337,13 @@ void Machine::init_builtins() {
     p->fn = d.fn;
     p->defined = true;
   }
+  // Builtins that SWI-Prolog has in libraries (lists, clpfd), not in the system: a user program
+  // that defines them replaces ours, as SWI lets it (see add_clause_term). The others are system
+  // predicates there too (checked with predicate_property(system:H, built_in) in SWI 9).
+  for (const Def& d : std::initializer_list<Def>{{"numlist", 3, nullptr}, {"sum_list", 2, nullptr}, {"sumlist", 2, nullptr},
+                                                 {"#=", 2, nullptr}, {"#\\=", 2, nullptr}, {"#<", 2, nullptr},
+                                                 {"#>", 2, nullptr}, {"#=<", 2, nullptr}, {"#>=", 2, nullptr}})
+    pred(d.name, d.arity)->library = true;
 }
 
 }  // namespace strata::logic

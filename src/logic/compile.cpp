@@ -363,6 +363,10 @@ void Machine::add_clause_term(Cell term, bool at_end, const Location* loc) {
       p->clauses = std::make_unique<std::vector<Clause*>>();
       invalidate_index(p);
       p->library = false;
+      if (p->kind == PredKind::Builtin) {  // a C++ library predicate (sum_list/2, ...)
+        p->kind = PredKind::User;
+        p->fn = nullptr;
+      }
     }
   }
   Clause* c = compile_clause(t, loc);
@@ -436,10 +440,14 @@ void Machine::consult(std::string_view text, const std::string& name) {
         std::vector<Cell> frame(nv, 0);
         add_clause_term(instantiate(tm, frame.data()), true, &rc->loc);
       } else {
+        Cell head = t;
+        if (tag_of(t) == TAG_STR && fun_of(*ptr_of(t)) == functor(A_NECK, 2)) head = deref(arg_of(t, 0));
+        if (tag_of(head) == TAG_REF)
+          throw ParseError(rc->loc, "the head of a clause is a variable", parser.line_text(rc->loc.line));
         add_clause_term(t, true, &rc->loc);
       }
     } catch (PlThrow& e) {
-      std::string msg = format(e.ball);
+      std::string msg = describe_error(e.ball);
       H = h0;
       throw ParseError(rc->loc, msg, parser.line_text(rc->loc.line));
     } catch (PrologError& e) {

@@ -66,6 +66,8 @@ std::string Machine::describe_error(Cell ball) {
   if (name == "domain_error" && arity == 2)
     return "Domain error: `" + arg(0) + "' expected, found `" + arg(1) + "'";
   if (name == "evaluation_error" && arity == 1) return "Arithmetic: evaluation error: " + arg(0);
+  if (name == "representation_error" && arity == 1 && arg(0) == "term_depth")
+    return "Cannot represent the term: it is nested more than 100000 deep (not cyclic)";
   if (name == "representation_error" && arity == 1) return "Cannot represent due to `" + arg(0) + "'";
   if (name == "permission_error" && arity == 3)
     return "No permission to " + arg(0) + " " + arg(1) + " `" + arg(2) + "'";
@@ -142,7 +144,7 @@ Ast Engine::Query::goal() const {
   try {
     return m.to_ast(m.query_goal);
   } catch (PlThrow& t) {
-    throw PrologError(Ast::atom("cyclic_term"), m.describe_error(t.ball));
+    throw PrologError(Ast::atom("representation_error"), m.describe_error(t.ball));
   }
 }
 
@@ -151,7 +153,7 @@ std::string Engine::Query::goal_text() const {
   try {
     return m.format(m.query_goal, true);
   } catch (PlThrow& t) {
-    throw PrologError(Ast::atom("cyclic_term"), m.describe_error(t.ball));
+    throw PrologError(Ast::atom("representation_error"), m.describe_error(t.ball));
   }
 }
 
@@ -162,7 +164,7 @@ Ast Engine::Query::binding(const std::string& var_name) const {
     try {
       return m.to_ast(c);
     } catch (PlThrow& t) {
-      throw PrologError(Ast::atom("cyclic_term"), m.describe_error(t.ball));
+      throw PrologError(Ast::atom("representation_error"), m.describe_error(t.ball));
     }
   }
   throw std::out_of_range("strata: no variable " + var_name + " in the query");

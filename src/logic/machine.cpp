@@ -599,6 +599,10 @@ struct ToAst {
   }
 
   [[noreturn]] void cyclic() { m.representation_error("cyclic_term"); }
+  // An acyclic term nested deeper than kMaxAstDepth (the path set finds real cycles): too deep
+  // to convert with bounded stack, which is a different error from a cycle.
+  static constexpr int kMaxAstDepth = 100000;
+  [[noreturn]] void too_deep() { m.representation_error("term_depth"); }
 
   Ast conv(Cell c) {
     c = deref(c);
@@ -608,7 +612,7 @@ struct ToAst {
       case TAG_INT: return Ast::integer(int_of(c));
       case TAG_FLT: return Ast::real(flt_of(c));
       case TAG_LST: {
-        if (++depth > 100000) cyclic();
+        if (++depth > kMaxAstDepth) too_deep();
         std::vector<Ast> items;
         std::vector<Cell*> added;
         while (tag_of(c) == TAG_LST) {
@@ -626,7 +630,7 @@ struct ToAst {
       }
       case TAG_STR: {
         Cell* p = ptr_of(c);
-        if (++depth > 100000) cyclic();
+        if (++depth > kMaxAstDepth) too_deep();
         if (!path.insert(p).second) cyclic();
         const Functor& f = m.functor_info(fun_of(p[0]));
         std::vector<Ast> args;

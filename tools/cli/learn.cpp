@@ -87,8 +87,8 @@ void print_stats(const ilp::LearnResult& r) {
 }  // namespace
 
 int cmd_learn(const std::vector<std::string>& argv) {
-  Args a(argv, {"noisy", "json", "stats", "quiet", "ignore-unsupported"});
-  a.check_known({"noisy", "json", "stats", "quiet", "ignore-unsupported", "timeout", "max-tested", "max-steps",
+  Args a(argv, {"noisy", "json", "stats", "quiet", "ignore-unsupported", "strict"});
+  a.check_known({"noisy", "json", "stats", "quiet", "ignore-unsupported", "strict", "timeout", "max-tested", "max-steps",
                  "max-depth", "max-body", "max-vars", "max-memory"});
   if (a.positional().size() != 1) throw UsageError("expected one task directory");
   ilp::LearnOptions lo;
@@ -102,6 +102,7 @@ int cmd_learn(const std::vector<std::string>& argv) {
   bool quiet = a.has("quiet");
   ilp::TaskReadOptions ro;
   ro.bias.ignore_unsupported = a.has("ignore-unsupported");
+  ro.strict = a.has("strict");
   ilp::Task task;
   ilp::LearnResult r;
   try {
@@ -134,6 +135,14 @@ int cmd_learn(const std::vector<std::string>& argv) {
     for (const std::string& c : r.program) std::cout << c << "\n";
   }
   std::cout.flush();
+  // Example tests that raised errors (a type error in bk.pl, ...) count as not covered: said, so
+  // that "no program" is not taken for the bias's fault (a wrong hypothesis may raise one too).
+  if (task.examples_skipped > 0)
+    std::fprintf(stderr, "strata learn: warning: %zu clause(s) of exs.pl skipped for syntax errors (see above; --strict "
+                 "makes them an error)\n", task.examples_skipped);
+  if (r.stats.errors > 0)
+    std::fprintf(stderr, "strata learn: warning: %llu example test(s) raised an error (counted as not covered), the first: %s\n",
+                 (unsigned long long)r.stats.errors, r.stats.first_error.c_str());
   if (!quiet) {
     if (!r.found)
       std::fprintf(stderr, "strata learn: %s\n",

@@ -83,19 +83,20 @@ std::string default_data_dir() {
 static const Command kCommands[] = {
     {"prove", "prove [--max-depth N] [--max-steps N] [--timeout S] [--max-memory MB] [--max-answers N] FILE.pl GOAL",
      "print every answer of GOAL against FILE.pl, as SWI-Prolog's print/1 writes it", cmd_prove},
-    {"check", "check FILE.pl...", "parse the files and report their errors", cmd_check},
+    {"check", "check [--max-depth N] [--max-steps N] [--timeout S] [--max-memory MB] FILE.pl...", "parse the files and report their errors", cmd_check},
 #ifdef STRATA_HAVE_prob
     {"prob", "prob [--emit ground|circuit.dot] [--evidence 'ATOM[=true|false];...'] [--timeout S] "
-             "[--log] [--approx exact|sample|bounds] [--samples N] [--seed S] [--depth D] FILE.pl",
+             "[--max-steps N] [--max-depth N] [--max-memory MB] [--log] [--approx exact|sample|bounds] [--samples N] [--seed S] "
+             "[--depth D] FILE.pl",
      "ProbLog inference: the probability of every query, given the evidence (exact by default; "
      "sampling with 95% intervals or anytime bounds on request)", cmd_prob},
-    {"mpe", "mpe [--timeout S] FILE.pl", "the most probable world given the evidence, and its probability", cmd_mpe},
-    {"explain", "explain [--k N] [--timeout S] FILE.pl QUERY",
+    {"mpe", "mpe [--timeout S] [--max-steps N] [--max-depth N] [--max-memory MB] FILE.pl", "the most probable world given the evidence, and its probability", cmd_mpe},
+    {"explain", "explain [--k N] [--timeout S] [--max-steps N] [--max-depth N] [--max-memory MB] FILE.pl QUERY",
      "the N most probable explanations of QUERY (conjunctions of choices), with probabilities", cmd_explain},
 #endif
 #ifdef STRATA_HAVE_ilp
     {"learn", "learn [--noisy] [--json] [--stats] [--quiet] [--timeout S] [--max-tested N] [--max-steps N] "
-              "[--max-depth N] [--max-body N] [--max-vars N] [--max-memory MB] [--ignore-unsupported] DIR",
+              "[--max-depth N] [--max-body N] [--max-vars N] [--max-memory MB] [--ignore-unsupported] [--strict] DIR",
      "learn a program from a Popper task directory (bk.pl, exs.pl, bias.pl)", cmd_learn},
 #endif
 #if STRATA_PERCEPTION
@@ -125,12 +126,14 @@ static const Command kCommands[] = {
 #ifdef STRATA_HAVE_plan
     {"plan", "plan --rules H.pl --atoms ATOMS.pl|IMAGE [--heights 2,3,4] [--k N] [--min-prob P] [--json] [--stages] "
              "[--bk FILE|none] [--objective FILE|none] [--calibration C.json] [--timeout S] [--max-expansions N] "
-             "[--max-candidates N] [--max-steps N] [--lineage-steps N] [--explain N] [--grounding auto|lineage|problog]",
+             "[--max-candidates N] [--max-steps N] [--lineage-steps N] [--explain N] [--grounding auto|lineage|problog] "
+             "[--max-pixels N]",
      "the most probable plan whose towers satisfy the objective, its pick/place actions and why", cmd_plan},
 #if STRATA_PERCEPTION
     {"batch", "batch DIR [--rules H.pl] --out results.jsonl [--calibration C.json] [-j N] [--resume] [--strict] "
               "[--shard I/N] [--heights 2,3,4] [--k N] [--min-prob P] [--timeout S] [--max-candidates N] "
-              "[--max-expansions N] [--max-steps N] [--lineage-steps N] [--grounding auto|lineage|problog] [--quiet]",
+              "[--max-expansions N] [--max-steps N] [--lineage-steps N] [--grounding auto|lineage|problog] [--quiet] "
+              "[--retry-errors] [--max-pixels N]",
      "every image of DIR (recursively) through perception and the planner, one JSON line each, in path order", STRATA_PCMD(cmd_batch)},
 #endif
 #endif

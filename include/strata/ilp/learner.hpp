@@ -54,6 +54,7 @@ struct Task {
   std::vector<Example> examples;
   Bias bias;
   std::vector<std::string> warnings;           ///< diagnostics from reading the task (skipped clauses)
+  size_t examples_skipped = 0;                 ///< clauses of exs.pl skipped for a syntax error
 };
 
 /// A task or its files are unusable (missing file, malformed example, undefined predicate...).
@@ -64,6 +65,9 @@ class TaskError : public std::runtime_error {
 
 struct TaskReadOptions {
   BiasReadOptions bias;
+  /// A syntax error in exs.pl is a TaskError (its diagnostic, as an error) instead of a skipped
+  /// clause counted in Task::examples_skipped.
+  bool strict = false;
 };
 
 /// Reads a Popper task directory: DIR/bk.pl, DIR/exs.pl and DIR/bias.pl. Syntax errors in
@@ -108,6 +112,7 @@ struct LearnStats {
   uint64_t example_tests = 0;  ///< example queries run
   uint64_t limit_hits = 0;     ///< example tests cut off by max_steps / max_depth
   uint64_t errors = 0;         ///< example tests that raised a Prolog error (counted as not covered)
+  std::string first_error;     ///< the first of those errors (its message and the example), if any
   uint64_t pruned_spec = 0;    ///< clauses not tested: a generalisation needs no specialising
   uint64_t pruned_subsumed = 0;  ///< clauses whose specialisations a smaller consistent clause dominates
   uint64_t constraints = 0;    ///< pruning facts recorded (closed clauses, failed programs)
