@@ -93,7 +93,7 @@ c = zlib.compressobj(9); row = b'\0' * (1 + w); body = b''.join(c.compress(row) 
 open(sys.argv[1], 'wb').write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', struct.pack('>IIBBBBB', w, h, 8, 0, 0, 0, 0)) + chunk(b'IDAT', body) + chunk(b'IEND', b''))
 PY
   measure=()
-  [ -x /usr/bin/time ] && measure=(/usr/bin/time -o "$work/rss" -f %M)
+  [ -x /usr/bin/time ] && [ -z "${STRATA_SANITIZE:-}" ] && measure=(/usr/bin/time -o "$work/rss" -f %M)
   expect_exit 0 batch_huge "${measure[@]}" "$strata" batch "$imgs" --rules "$rules" --out "$out" -j 1 --quiet
   grep -q '"image":"[^"]*huge.png","error":"[^"]*over --max-pixels' "$out" || fail "batch_huge: no --max-pixels error line"
   if [ -s "$work/rss" ] && [ "$(tail -n 1 "$work/rss")" -gt 400000 ]; then fail "batch_huge: peak RSS $(tail -n 1 "$work/rss") KB"; fi

@@ -12,6 +12,8 @@ line=$(grep -v '^#' "$src/cases.tsv" | awk -F'\t' -v n="$case_name" '$1 == n' | 
 [ -n "$line" ] || { echo "error: no case '$case_name' in $src/cases.tsv" >&2; exit 2; }
 IFS=$'\t' read -r name argv want err_re out_re seconds max_rss <<<"$line"
 max_rss=${max_rss:--}
+# Under sanitizers (tools/run test --sanitize): no peak-memory check, and three times the time.
+if [ -n "${STRATA_SANITIZE:-}" ]; then max_rss=-; seconds=$(( seconds * 3 )); fi
 
 # Generated inputs: make @BUILD@/<file> when missing or older than the generator.
 for f in $(grep -oE '@BUILD@/[A-Za-z0-9_.]+' <<<"$argv" | sed 's|@BUILD@/||' | sort -u); do
