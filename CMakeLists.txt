@@ -19,6 +19,11 @@ if(STRATA_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
   set(STRATA_BUILD_BENCH OFF CACHE BOOL "" FORCE)
 endif()
+if(STRATA_BUILD_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  # The libraries the fuzz targets call are instrumented too (coverage and sanitizers).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -12,6 +13,10 @@ namespace strata::cli {
 inline constexpr uint64_t kDefaultMaxPixels = 40'000'000;
 /// Image files are not read beyond this size.
 inline constexpr uint64_t kMaxImageFileBytes = uint64_t(512) << 20;
+
+/// The dimensions in an image file's header (PNG, JPEG, BMP, PGM/PPM), without decoding; false
+/// when `bytes` (the file's start) holds no header it knows.
+bool header_dims(const std::vector<uint8_t>& bytes, uint64_t& w, uint64_t& h);
 
 /// Reads and decodes an image file (PNG, JPEG, BMP, PGM/PPM), refusing it from its header --
 /// before decoding, so a small file claiming 20000x20000 pixels costs nothing -- when it has more

@@ -1,0 +1,37 @@
+// json_fuzz.cpp — libFuzzer target: the JSON files a user gives perception. The first byte picks
+// the reader (calibration, catalogue, world, camera); the rest is the file's text (written to a
+// temporary file for the readers that take a path). Only PerceptionError (and the JSON library's
+// own exceptions, which the readers must turn into it -- so none here) may escape.
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
+#include "strata/perception/calibrate.hpp"
+#include "strata/perception/world.hpp"
+
+using namespace strata;
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  const std::string text(reinterpret_cast<const char*>(data) + 1, size - 1);
+  static const std::string path = "/tmp/strata_json_fuzz." + std::to_string(::getpid()) + ".json";
+  try {
+    switch (data[0] % 4) {
+      case 0: (void)perception::Calibration::from_json(text, "calibration.json"); break;
+      default: {
+        std::FILE* f = std::fopen(path.c_str(), "wb");
+        if (!f) return 0;
+        std::fwrite(text.data(), 1, text.size(), f);
+        std::fclose(f);
+        if (data[0] % 4 == 1) (void)perception::Catalogue::load(path);
+        else if (data[0] % 4 == 2) (void)perception::World::load(path);
+        else (void)perception::load_camera(path);
+      }
+    }
+  } catch (const perception::PerceptionError&) {
+  }
+  return 0;
+}
