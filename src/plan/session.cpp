@@ -22,6 +22,16 @@
 
 namespace strata::plan {
 
+namespace {
+// The option a logic::LimitExceeded corresponds to.
+std::string limit_name(const logic::LimitExceeded& e) {
+  if (e.limit() == "time") return "timeout";
+  if (e.limit() == "memory") return "max_memory";
+  if (e.limit() == "depth") return "max_depth";
+  return "max_steps";
+}
+}  // namespace
+
 using prob::Bdd;
 using prob::BddManager;
 using prob::GroundProgram;
@@ -528,6 +538,15 @@ struct Session::Impl {
     }
     engine->prove("abolish_all_tables");  // memoised lineages of the previous frame
     frame_mark = engine->push_layer();
+    plan_limits(engine->options().limits);
+  }
+
+  // The plan's deadline (timeout_s from now) and memory ceiling, for every engine query of it.
+  void plan_limits(logic::Limits& l) const {
+    l.deadline = {};
+    if (opts.timeout_s > 0 && opts.timeout_s < logic::kNoTimeLimit)
+      l.deadline = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(opts.timeout_s * 1e6));
+    l.max_resident_bytes = opts.max_memory_mb > 0 ? logic::resident_ceiling(size_t(opts.max_memory_mb) << 20) : 0;
   }
 
   void load_engine() {
@@ -536,6 +555,8 @@ struct Session::Impl {
     logic::EngineOptions eo;
     eo.limits.max_steps = opts.max_steps;
     eo.limits.max_depth = 200'000;
+    if (opts.max_memory_mb > 0)
+      eo.limits.max_memory_bytes = std::min(eo.limits.max_memory_bytes, size_t(opts.max_memory_mb) << 20);
     eo.unknown_fails = true;
     engine = std::make_unique<logic::Engine>(eo);
     try {
@@ -692,7 +713,7 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
       }
     }
    } catch (const logic::LimitExceeded& e) {
-    throw PlanError("limit max_steps hit while generating candidate towers: " + std::string(e.what()));
+    throw PlanError("limit " + limit_name(e) + " hit while generating candidate towers: " + std::string(e.what()));
    } catch (const logic::PrologError& e) {
     throw PlanError(std::string("candidate generation: ") + e.what());
    }
@@ -707,7 +728,7 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
       s.levels.push_back(logic::format_term(q.binding("Next"), default_ops()));
     }
   } catch (const logic::LimitExceeded& e) {
-    throw PlanError("limit max_steps hit while finding the levels: " + std::string(e.what()));
+    throw PlanError("limit " + limit_name(e) + " hit while finding the levels: " + std::string(e.what()));
   } catch (const logic::PrologError& e) {
     throw PlanError(std::string("levels: ") + e.what());
   }
@@ -922,6 +943,9 @@ void Session::Impl::ground_lineage(Structure& s, const std::vector<logic::Weight
         each(q, proof_of(q));
       }
     } catch (const logic::LimitExceeded& e) {
+      // Only the step bound sends a plan to the ProbLog grounder; past the plan's deadline or its
+      // memory, the grounder would be stopped too.
+      if (e.limit() != "steps") throw PlanError("limit " + limit_name(e) + " hit while grounding: " + e.what());
       throw Unsupported(std::string("a limit of the lineage interpreter was hit (") + e.what() + ")");
     } catch (const logic::PrologError& e) {
       throw Unsupported(std::string("the lineage interpreter stopped: ") + e.what());
@@ -1047,6 +1071,8 @@ void Session::Impl::ground_problog(Structure& s, const std::vector<logic::Weight
   for (const auto& q : opts.stage_queries) extra << "query(" << q << ").\n";
   prob::ProbLogOptions po;
   po.limits.max_steps = opts.max_steps;
+  po.limits.deadline = engine->options().limits.deadline;  // the plan's
+  po.limits.max_resident_bytes = engine->options().limits.max_resident_bytes;
   try {
     prob::ProbLog pl = prob::ProbLog::from_string(program + extra.str(), name, po);
     pl.add_weighted(atoms, groups);
@@ -1054,7 +1080,7 @@ void Session::Impl::ground_problog(Structure& s, const std::vector<logic::Weight
   } catch (const prob::ProbLogError& e) {
     throw PlanError(e.what());
   } catch (const logic::LimitExceeded& e) {
-    throw PlanError("limit max_steps hit while grounding: " + std::string(e.what()));
+    throw PlanError("limit " + limit_name(e) + " hit while grounding: " + std::string(e.what()));
   }
   s.ground_ms = ms_since(t0);
 
@@ -1449,6 +1475,7 @@ Result Session::plan(const std::vector<logic::WeightedAtom>& atoms, const std::v
   auto t0 = Clock::now();
   const double c0 = thread_cpu_ms();
   Impl& m = *impl_;
+  if (m.engine) m.plan_limits(m.engine->options().limits);  // this plan's deadline and memory, not a past one's
   Result res;
   std::string sig = Impl::frame_signature(atoms, groups);
   std::string osig = m.options_key();

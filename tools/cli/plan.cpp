@@ -56,6 +56,7 @@ plan::PlanOptions plan_options(const Args& a, size_t default_k) {
   o.max_expansions = a.get_u64("max-expansions", o.max_expansions);
   o.max_candidates = a.get_u64("max-candidates", o.max_candidates);
   o.max_steps = a.get_u64("max-steps", o.max_steps);
+  o.max_memory_mb = a.get_u64("max-memory", o.max_memory_mb);
   o.lineage_steps = a.get_u64("lineage-steps", o.lineage_steps);
   o.grounding = a.get_or("grounding", "auto");
   if (o.grounding != "auto" && o.grounding != "lineage" && o.grounding != "problog")
@@ -137,7 +138,7 @@ int cmd_plan(const std::vector<std::string>& argv) {
   Args a(argv, {"json", "stages"});
   a.check_known({"rules", "atoms", "bk", "objective", "heights", "k", "min-prob", "json", "stages", "timeout",
                  "max-expansions", "max-candidates", "max-steps", "lineage-steps", "data", "calibration", "explain",
-                 "grounding", "max-pixels"});
+                 "grounding", "max-pixels", "max-memory"});
   if (!a.positional().empty()) throw UsageError("unexpected argument " + a.positional()[0]);
   if (!a.has("rules")) throw UsageError("--rules H.pl is required");
   if (!a.has("atoms")) throw UsageError("--atoms ATOMS.pl|IMAGE is required");
@@ -337,7 +338,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   Args a(argv, {"resume", "strict", "quiet", "retry-errors"});
   a.check_known({"rules", "bk", "objective", "calibration", "out", "j", "resume", "strict", "shard", "heights", "k",
                  "min-prob", "data", "quiet", "timeout", "max-candidates", "max-expansions", "max-steps", "lineage-steps",
-                 "grounding", "max-pixels", "retry-errors"});
+                 "grounding", "max-pixels", "retry-errors", "max-memory"});
   if (a.has("retry-errors") && !a.has("resume")) throw UsageError("--retry-errors goes with --resume");
   const uint64_t max_pixels = a.get_u64("max-pixels", kDefaultMaxPixels);
   if (a.positional().size() != 1) throw UsageError("expected one DIR");
