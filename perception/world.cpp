@@ -9,16 +9,23 @@
 
 #include <nlohmann/json.hpp>
 
+#include "strata/logic/engine.hpp"
+#include "strata/logic/io.hpp"
+
 namespace strata::perception {
 
 using nlohmann::json;
 
 namespace {
 json read_json(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw PerceptionError(path, "cannot open file");
+  std::string text;
   try {
-    return json::parse(in);
+    text = logic::read_file(path, size_t(64) << 20);  // capped: a JSON file of ours is a few KB
+  } catch (const logic::IoError& e) {
+    throw PerceptionError(path, std::string("cannot read: ") + e.what());
+  }
+  try {
+    return json::parse(text);
   } catch (const json::exception& e) {
     throw PerceptionError(path, std::string("malformed JSON: ") + e.what());
   }

@@ -1,6 +1,9 @@
 // Engine tests: string in, string out, through the public API.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "strata/logic/engine.hpp"
@@ -315,4 +318,63 @@ TEST(Engine, GroundTermsAreHashConsed) {
   e.consult_string("p([1,2,3], f(a)).\nq(f(a)).\nr(X) :- X = [1,2,3].\n", "t.pl");
   EXPECT_EQ(e.stats().ground_terms - before, 2u);  // [1,2,3] and f(a), once each
   EXPECT_EQ(e.answers("p(L, T), q(T), r(L)").size(), 1u);
+}
+
+// Issue #14: limits hold while a proof only backtracks, and builtins' allocations count.
+namespace {
+std::string limit_hit(const std::string& program, const std::string& goal, EngineOptions o) {
+  Engine e(o);
+  e.consult_string(program, "test.pl");
+  try {
+    e.answers(goal);
+  } catch (const LimitExceeded& l) {
+    return l.limit();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Limits, StepsCountRedos) {
+  EngineOptions o;
+  o.limits.max_steps = 1000;
+  EXPECT_EQ(limit_hit("", "between(1, 1000000000000, _), fail", o), "steps");
+  EXPECT_EQ(limit_hit("f(1). f(2). f(3).\n", "f(_), f(_), f(_), f(_), f(_), f(_), f(_), fail", o), "steps");
+}
+
+TEST(Limits, DeadlineHoldsWhileBacktracking) {
+  EngineOptions o;
+  o.limits.deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
+  auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(limit_hit("", "between(1, 1000000000000, _), fail", o), "time");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.3);
+  // The same deadline holds for a later query of the engine: it is absolute.
+  EXPECT_EQ(limit_hit("", "repeat, fail", o), "time");
+}
+
+TEST(Limits, InfiniteOrNanSecondsAreNoLimit) {
+  for (double s : {std::numeric_limits<double>::infinity(), std::nan(""), 1e300}) {
+    EngineOptions o;
+    o.limits.max_seconds = s;
+    EXPECT_EQ(joined(prove("p(1).", "p(X)", o)), "p(1)\n");
+  }
+}
+
+TEST(Limits, ResidentMemoryCountsBuiltinCopies) {
+  EngineOptions o;
+  o.limits.max_resident_bytes = resident_ceiling(size_t(40) << 20);
+  // findall/3 copies its answers outside the term heap; assertz/1 stores clauses outside it.
+  EXPECT_EQ(limit_hit("", "findall(X-[X], between(1, 100000000, X), _)", o), "memory");
+  EngineOptions o2;
+  o2.limits.max_resident_bytes = resident_ceiling(size_t(40) << 20);
+  EXPECT_EQ(limit_hit("", "between(1, 100000000, X), assertz(g(X, [X, X])), fail", o2), "memory");
+  // length/2 is refused before it allocates its list.
+  EngineOptions o3;
+  o3.limits.max_memory_bytes = size_t(16) << 20;
+  EXPECT_EQ(limit_hit("", "length(_, 100000000)", o3), "memory");
+}
+
+TEST(Limits, HugeHeapIsClampedNotBadAlloc) {
+  EngineOptions o;
+  o.limits.max_memory_bytes = size_t(1) << 50;
+  EXPECT_EQ(joined(prove("p(1).", "p(X)", o)), "p(1)\n");
 }
