@@ -98,6 +98,7 @@ int cmd_learn(const std::vector<std::string>& argv) {
   lo.max_steps = a.get_u64("max-steps", lo.max_steps);
   lo.max_depth = a.get_u64("max-depth", lo.max_depth);
   lo.max_memory_mb = a.get_u64("max-memory", lo.max_memory_mb);
+  if (lo.max_memory_mb > (uint64_t(1) << 40)) throw UsageError("--max-memory is above 2^40 MB");
   if (lo.max_steps == 0 || lo.max_depth == 0) throw UsageError("--max-steps and --max-depth must be at least 1");
   bool quiet = a.has("quiet");
   ilp::TaskReadOptions ro;

@@ -57,6 +57,7 @@ plan::PlanOptions plan_options(const Args& a, size_t default_k) {
   o.max_candidates = a.get_u64("max-candidates", o.max_candidates);
   o.max_steps = a.get_u64("max-steps", o.max_steps);
   o.max_memory_mb = a.get_u64("max-memory", o.max_memory_mb);
+  if (o.max_memory_mb > (uint64_t(1) << 40)) throw UsageError("--max-memory is above 2^40 MB");
   o.lineage_steps = a.get_u64("lineage-steps", o.lineage_steps);
   o.grounding = a.get_or("grounding", "auto");
   if (o.grounding != "auto" && o.grounding != "lineage" && o.grounding != "problog")
