@@ -32,6 +32,12 @@ rc=0
 "$strata" learn "$src/../../datasets/examples/learn-above" >/dev/full 2>"$work/full.err" || rc=$?
 [ "$rc" -eq 2 ] && ok "stdout full: learn" || fail "stdout full: learn exited $rc"
 
+# A file written whole on a full device: an error, not a silent 0-byte file (train --out).
+rc=0
+"$strata" train --out /dev/full >/dev/null 2>"$work/train.err" || rc=$?
+if [ "$rc" -eq 2 ] && grep -q "/dev/full: cannot write" "$work/train.err"; then ok "train --out /dev/full"
+else fail "train --out /dev/full exited $rc"; cat "$work/train.err"; fi
+
 # Images: three rendered scenes.
 imgs=$work/imgs
 "$strata" render --scene workspace --count 3 --out "$imgs" 2>/dev/null || { fail "render"; exit 1; }

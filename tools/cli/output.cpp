@@ -59,6 +59,19 @@ void refuse_output_over_input(const std::string& out, const std::vector<std::str
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   static std::atomic<unsigned> counter{0};
+  struct stat st;
+  if (::stat(path_.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    // A device or a pipe (/dev/stdout, a FIFO): written in place, every write still checked.
+    direct_ = true;
+    tmp_ = path_;
+    f_ = std::fopen(path_.c_str(), "wb");
+    if (!f_) throw std::runtime_error(err(path_, "cannot write", errno));
+    return;
+  }
+  // Through a symbolic link, the file it names is replaced (the link stays).
+  std::error_code ec;
+  fs::path real = fs::canonical(path_, ec);
+  if (!ec) path_ = real.string();
   tmp_ = path_ + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
   f_ = std::fopen(tmp_.c_str(), "wbx");
   if (!f_) throw std::runtime_error(err(tmp_, "cannot create", errno));
@@ -66,7 +79,7 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
 
 AtomicFile::~AtomicFile() {
   if (f_) std::fclose(f_);
-  if (!committed_) ::unlink(tmp_.c_str());
+  if (!committed_ && !direct_) ::unlink(tmp_.c_str());
 }
 
 void AtomicFile::write(std::string_view bytes) {
@@ -77,11 +90,15 @@ void AtomicFile::write(std::string_view bytes) {
 void AtomicFile::commit() {
   if (!f_) throw std::runtime_error(path_ + ": committed twice");
   errno = 0;
-  bool ok = std::fflush(f_) == 0 && !std::ferror(f_) && ::fsync(fileno(f_)) == 0;
+  bool ok = std::fflush(f_) == 0 && !std::ferror(f_) && (direct_ || ::fsync(fileno(f_)) == 0);
   int e = errno ? errno : EIO;
   bool closed = std::fclose(f_) == 0;
   f_ = nullptr;
   if (!ok || !closed) throw std::runtime_error(err(path_, "cannot write", ok ? errno : e));
+  if (direct_) {
+    committed_ = true;
+    return;
+  }
   if (::rename(tmp_.c_str(), path_.c_str()) != 0) throw std::runtime_error(err(path_, "cannot replace", errno));
   committed_ = true;
 }

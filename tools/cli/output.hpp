@@ -42,6 +42,7 @@ class AtomicFile {
   std::string path_, tmp_;
   std::FILE* f_ = nullptr;
   bool committed_ = false;
+  bool direct_ = false;  ///< the path is a device or a pipe: written in place
 };
 
 /// Writes `text` to `path` atomically (AtomicFile).
