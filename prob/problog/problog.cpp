@@ -585,9 +585,15 @@ ProbLog::Impl::Compiled ProbLog::Impl::compile_unchecked(bool one_hot, bool simp
   bo.node_limit = opts.bdd_node_limit;
   c.mgr = std::make_unique<BddManager>(0, bo);
   BddManager& mgr = *c.mgr;
-  if (opts.limits.max_seconds > 0)  // compilation gets the same time budget as grounding
-    mgr.set_deadline(std::chrono::steady_clock::now() +
-                     std::chrono::microseconds(int64_t(opts.limits.max_seconds * 1e6)));
+  {
+    // Compilation gets the same time budget as grounding, and never runs past Limits::deadline
+    // (a command's overall timeout).
+    auto d = std::chrono::steady_clock::time_point::max();
+    if (opts.limits.max_seconds > 0 && opts.limits.max_seconds < logic::kNoTimeLimit)
+      d = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(opts.limits.max_seconds * 1e6));
+    if (opts.limits.deadline != std::chrono::steady_clock::time_point{} && opts.limits.deadline < d) d = opts.limits.deadline;
+    if (d != std::chrono::steady_clock::time_point::max()) mgr.set_deadline(d);
+  }
   detail::ChoiceEncoding enc = detail::encode_choices(g, mgr, one_hot, simplify);
   c.constraint = enc.constraint;
   c.eliminated = enc.eliminated;

@@ -419,9 +419,9 @@ void Machine::consult(std::string_view text, const std::string& name) {
   Cell* h0 = H;
   while (auto rc = parser.next()) {
     std::unordered_map<std::string, Cell> vars;
-    Cell t = from_ast(rc->term, vars);
-    t = deref(t);
     try {
+      // (inside the try: an integer beyond the 61-bit range is an evaluation error here)
+      Cell t = deref(from_ast(rc->term, vars));
       if (tag_of(t) == TAG_STR && fun_of(*ptr_of(t)) == functor(A_NECK, 1)) {
         run_directive(arg_of(t, 0), rc->loc);
       } else if (tag_of(t) == TAG_STR && fun_of(*ptr_of(t)) == functor("?-", 1)) {

@@ -231,7 +231,16 @@ Engine::Query Engine::query(std::string_view goal_text) {
 Engine::Query Engine::query(const Ast& goal, std::vector<std::string> var_names) {
   if (m_->query_open || m_->in_query()) throw std::logic_error("strata: a query is already open on this engine");
   std::unordered_map<std::string, Cell> vars;
-  Cell g = m_->from_ast(goal, vars);
+  Cell* h0 = m_->H;
+  Cell g;
+  try {
+    g = m_->from_ast(goal, vars);  // an integer beyond the 61-bit range is an evaluation error
+  } catch (PlThrow& t) {
+    Ast ball = m_->to_ast_safe(t.ball);
+    std::string msg = m_->describe_error(t.ball);
+    m_->H = h0;
+    throw PrologError(std::move(ball), msg);
+  }
   m_->query_vars.clear();
   for (auto& n : var_names) {
     auto it = vars.find(n);

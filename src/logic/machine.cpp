@@ -90,7 +90,25 @@ void Machine::heap_base_init() {
   HB = heap_base;
 }
 
-Machine::~Machine() = default;
+// Clauses are held by raw pointers in their predicates' lists (the graveyard owns retracted
+// ones, which may still be listed): every other clause is freed here, once.
+Machine::~Machine() {
+  std::unordered_set<Clause*> owned, live;
+  for (const auto& g : graveyard) owned.insert(g.get());
+  auto collect = [&](const std::vector<Clause*>& list) {
+    for (Clause* c : list)
+      if (c && !owned.count(c)) live.insert(c);
+  };
+  for (const auto& p : preds_)
+    if (p && p->clauses) collect(*p->clauses);
+  for (const auto& l : old_lists)
+    if (l) collect(*l);
+  // An open layer's clauses: in their lists, or, retracted and purged, only here (purge_dead
+  // leaves them to pop_layer).
+  for (Clause* c : layer_clauses)
+    if (c && !owned.count(c)) live.insert(c);
+  for (Clause* c : live) delete c;
+}
 
 uint32_t Machine::functor(uint32_t name, uint32_t arity) {
   uint64_t key = (uint64_t(name) << 32) | arity;
