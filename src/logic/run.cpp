@@ -383,7 +383,7 @@ bool Machine::meta_call(Cell goal, const Cell* extra, uint32_t nextra, Env* ce, 
     add_compiled(c, true);
     meta_cache_.emplace(key, aux);
   }
-  std::memcpy(A, params.data(), params.size() * sizeof(Cell));
+  if (!params.empty()) std::memcpy(A, params.data(), params.size() * sizeof(Cell));  // (never from null)
   return call_user(aux, uint32_t(params.size()), ce, cp, depth, B);
 }
 
@@ -570,7 +570,7 @@ bool Machine::backtrack() {
     HB = c.h;
     switch (c.kind) {
       case ChoiceKind::Clauses:
-        std::memcpy(A, c.args, c.arity * sizeof(Cell));
+        if (c.arity) std::memcpy(A, c.args, c.arity * sizeof(Cell));
         if (try_clauses(&c, c.pred, c.list, c.next, c.end, c.gen, c.ce, c.cp, c.cut_b, c.depth, uint64_t(c.i1)))
           return true;
         continue;
@@ -610,7 +610,7 @@ bool Machine::backtrack() {
         continue;
       }
       case ChoiceKind::TableAnswers: {
-        std::memcpy(A, c.args, c.arity * sizeof(Cell));
+        if (c.arity) std::memcpy(A, c.args, c.arity * sizeof(Cell));
         Table* t = c.table;
         size_t idx = size_t(c.i1);
         Env* ce = c.ce;

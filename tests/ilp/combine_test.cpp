@@ -59,7 +59,7 @@ double mdl_of(const Instance& in, uint32_t mask) {
   Bits p(uint32_t(in.pw.size())), n(uint32_t(in.nw.size()));
   double size = 0;
   for (size_t k = 0; k < in.items.size(); ++k)
-    if (mask >> k & 1) {
+    if (k < 32 && (mask >> k & 1)) {  // (a shift by 32 or more is undefined)
       p |= in.items[k].pos;
       n |= in.items[k].neg;
       size += in.items[k].size;

@@ -571,6 +571,9 @@ TEST(Limits, StepBoundCountsAsNotCovered) {
 }
 
 TEST(Limits, ManyNegativesWithinTheMemoryLimit) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's shadow memory and quarantine take more than the 16 MB allowed";
+#endif
   // 30,000 examples, 29,400 of them negative, ten unary predicates: the search holds a few hundred
   // clauses, each with bounds on the examples it may entail. As sorted ids those would take about
   // 120 KB a clause (20 MB in all, over the 16 MB allowed here); as shared sets and bitsets far
