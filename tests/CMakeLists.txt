@@ -44,8 +44,11 @@ if(TARGET strata_plan AND TARGET strata_perception AND TARGET strata_domain)
   set_tests_properties(cli.batch PROPERTIES TIMEOUT 600)
 endif()
 
-# find_package(strata) works after cmake --install.
+# find_package(strata) works after cmake --install (not in a sanitized build: the installed
+# libraries would need the consumer to link the sanitizers' runtimes too).
+if(NOT STRATA_SANITIZE)
 add_test(NAME install.find_package
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/install-test)
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 600)
+endif()

@@ -620,9 +620,12 @@ struct ToAst {
   // An acyclic term nested deeper than kMaxAstDepth (the path set finds real cycles): too deep
   // to convert with bounded stack, which is a different error from a cycle.
   static constexpr int kMaxAstDepth = 100000;
-  [[noreturn]] void too_deep() { m.representation_error("term_depth"); }
+  // Past it, conv returns placeholders and the caller throws once the recursion has unwound
+  // (throwing from 100,000 frames deep is what AddressSanitizer cannot follow, and it is slow).
+  bool too_deep = false;
 
   Ast conv(Cell c) {
+    if (too_deep) return Ast::atom("$too_deep");
     c = deref(c);
     switch (tag_of(c)) {
       case TAG_REF: return Ast::var(var_name(c));
@@ -630,7 +633,11 @@ struct ToAst {
       case TAG_INT: return Ast::integer(int_of(c));
       case TAG_FLT: return Ast::real(flt_of(c));
       case TAG_LST: {
-        if (++depth > kMaxAstDepth) too_deep();
+        if (depth + 1 > kMaxAstDepth) {
+          too_deep = true;
+          return Ast::atom("$too_deep");
+        }
+        ++depth;
         std::vector<Ast> items;
         std::vector<Cell*> added;
         while (tag_of(c) == TAG_LST) {
@@ -648,7 +655,11 @@ struct ToAst {
       }
       case TAG_STR: {
         Cell* p = ptr_of(c);
-        if (++depth > kMaxAstDepth) too_deep();
+        if (depth + 1 > kMaxAstDepth) {
+          too_deep = true;
+          return Ast::atom("$too_deep");
+        }
+        ++depth;
         if (!path.insert(p).second) cyclic();
         const Functor& f = m.functor_info(fun_of(p[0]));
         std::vector<Ast> args;
@@ -666,7 +677,9 @@ struct ToAst {
 
 Ast Machine::to_ast(Cell c, std::unordered_map<Cell*, std::string>* names) {
   ToAst t{*this, names, {}, 0};
-  return t.conv(c);
+  Ast a = t.conv(c);
+  if (t.too_deep) representation_error("term_depth");
+  return a;
 }
 
 std::string Machine::format(Cell c, bool quoted, bool ignore_ops) {

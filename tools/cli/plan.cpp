@@ -362,9 +362,12 @@ int cmd_batch(const std::vector<std::string>& argv0) {
     auto slash = s->find('/');
     char* e1 = nullptr;
     char* e2 = nullptr;
+    // (the parts outlive the parse: e1 and e2 point into them)
+    const std::string part1 = slash != std::string::npos ? s->substr(0, slash) : "";
+    const std::string part2 = slash != std::string::npos ? s->substr(slash + 1) : "";
     if (slash != std::string::npos) {
-      shard = std::strtoul(s->substr(0, slash).c_str(), &e1, 10);
-      shards = std::strtoul(s->substr(slash + 1).c_str(), &e2, 10);
+      shard = std::strtoul(part1.c_str(), &e1, 10);
+      shards = std::strtoul(part2.c_str(), &e2, 10);
     }
     if (slash == std::string::npos || *e1 || *e2 || shards == 0 || shard >= shards)
       throw UsageError("--shard takes I/N with 0 <= I < N, e.g. 0/4");
