@@ -363,6 +363,10 @@ void Machine::add_clause_term(Cell term, bool at_end, const Location* loc) {
       p->clauses = std::make_unique<std::vector<Clause*>>();
       invalidate_index(p);
       p->library = false;
+      if (p->kind == PredKind::Builtin) {  // a C++ library predicate (sum_list/2, ...)
+        p->kind = PredKind::User;
+        p->fn = nullptr;
+      }
     }
   }
   Clause* c = compile_clause(t, loc);
@@ -415,9 +419,9 @@ void Machine::consult(std::string_view text, const std::string& name) {
   Cell* h0 = H;
   while (auto rc = parser.next()) {
     std::unordered_map<std::string, Cell> vars;
-    Cell t = from_ast(rc->term, vars);
-    t = deref(t);
     try {
+      // (inside the try: an integer beyond the 61-bit range is an evaluation error here)
+      Cell t = deref(from_ast(rc->term, vars));
       if (tag_of(t) == TAG_STR && fun_of(*ptr_of(t)) == functor(A_NECK, 1)) {
         run_directive(arg_of(t, 0), rc->loc);
       } else if (tag_of(t) == TAG_STR && fun_of(*ptr_of(t)) == functor("?-", 1)) {
@@ -436,15 +440,23 @@ void Machine::consult(std::string_view text, const std::string& name) {
         std::vector<Cell> frame(nv, 0);
         add_clause_term(instantiate(tm, frame.data()), true, &rc->loc);
       } else {
+        Cell head = t;
+        if (tag_of(t) == TAG_STR && fun_of(*ptr_of(t)) == functor(A_NECK, 2)) head = deref(arg_of(t, 0));
+        if (tag_of(head) == TAG_REF)
+          throw ParseError(rc->loc, "the head of a clause is a variable", parser.line_text(rc->loc.line));
         add_clause_term(t, true, &rc->loc);
       }
     } catch (PlThrow& e) {
-      std::string msg = format(e.ball);
+      std::string msg = describe_error(e.ball);
       H = h0;
       throw ParseError(rc->loc, msg, parser.line_text(rc->loc.line));
     } catch (PrologError& e) {
       H = h0;
       throw ParseError(rc->loc, e.what(), parser.line_text(rc->loc.line));
+    } catch (LimitExceeded& e) {
+      // A directive that ran into a limit: an error at the directive (the load stops there).
+      H = h0;
+      throw ParseError(rc->loc, std::string("directive stopped: ") + e.what(), parser.line_text(rc->loc.line));
     }
     H = h0;
   }
@@ -461,6 +473,9 @@ void Machine::run_directive(Cell goal, const Location& loc) {
     close_query();
     warn(std::string("goal (directive) raised an exception: ") + e.what());
     return;
+  } catch (...) {  // a limit, halt/0,1: the directive's query is closed before it goes on
+    close_query();
+    throw;
   }
   close_query();
 }

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "machine.hpp"
+#include "strata/logic/io.hpp"
 #include "strata/logic/writer.hpp"
 
 namespace strata::logic {
@@ -65,6 +66,8 @@ std::string Machine::describe_error(Cell ball) {
   if (name == "domain_error" && arity == 2)
     return "Domain error: `" + arg(0) + "' expected, found `" + arg(1) + "'";
   if (name == "evaluation_error" && arity == 1) return "Arithmetic: evaluation error: " + arg(0);
+  if (name == "representation_error" && arity == 1 && arg(0) == "term_depth")
+    return "Cannot represent the term: it is nested more than 100000 deep (not cyclic)";
   if (name == "representation_error" && arity == 1) return "Cannot represent due to `" + arg(0) + "'";
   if (name == "permission_error" && arity == 3)
     return "No permission to " + arg(0) + " " + arg(1) + " `" + arg(2) + "'";
@@ -77,15 +80,8 @@ Engine::Engine(EngineOptions opts) : m_(std::make_unique<Machine>(std::move(opts
 Engine::~Engine() = default;
 
 void Engine::consult_file(const std::string& path) {
-  struct stat st;
-  if (stat(path.c_str(), &st) != 0) throw IoError(path + ": cannot open: " + std::strerror(errno));
-  if (S_ISDIR(st.st_mode)) throw IoError(path + ": cannot open: is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw IoError(path + ": read error");
-  consult_string(ss.str(), path);
+  // The text is capped by the term heap too: a program larger than its heap cannot be loaded.
+  consult_string(read_file(path, std::min(kMaxFileBytes, m_->opts.limits.max_memory_bytes)), path);
 }
 
 void Engine::consult_string(std::string_view text, const std::string& name) {
@@ -148,7 +144,7 @@ Ast Engine::Query::goal() const {
   try {
     return m.to_ast(m.query_goal);
   } catch (PlThrow& t) {
-    throw PrologError(Ast::atom("cyclic_term"), m.describe_error(t.ball));
+    throw PrologError(Ast::atom("representation_error"), m.describe_error(t.ball));
   }
 }
 
@@ -157,7 +153,7 @@ std::string Engine::Query::goal_text() const {
   try {
     return m.format(m.query_goal, true);
   } catch (PlThrow& t) {
-    throw PrologError(Ast::atom("cyclic_term"), m.describe_error(t.ball));
+    throw PrologError(Ast::atom("representation_error"), m.describe_error(t.ball));
   }
 }
 
@@ -168,7 +164,7 @@ Ast Engine::Query::binding(const std::string& var_name) const {
     try {
       return m.to_ast(c);
     } catch (PlThrow& t) {
-      throw PrologError(Ast::atom("cyclic_term"), m.describe_error(t.ball));
+      throw PrologError(Ast::atom("representation_error"), m.describe_error(t.ball));
     }
   }
   throw std::out_of_range("strata: no variable " + var_name + " in the query");
@@ -235,7 +231,16 @@ Engine::Query Engine::query(std::string_view goal_text) {
 Engine::Query Engine::query(const Ast& goal, std::vector<std::string> var_names) {
   if (m_->query_open || m_->in_query()) throw std::logic_error("strata: a query is already open on this engine");
   std::unordered_map<std::string, Cell> vars;
-  Cell g = m_->from_ast(goal, vars);
+  Cell* h0 = m_->H;
+  Cell g;
+  try {
+    g = m_->from_ast(goal, vars);  // an integer beyond the 61-bit range is an evaluation error
+  } catch (PlThrow& t) {
+    Ast ball = m_->to_ast_safe(t.ball);
+    std::string msg = m_->describe_error(t.ball);
+    m_->H = h0;
+    throw PrologError(std::move(ball), msg);
+  }
   m_->query_vars.clear();
   for (auto& n : var_names) {
     auto it = vars.find(n);

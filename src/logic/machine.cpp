@@ -1,7 +1,9 @@
 // Terms, tables, unification, ordering, templates and conversions of the abstract machine.
 #include "machine.hpp"
 
+#include <fcntl.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -56,7 +58,14 @@ Machine::Machine(EngineOptions o) : opts(std::move(o)) {
   static_assert(sizeof(kWellKnown) / sizeof(kWellKnown[0]) == A_COUNT);
   for (const char* s : kWellKnown) syms.intern(s);
 
+  // The heap is reserved (MAP_NORESERVE), but a reservation beyond the physical memory fails
+  // or would only end in the kernel's OOM killer: clamp it.
   size_t heap_bytes = std::max<size_t>(opts.limits.max_memory_bytes, size_t(1) << 20);
+  long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page > 0 && heap_bytes / size_t(page) > size_t(pages)) {
+    heap_bytes = size_t(pages) * size_t(page);
+    opts.limits.max_memory_bytes = heap_bytes;
+  }
   heap_region_ = Region(heap_bytes);
   heap_base_init();
   size_t cp_entries = std::max<size_t>(heap_bytes / 64 / sizeof(Choice), 1 << 16);
@@ -75,11 +84,31 @@ Machine::Machine(EngineOptions o) : opts(std::move(o)) {
 void Machine::heap_base_init() {
   heap_base = reinterpret_cast<Cell*>(heap_region_.base());
   heap_limit = heap_base + heap_region_.size() / sizeof(Cell);
+  heap_end_ = heap_limit;
+  heap_touched_ = heap_base;
   H = heap_base;
   HB = heap_base;
 }
 
-Machine::~Machine() = default;
+// Clauses are held by raw pointers in their predicates' lists (the graveyard owns retracted
+// ones, which may still be listed): every other clause is freed here, once.
+Machine::~Machine() {
+  std::unordered_set<Clause*> owned, live;
+  for (const auto& g : graveyard) owned.insert(g.get());
+  auto collect = [&](const std::vector<Clause*>& list) {
+    for (Clause* c : list)
+      if (c && !owned.count(c)) live.insert(c);
+  };
+  for (const auto& p : preds_)
+    if (p && p->clauses) collect(*p->clauses);
+  for (const auto& l : old_lists)
+    if (l) collect(*l);
+  // An open layer's clauses: in their lists, or, retracted and purged, only here (purge_dead
+  // leaves them to pop_layer).
+  for (Clause* c : layer_clauses)
+    if (c && !owned.count(c)) live.insert(c);
+  for (Clause* c : live) delete c;
+}
 
 uint32_t Machine::functor(uint32_t name, uint32_t arity) {
   uint64_t key = (uint64_t(name) << 32) | arity;
@@ -588,8 +617,15 @@ struct ToAst {
   }
 
   [[noreturn]] void cyclic() { m.representation_error("cyclic_term"); }
+  // An acyclic term nested deeper than kMaxAstDepth (the path set finds real cycles): too deep
+  // to convert with bounded stack, which is a different error from a cycle.
+  static constexpr int kMaxAstDepth = 100000;
+  // Past it, conv returns placeholders and the caller throws once the recursion has unwound
+  // (throwing from 100,000 frames deep is what AddressSanitizer cannot follow, and it is slow).
+  bool too_deep = false;
 
   Ast conv(Cell c) {
+    if (too_deep) return Ast::atom("$too_deep");
     c = deref(c);
     switch (tag_of(c)) {
       case TAG_REF: return Ast::var(var_name(c));
@@ -597,7 +633,11 @@ struct ToAst {
       case TAG_INT: return Ast::integer(int_of(c));
       case TAG_FLT: return Ast::real(flt_of(c));
       case TAG_LST: {
-        if (++depth > 100000) cyclic();
+        if (depth + 1 > kMaxAstDepth) {
+          too_deep = true;
+          return Ast::atom("$too_deep");
+        }
+        ++depth;
         std::vector<Ast> items;
         std::vector<Cell*> added;
         while (tag_of(c) == TAG_LST) {
@@ -615,7 +655,11 @@ struct ToAst {
       }
       case TAG_STR: {
         Cell* p = ptr_of(c);
-        if (++depth > 100000) cyclic();
+        if (depth + 1 > kMaxAstDepth) {
+          too_deep = true;
+          return Ast::atom("$too_deep");
+        }
+        ++depth;
         if (!path.insert(p).second) cyclic();
         const Functor& f = m.functor_info(fun_of(p[0]));
         std::vector<Ast> args;
@@ -633,7 +677,9 @@ struct ToAst {
 
 Ast Machine::to_ast(Cell c, std::unordered_map<Cell*, std::string>* names) {
   ToAst t{*this, names, {}, 0};
-  return t.conv(c);
+  Ast a = t.conv(c);
+  if (t.too_deep) representation_error("term_depth");
+  return a;
 }
 
 std::string Machine::format(Cell c, bool quoted, bool ignore_ops) {
@@ -732,6 +778,50 @@ void Machine::representation_error(std::string_view what) {
 void Machine::permission_error(std::string_view action, std::string_view type, Cell culprit) {
   Cell a[3] = {atom_cell(action), atom_cell(type), culprit};
   throw_term(error_term(*this, make_struct(functor("permission_error", 3), a, 3)));
+}
+
+size_t resident_bytes() {
+  static const long page = sysconf(_SC_PAGESIZE);
+  int fd = ::open("/proc/self/statm", O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return 0;
+  char buf[128];
+  ssize_t n = ::read(fd, buf, sizeof buf - 1);
+  ::close(fd);
+  if (n <= 0 || page <= 0) return 0;
+  buf[n] = 0;
+  unsigned long size = 0, rss = 0;
+  if (std::sscanf(buf, "%lu %lu", &size, &rss) != 2) return 0;
+  return size_t(rss) * size_t(page);
+}
+
+void Machine::check_resident() {
+  size_t ceiling = opts.limits.max_resident_bytes;
+  if (ceiling == 0) {
+    heap_limit = heap_end_;
+    return;
+  }
+  next_rss_sample_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(5);
+  size_t r = resident_bytes();
+  if (r == 0) {
+    heap_limit = heap_end_;
+    return;
+  }
+  if (r > ceiling)
+    throw LimitExceeded("memory", "memory limit exceeded (resident memory " + std::to_string(r >> 20) +
+                                      " MB, above the limit of " + std::to_string(ceiling >> 20) + " MB)");
+  if (H > heap_touched_) heap_touched_ = H;
+  // The heap may grow past the pages it has touched by what the ceiling still allows.
+  size_t room = (ceiling - r) / sizeof(Cell);
+  Cell* top = heap_touched_;
+  heap_limit = size_t(heap_end_ - top) > room ? top + room : heap_end_;
+}
+
+void Machine::heap_overflow(size_t n) {
+  if (heap_limit != heap_end_) {
+    check_resident();
+    if (static_cast<size_t>(heap_limit - H) >= n) return;
+  }
+  memory_exceeded();
 }
 
 void Machine::memory_exceeded() {

@@ -87,21 +87,23 @@ void print_stats(const ilp::LearnResult& r) {
 }  // namespace
 
 int cmd_learn(const std::vector<std::string>& argv) {
-  Args a(argv, {"noisy", "json", "stats", "quiet", "ignore-unsupported"});
-  a.check_known({"noisy", "json", "stats", "quiet", "ignore-unsupported", "timeout", "max-tested", "max-steps",
+  Args a(argv, {"noisy", "json", "stats", "quiet", "ignore-unsupported", "strict"});
+  a.check_known({"noisy", "json", "stats", "quiet", "ignore-unsupported", "strict", "timeout", "max-tested", "max-steps",
                  "max-depth", "max-body", "max-vars", "max-memory"});
   if (a.positional().size() != 1) throw UsageError("expected one task directory");
   ilp::LearnOptions lo;
   lo.noisy = a.has("noisy");
-  lo.timeout = a.get_double("timeout", 600);
+  lo.timeout = a.get_seconds("timeout", 600);
   lo.max_tested = a.get_u64("max-tested", 0);
   lo.max_steps = a.get_u64("max-steps", lo.max_steps);
   lo.max_depth = a.get_u64("max-depth", lo.max_depth);
   lo.max_memory_mb = a.get_u64("max-memory", lo.max_memory_mb);
+  if (lo.max_memory_mb > (uint64_t(1) << 40)) throw UsageError("--max-memory is above 2^40 MB");
   if (lo.max_steps == 0 || lo.max_depth == 0) throw UsageError("--max-steps and --max-depth must be at least 1");
   bool quiet = a.has("quiet");
   ilp::TaskReadOptions ro;
   ro.bias.ignore_unsupported = a.has("ignore-unsupported");
+  ro.strict = a.has("strict");
   ilp::Task task;
   ilp::LearnResult r;
   try {
@@ -134,6 +136,14 @@ int cmd_learn(const std::vector<std::string>& argv) {
     for (const std::string& c : r.program) std::cout << c << "\n";
   }
   std::cout.flush();
+  // Example tests that raised errors (a type error in bk.pl, ...) count as not covered: said, so
+  // that "no program" is not taken for the bias's fault (a wrong hypothesis may raise one too).
+  if (task.examples_skipped > 0)
+    std::fprintf(stderr, "strata learn: warning: %zu clause(s) of exs.pl skipped for syntax errors (see above; --strict "
+                 "makes them an error)\n", task.examples_skipped);
+  if (r.stats.errors > 0)
+    std::fprintf(stderr, "strata learn: warning: %llu example test(s) raised an error (counted as not covered), the first: %s\n",
+                 (unsigned long long)r.stats.errors, r.stats.first_error.c_str());
   if (!quiet) {
     if (!r.found)
       std::fprintf(stderr, "strata learn: %s\n",

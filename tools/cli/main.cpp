@@ -1,5 +1,6 @@
 // strata — command-line entry point. Each subcommand is a thin wrapper over a library call.
 #include <cctype>
+#include <cmath>
 #include <pthread.h>
 #include <unistd.h>
 
@@ -18,6 +19,9 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "output.hpp"
+#include "strata/logic/engine.hpp"
+#include "strata/logic/io.hpp"
 
 namespace strata::cli {
 
@@ -56,14 +60,7 @@ int forward_perception(const std::vector<std::string>& args) {
                            std::strerror(errno));
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot read: " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw std::runtime_error(path + ": read error");
-  return ss.str();
-}
+std::string read_text(const std::string& path) { return logic::read_file(path); }
 
 bool is_image_path(const std::string& path) {
   std::string e = std::filesystem::path(path).extension().string();
@@ -86,19 +83,20 @@ std::string default_data_dir() {
 static const Command kCommands[] = {
     {"prove", "prove [--max-depth N] [--max-steps N] [--timeout S] [--max-memory MB] [--max-answers N] FILE.pl GOAL",
      "print every answer of GOAL against FILE.pl, as SWI-Prolog's print/1 writes it", cmd_prove},
-    {"check", "check FILE.pl...", "parse the files and report their errors", cmd_check},
+    {"check", "check [--max-depth N] [--max-steps N] [--timeout S] [--max-memory MB] FILE.pl...", "parse the files and report their errors", cmd_check},
 #ifdef STRATA_HAVE_prob
     {"prob", "prob [--emit ground|circuit.dot] [--evidence 'ATOM[=true|false];...'] [--timeout S] "
-             "[--log] [--approx exact|sample|bounds] [--samples N] [--seed S] [--depth D] FILE.pl",
+             "[--max-steps N] [--max-depth N] [--max-memory MB] [--log] [--approx exact|sample|bounds] [--samples N] [--seed S] "
+             "[--depth D] FILE.pl",
      "ProbLog inference: the probability of every query, given the evidence (exact by default; "
      "sampling with 95% intervals or anytime bounds on request)", cmd_prob},
-    {"mpe", "mpe [--timeout S] FILE.pl", "the most probable world given the evidence, and its probability", cmd_mpe},
-    {"explain", "explain [--k N] [--timeout S] FILE.pl QUERY",
+    {"mpe", "mpe [--timeout S] [--max-steps N] [--max-depth N] [--max-memory MB] FILE.pl", "the most probable world given the evidence, and its probability", cmd_mpe},
+    {"explain", "explain [--k N] [--timeout S] [--max-steps N] [--max-depth N] [--max-memory MB] FILE.pl QUERY",
      "the N most probable explanations of QUERY (conjunctions of choices), with probabilities", cmd_explain},
 #endif
 #ifdef STRATA_HAVE_ilp
     {"learn", "learn [--noisy] [--json] [--stats] [--quiet] [--timeout S] [--max-tested N] [--max-steps N] "
-              "[--max-depth N] [--max-body N] [--max-vars N] [--max-memory MB] [--ignore-unsupported] DIR",
+              "[--max-depth N] [--max-body N] [--max-vars N] [--max-memory MB] [--ignore-unsupported] [--strict] DIR",
      "learn a program from a Popper task directory (bk.pl, exs.pl, bias.pl)", cmd_learn},
 #endif
 #if STRATA_PERCEPTION
@@ -129,12 +127,14 @@ static const Command kCommands[] = {
 #ifdef STRATA_HAVE_plan
     {"plan", "plan --rules H.pl --atoms ATOMS.pl|IMAGE [--heights 2,3,4] [--k N] [--min-prob P] [--json] [--stages] "
              "[--bk FILE|none] [--objective FILE|none] [--calibration C.json] [--timeout S] [--max-expansions N] "
-             "[--max-candidates N] [--max-steps N] [--lineage-steps N] [--explain N] [--grounding auto|lineage|problog]",
+             "[--max-candidates N] [--max-steps N] [--lineage-steps N] [--explain N] [--grounding auto|lineage|problog] "
+             "[--max-pixels N]",
      "the most probable plan whose towers satisfy the objective, its pick/place actions and why", cmd_plan},
 #if STRATA_PERCEPTION
     {"batch", "batch DIR [--rules H.pl] --out results.jsonl [--calibration C.json] [-j N] [--resume] [--strict] "
               "[--shard I/N] [--heights 2,3,4] [--k N] [--min-prob P] [--timeout S] [--max-candidates N] "
-              "[--max-expansions N] [--max-steps N] [--lineage-steps N] [--grounding auto|lineage|problog] [--quiet]",
+              "[--max-expansions N] [--max-steps N] [--lineage-steps N] [--grounding auto|lineage|problog] [--quiet] "
+              "[--retry-errors] [--max-pixels N]",
      "every image of DIR (recursively) through perception and the planner, one JSON line each, in path order", STRATA_PCMD(cmd_batch)},
 #endif
 #endif
@@ -209,8 +209,19 @@ double Args::get_double(const std::string& name, double dflt) const {
   if (!v) return dflt;
   char* end = nullptr;
   double x = std::strtod(v->c_str(), &end);
-  if (v->empty() || *end || x < 0) throw UsageError("option --" + name + " needs a non-negative number, got '" + *v + "'");
+  if (v->empty() || *end || !(x >= 0) || std::isinf(x))
+    throw UsageError("option --" + name + " needs a non-negative number, got '" + *v + "'");
   return x;
+}
+
+double Args::get_seconds(const std::string& name, double dflt) const {
+  auto v = get(name);
+  if (!v) return dflt;
+  char* end = nullptr;
+  double x = std::strtod(v->c_str(), &end);
+  if (v->empty() || *end || !(x >= 0))  // NaN fails x >= 0
+    throw UsageError("option --" + name + " needs a non-negative number of seconds or 'inf', got '" + *v + "'");
+  return std::min(x, logic::kNoTimeLimit);
 }
 
 void Args::check_known(const std::vector<std::string>& known) const {
@@ -257,11 +268,19 @@ void* run_main(void* p) {
     } catch (const UsageError& e) {
       std::fprintf(stderr, "strata %s: error: %s\nusage: strata %s\n", c.name, e.what(), c.usage);
       job.rc = 2;
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "strata %s: error: out of memory (lower the limits, e.g. --max-memory)\n", c.name);
+      job.rc = 2;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "strata %s: error: %s\n", c.name, e.what());
       job.rc = 2;
     }
-    std::fflush(stdout);
+    // No command succeeds after losing output: a failed write to stdout (a full disk, a closed
+    // pipe, /dev/full) is an error.
+    if (!check_stdout()) {
+      std::fprintf(stderr, "strata %s: error: cannot write the output: %s\n", c.name, std::strerror(errno));
+      job.rc = 2;
+    }
     return nullptr;
   }
   std::fprintf(stderr, "strata: error: unknown command '%s'\n", name.c_str());
@@ -285,6 +304,9 @@ int main(int argc, char** argv) {
   } else {
     pthread_join(t, nullptr);
   }
-  std::cout.flush();
+  if (!strata::cli::check_stdout() && job.rc == 0) {
+    std::fprintf(stderr, "strata: error: cannot write the output: %s\n", std::strerror(errno));
+    job.rc = 2;
+  }
   return job.rc;
 }

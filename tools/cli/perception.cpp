@@ -9,6 +9,8 @@
 #include <functional>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <memory>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -16,6 +18,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli.hpp"
+#include "image.hpp"
+#include "output.hpp"
 #include "strata/domain/world.hpp"
 #include "strata/perception/perception.hpp"
 #include "scene_task.hpp"
@@ -30,99 +34,11 @@ namespace {
 
 std::string data_dir(const Args& a) { return a.get_or("data", sp::default_data_dir()); }
 
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-  if (!out) throw sp::PerceptionError(p.string(), "cannot write file");
-}
+void write_file(const fs::path& p, const std::string& text) { write_file_atomic(p.string(), text); }
 
 void write_png(const fs::path& p, const cv::Mat& img) {
   if (!cv::imwrite(p.string(), img)) throw sp::PerceptionError(p.string(), "cannot write image");
 }
-
-// Image dimensions from the file header (PNG, JPEG, BMP, PGM/PPM), without decoding.
-bool header_dims(const std::vector<uint8_t>& b, uint64_t& w, uint64_t& h) {
-  auto be32 = [&](size_t i) { return uint64_t(b[i]) << 24 | uint64_t(b[i + 1]) << 16 | uint64_t(b[i + 2]) << 8 | b[i + 3]; };
-  if (b.size() >= 24 && std::memcmp(b.data(), "\x89PNG\r\n\x1a\n", 8) == 0 && std::memcmp(&b[12], "IHDR", 4) == 0) {
-    w = be32(16), h = be32(20);
-    return true;
-  }
-  if (b.size() >= 4 && b[0] == 0xFF && b[1] == 0xD8) {
-    size_t i = 2;
-    while (i + 9 < b.size()) {
-      if (b[i] != 0xFF) return false;
-      uint8_t m = b[i + 1];
-      if (m == 0xFF) { ++i; continue; }
-      size_t len = size_t(b[i + 2]) << 8 | b[i + 3];
-      if ((m >= 0xC0 && m <= 0xCF) && m != 0xC4 && m != 0xC8 && m != 0xCC) {
-        h = uint64_t(b[i + 5]) << 8 | b[i + 6];
-        w = uint64_t(b[i + 7]) << 8 | b[i + 8];
-        return true;
-      }
-      if (m == 0xD8 || (m >= 0xD0 && m <= 0xD7)) { i += 2; continue; }
-      i += 2 + len;
-    }
-    return false;
-  }
-  if (b.size() >= 26 && b[0] == 'B' && b[1] == 'M') {
-    auto le32 = [&](size_t i) { return int64_t(int32_t(uint32_t(b[i]) | uint32_t(b[i + 1]) << 8 | uint32_t(b[i + 2]) << 16 | uint32_t(b[i + 3]) << 24)); };
-    w = uint64_t(std::llabs(le32(18))), h = uint64_t(std::llabs(le32(22)));
-    return true;
-  }
-  if (b.size() >= 3 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6') {
-    std::string head(b.begin(), b.begin() + long(std::min<size_t>(b.size(), 512)));
-    std::istringstream in(head.substr(2));
-    std::string tok;
-    std::vector<uint64_t> v;
-    while (v.size() < 2 && in >> tok) {
-      if (tok[0] == '#') { std::getline(in, tok); continue; }
-      try { v.push_back(std::stoull(tok)); } catch (...) { return false; }
-    }
-    if (v.size() < 2) return false;
-    w = v[0], h = v[1];
-    return true;
-  }
-  return false;
-}
-
-// Reads and decodes an image file, refusing it before decoding when it has more than max_pixels.
-cv::Mat read_image(const std::string& path, uint64_t max_pixels) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw sp::PerceptionError(path, "cannot open file");
-  // The header first (the dimensions of a JPEG may follow up to a few hundred KB of metadata);
-  // the rest of the file is read only when the image is within the pixel limit.
-  const size_t head = 1 << 20;
-  std::vector<uint8_t> buf(head);
-  in.read(reinterpret_cast<char*>(buf.data()), std::streamsize(head));
-  buf.resize(size_t(in.gcount()));
-  bool more = buf.size() == head && in.peek() != std::char_traits<char>::eof();
-  auto read_rest = [&] {
-    buf.insert(buf.end(), std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    more = false;
-  };
-  if (buf.empty()) throw sp::PerceptionError(path, "empty file");
-  uint64_t w = 0, h = 0;
-  bool dims = header_dims(buf, w, h);
-  if (!dims && more) {
-    read_rest();
-    dims = header_dims(buf, w, h);
-  }
-  if (!dims) throw sp::PerceptionError(path, "not a PNG, JPEG, BMP, PGM or PPM image (unreadable header)");
-  if (w == 0 || h == 0) throw sp::PerceptionError(path, "image header gives zero width or height");
-  if (w * h > max_pixels)
-    throw sp::PerceptionError(path, "image is " + std::to_string(w) + "x" + std::to_string(h) + ", over --max-pixels " +
-                                        std::to_string(max_pixels));
-  if (more) read_rest();
-  cv::Mat img;
-  try {
-    img = cv::imdecode(buf, cv::IMREAD_COLOR);
-  } catch (const cv::Exception& e) {
-    throw sp::PerceptionError(path, std::string("cannot decode image: ") + e.what());
-  }
-  if (img.empty()) throw sp::PerceptionError(path, "cannot decode image (corrupt or truncated)");
-  return img;
-}
-
 
 json result_json(const std::string& image, const sp::SceneResult& r) {
   json dets = json::array();
@@ -202,32 +118,43 @@ int cmd_perceive(const std::vector<std::string>& argv) {
     throw UsageError("--decimate must be >= 1, --sigma >= 0, --detector-threads >= 1");
   std::string emit = a.get_or("emit", "");
   if (!emit.empty() && emit != "problog") throw UsageError("--emit takes 'problog'");
-  const uint64_t max_pixels = a.get_u64("max-pixels", 40000000);
+  const uint64_t max_pixels = a.get_u64("max-pixels", kDefaultMaxPixels);
   sp::Perceiver perc(data_dir(a), a.get_or("calibration", ""), po);
   sp::Camera base = a.has("camera") ? sp::load_camera(*a.get("camera")) : perc.world().camera;
   fs::path in = a.positional()[0];
   std::vector<std::string> files;
+  std::map<std::string, std::string> unreadable;  // a symlink loop, a dangling link: an error line each
   std::error_code ec;
   if (fs::is_directory(in, ec)) {
-    for (const auto& e : fs::recursive_directory_iterator(in, ec))
-      if (e.is_regular_file() && is_image_path(e.path())) files.push_back(e.path().string());
+    for (auto it = fs::recursive_directory_iterator(in, fs::directory_options::skip_permission_denied, ec);
+         it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      if (ec) break;
+      std::error_code fe;
+      bool regular = it->is_regular_file(fe);
+      if (!is_image_path(it->path())) continue;
+      if (fe) unreadable[it->path().string()] = fe.message();
+      if (fe || regular) files.push_back(it->path().string());
+    }
+    if (ec) throw sp::PerceptionError(in.string(), "cannot list the folder: " + ec.message());
     std::sort(files.begin(), files.end());
   } else if (fs::exists(in, ec)) {
     files.push_back(in.string());
   } else {
     throw sp::PerceptionError(in.string(), "no such file or directory");
   }
-  std::ofstream fout;
-  std::ostream* out = &std::cout;
+  std::unique_ptr<LockedOutput> fout;
   if (a.has("out")) {
-    fout.open(*a.get("out"), std::ios::binary);
-    if (!fout) throw sp::PerceptionError(*a.get("out"), "cannot write file");
-    out = &fout;
+    std::vector<std::string> inputs = files;
+    for (const char* o : {"calibration", "camera"}) inputs.push_back(a.get_or(o, ""));
+    refuse_output_over_input(*a.get("out"), inputs);
+    fout = std::make_unique<LockedOutput>(*a.get("out"), false);
   }
   int errors = 0;
   for (size_t i = 0; i < files.size(); ++i) {
     json line;
     try {
+      if (auto bad = unreadable.find(files[i]); bad != unreadable.end())
+        throw sp::PerceptionError(files[i], bad->second);
       cv::Mat img = read_image(files[i], max_pixels);
       sp::SceneResult r = perc.perceive(img, base.scaled_to(img.cols, img.rows));
       line = result_json(files[i], r);
@@ -239,12 +166,13 @@ int cmd_perceive(const std::vector<std::string>& argv) {
       line = {{"image", files[i]}, {"error", files[i] + ": " + e.what()}};
       ++errors;
     }
-    *out << line.dump() << "\n";
+    if (fout) fout->write(line.dump() + "\n");  // checked: a full disk is an error
+    else std::cout << line.dump() << "\n";
     if (files.size() > 1) std::fprintf(stderr, "\rperceived %zu/%zu", i + 1, files.size());
   }
   if (files.size() > 1) std::fprintf(stderr, "\n");
   if (errors) std::fprintf(stderr, "strata perceive: %d of %zu images could not be read (see their 'error')\n", errors, files.size());
-  out->flush();
+  if (fout) fout->close();
   return 0;
 }
 
