@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <random>
@@ -642,10 +643,24 @@ TEST(Limits, TimeoutIsHonouredDuringLongTests) {
 
 namespace {
 
+// Temporary directories made by the tests, removed when the test program ends.
+struct TempDirs {
+  std::vector<std::string> dirs;
+  ~TempDirs() {
+    for (const std::string& d : dirs) {
+      std::error_code ec;
+      std::filesystem::remove_all(d, ec);
+    }
+  }
+};
+TempDirs temp_dirs;
+
 std::string temp_dir() {
   char tmpl[] = "/tmp/strata-ilp-test-XXXXXX";
   char* d = mkdtemp(tmpl);
-  return d ? d : "";
+  if (!d) return "";
+  temp_dirs.dirs.push_back(d);
+  return d;
 }
 
 void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }

@@ -385,6 +385,38 @@ TEST(Calibration, ShippedCalibrationIsCalibratedOnAHeldOutMixedNoiseSet) {
   }
 }
 
+TEST(Calibration, PlainTasksMapsAreCalibratedOnHeldOutPlainScenes) {
+  // Plain tasks' scenes (no look-alike distractors) of seeds the shipped calibration never saw:
+  // the plain population's maps are calibrated there, and no worse than the default maps.
+  sp::Perceiver perc(kData);
+  sp::CalibrationSetOptions o;
+  o.scenes = 60;
+  o.seed = 1002;
+  o.plain = true;
+  auto test = sp::make_calibration_set(perc.world(), perc.catalogue(), perc.detector(), o);
+  auto plain = sp::reliability(perc.calibration(), test, true);
+  auto spares = sp::reliability(perc.calibration(), test, false);
+  ASSERT_EQ(plain.size(), 5u);
+  double sum_plain = 0, sum_spares = 0;
+  for (size_t a = 1; a < 4; ++a) {
+    const double ep = sp::ece_equal_mass(plain[a].p_cal, plain[a].y), es = sp::ece_equal_mass(spares[a].p_cal, spares[a].y);
+    EXPECT_GT(plain[a].y.size(), 200u);
+    EXPECT_LE(ep, 0.05) << plain[a].target;
+    sum_plain += ep, sum_spares += es;
+  }
+  EXPECT_LE(sum_plain, sum_spares + 0.01);
+  // The maps round-trip, and a plain map of the wrong size is refused.
+  const auto& mm = perc.calibration().attributes.model(sp::Attribute(2));
+  ASSERT_FALSE(mm.top_map_plain.empty());
+  auto j = nlohmann::json::parse(perc.calibration().to_json());
+  EXPECT_EQ(sp::Calibration::from_json(j.dump()).to_json(), perc.calibration().to_json());
+  bool cut = false;
+  for (auto& [name, m] : j["attributes"].items())
+    if (m.is_object() && m.contains("top_map_plain") && !cut) m["top_map_plain"].erase(0), cut = true;
+  ASSERT_TRUE(cut);
+  EXPECT_THROW(sp::Calibration::from_json(j.dump(), "c.json"), sp::PerceptionError);
+}
+
 namespace {
 std::vector<nlohmann::json> perceive_lines(const fs::path& input, const fs::path& out, const std::string& extra = "") {
   std::string cmd = std::string(STRATA_CLI) + " perceive " + input.string() + " --out " + out.string() + " " + extra +
