@@ -197,6 +197,11 @@ const std::vector<std::string>& noise_knobs() {
 }
 
 void set_noise(Noise& n, const std::string& name, double level) {
+  if (const size_t plus = name.find('+'); plus != std::string::npos) {
+    set_noise(n, name.substr(0, plus), level);
+    set_noise(n, name.substr(plus + 1), level);
+    return;
+  }
   std::string key = name == "blur" ? "defocus" : name;
   for (auto& k : kKnobs)
     if (key == k.name) {

@@ -80,6 +80,14 @@ TEST(Render, BadNoiseAndTaskAreErrors) {
   EXPECT_THROW(sp::parse_noise("pixel"), std::invalid_argument);
   EXPECT_THROW(sp::parse_noise("sparkle=1"), std::invalid_argument);
   EXPECT_THROW(sp::parse_noise("pixel=-1"), std::invalid_argument);
+  // A mixture sets each of its knobs; an unknown or empty part is an error.
+  sp::Noise n = sp::parse_noise("pixel+contrast=2,jpeg=1");
+  EXPECT_EQ(n.pixel, 2);
+  EXPECT_EQ(n.contrast, 2);
+  EXPECT_EQ(n.jpeg, 1);
+  EXPECT_EQ(n.defocus, 0);
+  EXPECT_THROW(sp::parse_noise("pixel+sparkle=1"), std::invalid_argument);
+  EXPECT_THROW(sp::parse_noise("pixel+=1"), std::invalid_argument);
   sp::SceneSpec spec;
   spec.task.blocks = {99};
   EXPECT_THROW(sp::render_scene(env().world, env().cat, spec, 1), sp::PerceptionError);

@@ -139,7 +139,7 @@ static const Command kCommands[] = {
 #endif
 #endif
 #if defined(STRATA_HAVE_plan) && STRATA_PERCEPTION && defined(STRATA_HAVE_domain)
-    {"robustness", "robustness --noise KNOB|--knobs K1,K2,...|all --out DIR [--levels 0,1,2,3] [--scenes N] [--seed S] "
+    {"robustness", "robustness --noise KNOB[+KNOB...]|--knobs K1,K2+K3,...|all --out DIR [--levels 0,1,2,3] [--scenes N] [--seed S] "
                    "[--spares N] [--rules H.pl] [--mode catalogue|perceived] [--calibration C.json] [--heights 2,3,4] [-j N]",
      "goal satisfaction against a noise knob's levels for the probabilistic planner, a crisp baseline and an oracle, "
      "on the same rendered scenes; JSON and plots", STRATA_PCMD(cmd_robustness)},

@@ -624,12 +624,21 @@ int cmd_robustness(const std::vector<std::string>& argv) {
         if (std::find(knobs.begin(), knobs.end(), item) == knobs.end()) knobs.push_back(item);
     }
   }
-  for (const std::string& k : knobs)
-    if (std::find(known.begin(), known.end(), k) == known.end()) {
-      std::string all;
-      for (const auto& x : known) all += (all.empty() ? "" : ", ") + x;
-      throw UsageError("unknown knob '" + k + "' (knobs: " + all + ")");
+  // A knob is one of noise_knobs() or a mixture K1+K2+... whose knobs all take the level.
+  for (const std::string& k : knobs) {
+    std::stringstream parts(k);
+    std::string part;
+    size_t n = 0;
+    while (std::getline(parts, part, '+')) {
+      ++n;
+      if (std::find(known.begin(), known.end(), part) == known.end()) {
+        std::string all;
+        for (const auto& x : known) all += (all.empty() ? "" : ", ") + x;
+        throw UsageError("unknown knob '" + part + "' in '" + k + "' (knobs: " + all + "; a mixture: K1+K2)");
+      }
     }
+    if (n == 0 || k.back() == '+') throw UsageError("empty knob in '" + k + "'");
+  }
   if (knobs.empty()) throw UsageError("--knobs names no knob");
   Setup st;
   st.levels = parse_levels(a.get_or("levels", "0,1,2,3"));

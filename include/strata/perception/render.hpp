@@ -43,7 +43,8 @@ struct Noise {
 Noise parse_noise(const std::string& text);
 std::string noise_to_string(const Noise& n);
 const std::vector<std::string>& noise_knobs();
-/// Sets knob `name` of `n` to `level`; throws std::invalid_argument for an unknown name.
+/// Sets knob `name` of `n` to `level`; a mixture `K1+K2+...` sets each of its knobs to `level`.
+/// Throws std::invalid_argument for an unknown name.
 void set_noise(Noise& n, const std::string& name, double level);
 
 struct SceneSpec {
