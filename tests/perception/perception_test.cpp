@@ -234,7 +234,9 @@ TEST(Perceiver, NoiseFreeWorkspaceMaterialsAndFreeSitesAreConfident) {
       const sp::Distribution& d = b.attrs[size_t(sp::Attribute::material)];
       const std::string truth = t->distractor ? "none" : perc.catalogue().find(b.det.id)->material;
       EXPECT_EQ(d.labels[d.argmax()], truth) << "seed " << seed << " b" << b.det.id;
-      if (!t->distractor) EXPECT_GT(d.p[d.argmax()], 0.95) << "seed " << seed << " b" << b.det.id;
+      if (!t->distractor) {
+        EXPECT_GT(d.p[d.argmax()], 0.95) << "seed " << seed << " b" << b.det.id;
+      }
       ++checked;
     }
     EXPECT_EQ(checked, 12) << seed;

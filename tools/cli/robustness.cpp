@@ -588,7 +588,7 @@ void print_sweep(const Sweep& sw, const Setup& st) {
     for (const auto& t : r.out[0].plan.at("towers")) {
       if (!towers.empty()) towers += "; ";
       towers.append(t.at("site").get<std::string>()).append(":");
-      for (const auto& b : t.at("blocks")) towers += " " + b.get<std::string>();
+      for (const auto& b : t.at("blocks")) towers.append(" ").append(b.get<std::string>());
     }
     std::printf("%s level %s, scene %d: the crisp plan failed: it took %s as certain, which perception gave P = %.3f;\n"
                 "  the probabilistic plan (P = %.3f) reached the goal: %s\n",
