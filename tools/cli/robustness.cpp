@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "cli.hpp"
+#include "output.hpp"
 #include "strata/domain/planner.hpp"
 #include "strata/domain/world.hpp"
 #include "strata/perception/calibrate.hpp"
@@ -333,20 +334,9 @@ void reliability_panel(svg::Doc& d, const svg::Panel& pan, const std::string& ti
 
 std::string fmt(double v) { return svg::num(v); }
 
-// An output file replaced whole: written beside it, then renamed.
-void write_file(const fs::path& p, const std::string& text) {
-  fs::path tmp = p;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out || !(out << text) || !out.flush()) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error(p.string() + ": cannot write");
-    }
-  }
-  fs::rename(tmp, p);
-}
+// An output file replaced whole (output.hpp: a temporary file beside it, fsync'ed and renamed;
+// any failure is an error and leaves the old file as it was).
+void write_file(const fs::path& p, const std::string& text) { write_file_atomic(p.string(), text); }
 
 // Everything fixed for one call: the rules, the options, perception, the paired scenes.
 struct Setup {
