@@ -19,6 +19,12 @@ Perceiver::Perceiver(World world, Catalogue cat, Calibration cal, PerceiveOption
     : world_(std::move(world)), cat_(std::move(cat)), cal_(std::move(cal)), opts_(opts),
       det_(std::make_unique<Detector>(world_, cat_, opts.detector)) {}
 
+Population parse_population(const std::string& text) {
+  if (text == "spares") return Population::spares;
+  if (text == "plain") return Population::plain;
+  throw std::invalid_argument("unknown population '" + text + "' (spares or plain)");
+}
+
 std::optional<double> site_marker_fraction(const World& world, const cv::Mat& image, const Camera& cam,
                                            const std::string& site) {
   auto v = site_view(world, image, cam, site, {});

@@ -88,6 +88,9 @@ TEST(Render, BadNoiseAndTaskAreErrors) {
   EXPECT_EQ(n.defocus, 0);
   EXPECT_THROW(sp::parse_noise("pixel+sparkle=1"), std::invalid_argument);
   EXPECT_THROW(sp::parse_noise("pixel+=1"), std::invalid_argument);
+  EXPECT_EQ(sp::parse_population("plain"), sp::Population::plain);
+  EXPECT_EQ(sp::parse_population("spares"), sp::Population::spares);
+  EXPECT_THROW(sp::parse_population("Plain"), std::invalid_argument);
   sp::SceneSpec spec;
   spec.task.blocks = {99};
   EXPECT_THROW(sp::render_scene(env().world, env().cat, spec, 1), sp::PerceptionError);

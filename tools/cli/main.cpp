@@ -128,13 +128,13 @@ static const Command kCommands[] = {
     {"plan", "plan --rules H.pl --atoms ATOMS.pl|IMAGE [--heights 2,3,4] [--k N] [--min-prob P] [--json] [--stages] "
              "[--bk FILE|none] [--objective FILE|none] [--calibration C.json] [--timeout S] [--max-expansions N] "
              "[--max-candidates N] [--max-steps N] [--lineage-steps N] [--explain N] [--grounding auto|lineage|problog] "
-             "[--max-pixels N]",
+             "[--max-pixels N] [--max-memory MB] [--population spares|plain]",
      "the most probable plan whose towers satisfy the objective, its pick/place actions and why", cmd_plan},
 #if STRATA_PERCEPTION
     {"batch", "batch DIR [--rules H.pl] --out results.jsonl [--calibration C.json] [-j N] [--resume] [--strict] "
               "[--shard I/N] [--heights 2,3,4] [--k N] [--min-prob P] [--timeout S] [--max-candidates N] "
               "[--max-expansions N] [--max-steps N] [--lineage-steps N] [--grounding auto|lineage|problog] [--quiet] "
-              "[--retry-errors] [--max-pixels N]",
+              "[--retry-errors] [--max-pixels N] [--max-memory MB] [--population spares|plain]",
      "every image of DIR (recursively) through perception and the planner, one JSON line each, in path order", STRATA_PCMD(cmd_batch)},
 #endif
 #endif

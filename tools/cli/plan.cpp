@@ -31,6 +31,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
+#ifdef STRATA_HAVE_perception
+// --population: the scenes the attribute probabilities are calibrated for (PerceiveOptions).
+perception::PerceiveOptions perceive_options(const Args& a) {
+  perception::PerceiveOptions po;
+  try {
+    po.population = perception::parse_population(a.get_or("population", "spares"));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--population: ") + e.what());
+  }
+  return po;
+}
+#endif
+
 std::vector<int> parse_heights(const std::string& s) {
   std::vector<int> out;
   std::stringstream ss(s);
@@ -139,7 +152,7 @@ int cmd_plan(const std::vector<std::string>& argv) {
   Args a(argv, {"json", "stages"});
   a.check_known({"rules", "atoms", "bk", "objective", "heights", "k", "min-prob", "json", "stages", "timeout",
                  "max-expansions", "max-candidates", "max-steps", "lineage-steps", "data", "calibration", "explain",
-                 "grounding", "max-pixels", "max-memory"});
+                 "grounding", "max-pixels", "max-memory", "population"});
   if (!a.positional().empty()) throw UsageError("unexpected argument " + a.positional()[0]);
   if (!a.has("rules")) throw UsageError("--rules H.pl is required");
   if (!a.has("atoms")) throw UsageError("--atoms ATOMS.pl|IMAGE is required");
@@ -157,7 +170,8 @@ int cmd_plan(const std::vector<std::string>& argv) {
   std::string perceived_json;
   if (is_image_path(atoms_path)) {
 #ifdef STRATA_HAVE_perception
-    perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""));
+    perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""),
+                               perceive_options(a));
     cv::Mat img = read_image(atoms_path, a.get_u64("max-pixels", kDefaultMaxPixels));
     perception::SceneResult sr = perc.perceive(img);
     at.atoms = sr.grounding.atoms;
@@ -339,7 +353,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   Args a(argv, {"resume", "strict", "quiet", "retry-errors"});
   a.check_known({"rules", "bk", "objective", "calibration", "out", "j", "resume", "strict", "shard", "heights", "k",
                  "min-prob", "data", "quiet", "timeout", "max-candidates", "max-expansions", "max-steps", "lineage-steps",
-                 "grounding", "max-pixels", "retry-errors", "max-memory"});
+                 "grounding", "max-pixels", "retry-errors", "max-memory", "population"});
   if (a.has("retry-errors") && !a.has("resume")) throw UsageError("--retry-errors goes with --resume");
   const uint64_t max_pixels = a.get_u64("max-pixels", kDefaultMaxPixels);
   if (a.positional().size() != 1) throw UsageError("expected one DIR");
@@ -419,7 +433,8 @@ int cmd_batch(const std::vector<std::string>& argv0) {
     files = std::move(rest);
   }
 
-  perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""));
+  perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""),
+                            perceive_options(a));
   const size_t n = files.size();
   const size_t window = 4 * jobs;  // results waiting in the reorder buffer at most
   std::mutex mu;

@@ -26,6 +26,8 @@ namespace strata::perception {
 /// generate_repetition(..., spares) makes them (the calibration's default population); `plain`,
 /// tasks whose distractors are all plain (no face imitates a material).
 enum class Population { spares, plain };
+/// "spares" or "plain"; throws std::invalid_argument naming any other text.
+Population parse_population(const std::string& text);
 
 struct PerceiveOptions {
   GroundingMode mode = GroundingMode::perceived;
