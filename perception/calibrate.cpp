@@ -341,11 +341,12 @@ void label_sites(const World& world, const Catalogue& cat, const RenderedScene& 
   std::vector<Detection> faces;  // as the pipeline: every detection of a catalogue id
   for (const Detection& d : dets)
     if (cat.find(d.id)) faces.push_back(d);
+  const Camera reg = register_on_sites(world, scene.image, scene.nominal_camera, faces);
   for (const Site& s : world.sites) {
     bool occupied = false;
     for (const TrueBlock& b : scene.blocks) occupied = occupied || b.site == s.name;
     if (occupied) continue;
-    auto v = site_view(world, scene.image, scene.nominal_camera, s.name, faces);
+    auto v = site_view(world, scene.image, reg, s.name, faces);
     if (!v) continue;
     bool blocked = std::find(scene.blocked.begin(), scene.blocked.end(), s.name) != scene.blocked.end();
     out.sites.push_back({v->marker_fraction, v->visible, v->registered, v->tint, blocked ? 1 : 0, noise_to_string(scene.noise)});

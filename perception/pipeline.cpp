@@ -212,6 +212,229 @@ std::optional<SiteView> site_view(const World& world, const cv::Mat& image, cons
   return SiteView{double(hit) / n, double(seen) / n, registered, tint};
 }
 
+Camera register_on_sites(const World& world, const cv::Mat& image, const Camera& cam,
+                         const std::vector<Detection>& occluders) {
+  if (image.type() != CV_8UC3 || world.sites.empty()) return cam;
+  const double sx = double(image.cols) / cam.width, sy = double(image.rows) / cam.height;
+  // The detected faces over the image, once (as site_view sees them).
+  cv::Mat covered(image.size(), CV_8UC1, cv::Scalar(0));
+  const double h = 0.4 * world.tag_fraction;
+  for (const Detection& d : occluders) {
+    std::vector<cv::Point> q;
+    for (auto [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
+      const double tx = (u - world.tag_center[0]) / h, ty = (v - world.tag_center[1]) / h;
+      const double w = d.H[6] * tx + d.H[7] * ty + d.H[8];
+      if (!(std::abs(w) > 1e-12)) break;
+      q.emplace_back(int(std::lround((d.H[0] * tx + d.H[1] * ty + d.H[2]) / w)),
+                     int(std::lround((d.H[3] * tx + d.H[4] * ty + d.H[5]) / w)));
+    }
+    if (q.size() == 4) cv::fillConvexPoly(covered, q, cv::Scalar(255));
+  }
+  cv::Mat grey;
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  // Per edge point of every site (as site_view's registration): three table points on the
+  // outline and one on the table outside it; projected through a camera, then shifted.
+  using P2 = std::array<double, 2>;
+  struct Edge {
+    std::array<P2, 3> line;
+    P2 out;
+  };
+  std::vector<Edge> edges;
+  const double half = world.site_size / 2;
+  for (const Site& s : world.sites)
+    for (int e = 0; e < 4; ++e)
+      for (int k = 0; k < 9; ++k) {
+        const double t = (k - 4) / 10.0 * world.site_size;
+        const double nx = e == 0 ? 1 : e == 1 ? -1 : 0, ny = e == 2 ? 1 : e == 3 ? -1 : 0;
+        const double x0 = s.center[0] + (nx != 0 ? 0 : t), y0 = s.center[1] + (ny != 0 ? 0 : t);
+        Edge ed;
+        ed.out = {x0 + nx * half * 1.25, y0 + ny * half * 1.25};
+        int j = 0;
+        for (double off : {0.96, 1.0, 1.04}) ed.line[size_t(j++)] = {x0 + nx * half * off, y0 + ny * half * off};
+        edges.push_back(ed);
+      }
+  struct Px {
+    std::array<cv::Point2d, 3> line;
+    cv::Point2d out;
+    bool ok;
+  };
+  auto project = [&](const Camera& c) {
+    std::vector<Px> v(edges.size());
+    for (size_t i = 0; i < edges.size(); ++i) {
+      double u, w;
+      bool ok = c.project({edges[i].out[0], edges[i].out[1], 0}, u, w);
+      v[i].out = {u * sx, w * sy};
+      for (size_t j = 0; j < 3; ++j) {
+        ok = ok && c.project({edges[i].line[j][0], edges[i].line[j][1], 0}, u, w);
+        v[i].line[j] = {u * sx, w * sy};
+      }
+      v[i].ok = ok;
+    }
+    return v;
+  };
+  auto at = [&](const cv::Point2d& p, double dx, double dy, double& g) {
+    const double u = p.x + dx, v = p.y + dy;
+    if (!(u >= 0 && v >= 0 && u <= grey.cols - 2 && v <= grey.rows - 2)) return false;
+    const int x0 = int(u), y0 = int(v);
+    if (covered.at<uint8_t>(y0, x0)) return false;
+    const double fx = u - x0, fy = v - y0;
+    g = (1 - fy) * ((1 - fx) * grey.at<uint8_t>(y0, x0) + fx * grey.at<uint8_t>(y0, x0 + 1)) +
+        fy * ((1 - fx) * grey.at<uint8_t>(y0 + 1, x0) + fx * grey.at<uint8_t>(y0 + 1, x0 + 1));
+    return true;
+  };
+  // The mean registration of every `stride`-th edge point seen at a shift; -1 when fewer than
+  // 24 / stride are seen.
+  auto score = [&](const std::vector<Px>& pts, double dx, double dy, size_t stride) {
+    double sum = 0;
+    int n = 0;
+    for (size_t i = 0; i < pts.size(); i += stride) {
+      const Px& e = pts[i];
+      double out, g, best = 1e9;
+      if (!e.ok || !at(e.out, dx, dy, out)) continue;
+      for (const cv::Point2d& l : e.line)
+        if (at(l, dx, dy, g)) best = std::min(best, g);
+      if (best > 1e8) continue;
+      sum += (out - best) / (out + 1), ++n;
+    }
+    return n >= int(24 / stride) ? sum / n : -1.0;
+  };
+  // The share of the outline points seen that register at least half as well as the best tenth
+  // of them (-1 when fewer than 24 are seen): near 1 when the whole grid lines up, whatever the
+  // image's contrast; low when only part of it does.
+  auto whole = [&](const std::vector<Px>& pts) {
+    std::vector<double> vals;
+    for (const Px& e : pts) {
+      double out, g, b = 1e9;
+      if (!e.ok || !at(e.out, 0, 0, out)) continue;
+      for (const cv::Point2d& l : e.line)
+        if (at(l, 0, 0, g)) b = std::min(b, g);
+      if (b > 1e8) continue;
+      vals.push_back((out - b) / (out + 1));
+    }
+    if (vals.size() < 24) return -1.0;
+    std::vector<double> sorted = vals;
+    std::nth_element(sorted.begin(), sorted.begin() + long(sorted.size() * 9 / 10), sorted.end());
+    const double q90 = sorted[sorted.size() * 9 / 10];
+    if (!(q90 > 0)) return 0.0;
+    size_t on = 0;
+    for (double v : vals) on += v >= 0.5 * q90;
+    return double(on) / double(vals.size());
+  };
+  const std::vector<Px> base = project(cam);
+  const double r0 = score(base, 0, 0, 1);
+  if (whole(base) >= 0.8) return cam;  // the grid lines up where it is believed to be
+  // One site's size in pixels: the translations searched.
+  double range = 0;
+  {
+    double gx = 0, gy = 0;
+    for (const Site& s : world.sites) gx += s.center[0] / double(world.sites.size()), gy += s.center[1] / double(world.sites.size());
+    double u0, v0, u1, v1;
+    if (!cam.project({gx - half, gy, 0}, u0, v0) || !cam.project({gx + half, gy, 0}, u1, v1)) return cam;
+    range = std::hypot((u1 - u0) * sx, (v1 - v0) * sy);
+  }
+  if (range < 4) return cam;
+  // 1. A focal length k * fx (a zoom about the principal point) and an image translation: k from
+  // 1 down to 0.64 in steps of 0.06, translations within one site's size in steps of 3 pixels on
+  // every sixth outline point (a shift by a whole site would line up only the sites the grid has
+  // in common with itself), then the best k within 0.03 by 0.01 and translations by a pixel.
+  const cv::Point2d pp{cam.cx * sx, cam.cy * sy};
+  auto zoom = [&](double k) {
+    std::vector<Px> v = base;
+    for (Px& e : v) {
+      e.out = pp + k * (e.out - pp);
+      for (cv::Point2d& l : e.line) l = pp + k * (l - pp);
+    }
+    return v;
+  };
+  // The coarse search keeps its eight best candidates at least 6 pixels or one k step apart: the
+  // right one need not be the coarse best (a few points, coarse steps).
+  struct Cand {
+    double r, k, x, y;
+  };
+  std::vector<Cand> cands;
+  for (double k = 1.0; k > 0.61; k -= 0.06) {
+    const std::vector<Px> v = zoom(k);
+    for (double dy = -range; dy <= range + 1e-9; dy += 3)
+      for (double dx = -range; dx <= range + 1e-9; dx += 3) {
+        const double r = score(v, dx, dy, 6);
+        if (cands.size() == 8 && r <= cands.back().r) continue;
+        bool merged = false;
+        for (Cand& c : cands)
+          if (std::abs(c.k - k) < 0.03 && std::hypot(c.x - dx, c.y - dy) < 6) {
+            if (r > c.r) c = {r, k, dx, dy};
+            merged = true;
+            break;
+          }
+        if (!merged) cands.push_back({r, k, dx, dy});
+        std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) { return a.r > b.r; });
+        if (cands.size() > 8) cands.pop_back();
+      }
+  }
+  double best = -2, bk = 1, bx = 0, by = 0;
+  for (const Cand& c : cands) {
+    const std::vector<Px> v = zoom(c.k);
+    for (double dy = c.y - 3; dy <= c.y + 3 + 1e-9; dy += 1)
+      for (double dx = c.x - 3; dx <= c.x + 3 + 1e-9; dx += 1)
+        if (double r = score(v, dx, dy, 1); r > best) best = r, bk = c.k, bx = dx, by = dy;
+  }
+  {
+    const double k0 = bk, x0 = bx, y0 = by;
+    for (double k = k0 - 0.03; k <= k0 + 0.03 + 1e-9; k += 0.01) {
+      const std::vector<Px> v = zoom(k);
+      for (double dy = y0 - 2; dy <= y0 + 2 + 1e-9; dy += 1)
+        for (double dx = x0 - 2; dx <= x0 + 2 + 1e-9; dx += 1)
+          if (double r = score(v, dx, dy, 1); r > best) best = r, bk = k, bx = dx, by = dy;
+    }
+  }
+  Camera best_cam = cam;
+  best_cam.fx *= bk, best_cam.fy *= bk;
+  best_cam.cx += bx / sx, best_cam.cy += by / sy;
+  // 2. The translation as a turn of the (zoomed) camera instead, its look-at point moved on the
+  // table, which also turns and foreshortens the grid as a panned or tilted camera's image does:
+  // the move that shifts the grid's centre by the translation found, then steps of about a pixel
+  // around it.
+  {
+    Camera z = cam;
+    z.fx *= bk, z.fy *= bk;
+    double gx = 0, gy = 0;
+    for (const Site& s : world.sites) gx += s.center[0] / double(world.sites.size()), gy += s.center[1] / double(world.sites.size());
+    auto centre = [&](const Camera& c, cv::Point2d& p) {
+      double u, v;
+      if (!c.project({gx, gy, 0}, u, v)) return false;
+      p = {u * sx, v * sy};
+      return true;
+    };
+    const double eps = 0.01;
+    Camera ax = z, ay = z;
+    ax.look_at[0] += eps, ay.look_at[1] += eps;
+    cv::Point2d c0, px, py;
+    if (centre(z, c0) && centre(ax, px) && centre(ay, py)) {
+      const double j00 = (px.x - c0.x) / eps, j10 = (px.y - c0.y) / eps, j01 = (py.x - c0.x) / eps, j11 = (py.y - c0.y) / eps;
+      const double det = j00 * j11 - j01 * j10;
+      if (std::abs(det) > 1e-9) {
+        const double lx = (j11 * bx - j01 * by) / det, ly = (-j10 * bx + j00 * by) / det;
+        const double hx = 1 / std::max(1e-9, std::hypot(j00, j10)), hy = 1 / std::max(1e-9, std::hypot(j01, j11));
+        Camera centre_cam = z;
+        centre_cam.look_at[0] += lx, centre_cam.look_at[1] += ly;
+        for (int round = 0; round < 2; ++round) {
+          const Camera from = round == 0 ? centre_cam : best_cam;
+          for (int i = -3; i <= 3; ++i)
+            for (int j = -3; j <= 3; ++j) {
+              Camera c = from;
+              c.cx = cam.cx, c.cy = cam.cy;
+              c.look_at[0] += i * hx, c.look_at[1] += j * hy;
+              if (double r = score(project(c), 0, 0, 1); r > best) best = r, best_cam = c;
+            }
+          if (round == 0 && best_cam.cx != cam.cx) break;  // the translation camera stayed best
+        }
+      }
+    }
+  }
+  // 3. Kept when it registers the outlines clearly better and the whole grid lines up.
+  if (!(best > r0 + 0.05) || whole(project(best_cam)) < 0.8) return cam;
+  return best_cam;
+}
+
 std::vector<SiteObservation> Perceiver::observe_sites(const cv::Mat& image, const Camera& cam,
                                                       const std::vector<Detection>& dets) const {
   return observe_sites(image, cam, dets, dets);
@@ -221,9 +444,10 @@ std::vector<SiteObservation> Perceiver::observe_sites(const cv::Mat& image, cons
                                                       const std::vector<Detection>& dets,
                                                       const std::vector<Detection>& occluders) const {
   std::vector<SiteObservation> out;
+  const Camera reg = register_on_sites(world_, image, cam, occluders);
   for (const Site& s : world_.sites) {
     SiteObservation o{s.name, false, cal_.blocked_prior};
-    if (auto v = site_view(world_, image, cam, s.name, occluders)) {
+    if (auto v = site_view(world_, image, reg, s.name, occluders)) {
       o.seen = true;
       o.p_blocked = cal_.p_blocked(v->marker_fraction, v->visible, v->registered, v->tint);
       for (const Detection& d : dets)

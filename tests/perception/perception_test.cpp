@@ -281,6 +281,44 @@ TEST(Perceiver, SiteViewMeasuresCoverAndRegistration) {
   EXPECT_GT(cal.p_blocked(0, 0, v->registered), 2 * cal.p_blocked(0, 1, 0.3));
 }
 
+// A camera that is not what it is believed to be: re-registered on the sites' outlines, the
+// sites' views line up again and plain markers are seen; a camera that is right is kept.
+TEST(Perceiver, RegistersTheCameraOnTheSitesOutlines) {
+  sp::Perceiver perc(kData);
+  sp::SceneSpec spec;
+  spec.task = perc.world().default_task;
+  spec.task.state.clear();
+  spec.task.blocked = {"s12", "s23"};
+  auto clean = sp::render_scene(perc.world(), perc.catalogue(), spec, 3);
+  const sp::Camera same = sp::register_on_sites(perc.world(), clean.image, clean.nominal_camera, {});
+  EXPECT_EQ(same.fx, clean.nominal_camera.fx);
+  EXPECT_EQ(same.cx, clean.nominal_camera.cx);
+  EXPECT_EQ(same.look_at, clean.nominal_camera.look_at);
+  // Jitter (the camera turned and moved) and tagsize (another focal length, found to 2%).
+  for (const char* noise : {"jitter=2", "tagsize=1"}) {
+    int registered = 0, seen_blocked = 0, tried = 0;
+    for (uint64_t seed = 1; seed <= 5; ++seed) {
+      spec.noise = sp::parse_noise(noise);
+      auto s = sp::render_scene(perc.world(), perc.catalogue(), spec, seed);
+      auto dets = perc.detector().detect(s.image, s.nominal_camera);
+      const sp::Camera reg = sp::register_on_sites(perc.world(), s.image, s.nominal_camera, dets);
+      double before = 0, after = 0;
+      for (const sp::Site& site : perc.world().sites) {
+        auto a = sp::site_view(perc.world(), s.image, s.nominal_camera, site.name, dets);
+        auto b = sp::site_view(perc.world(), s.image, reg, site.name, dets);
+        if (a && b) before += a->registered, after += b->registered;
+      }
+      ++tried;
+      registered += after > before + 0.3;  // summed over the nine sites, each about 0.27 when aligned
+      if (std::string(noise) == "tagsize=1") EXPECT_NEAR(reg.fx / s.camera.fx, 1.0, 0.02) << seed;
+      for (const auto& o : perc.observe_sites(s.image, s.nominal_camera, dets))
+        if (o.site == "s12" || o.site == "s23") seen_blocked += o.p_blocked > 0.5;
+    }
+    EXPECT_GE(registered, tried - 1) << noise;
+    EXPECT_GE(seen_blocked, 2 * tried - 1) << noise << ": plain markers";
+  }
+}
+
 // Scenes with spares: look-alike distractors and faint or partly hidden markers are drawn as
 // the task says, deterministically, and the marker model sees what plain colour tests miss.
 TEST(Render, SparesScenesAreDeterministicAndFaintMarkersAreNotFree) {

@@ -122,6 +122,18 @@ void label_scene(const World& world, const Catalogue& cat, const RenderedScene& 
 Calibration fit_calibration(const World& world, const Catalogue& cat, const CalibrationSet& train,
                             const CalibrationSet& fit, const CalibrationSet* fit_plain = nullptr);
 
+/// The camera re-registered on the sites' drawn outlines, for where it is not what it is believed
+/// to be (pose jitter, another focal length). Registration is that of SiteView::registered,
+/// over the outline points no face of `occluders` covers. `cam` itself when the whole grid lines
+/// up already (80% of the outline points seen register at least half as well as the best tenth
+/// of them). Otherwise: 1. a focal length (k * fx, k from 1 down to 0.64) and an image
+/// translation within one site's projected size, coarse then fine; 2. the translation as a move
+/// of the camera's look-at point instead (a pan or tilt also turns and foreshortens the grid);
+/// the best camera is kept when it registers the outlines by more than 0.05 better than `cam` and
+/// the whole grid lines up under it; otherwise `cam`.
+Camera register_on_sites(const World& world, const cv::Mat& image, const Camera& cam,
+                         const std::vector<Detection>& occluders);
+
 /// The fraction of the central region of `site` (its disc of 0.4 site sizes, projected with
 /// `cam`) whose pixels have the obstacle marker's colour; nullopt when the site is out of view
 /// or the image is not BGR.
