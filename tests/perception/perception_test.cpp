@@ -310,7 +310,9 @@ TEST(Perceiver, RegistersTheCameraOnTheSitesOutlines) {
       }
       ++tried;
       registered += after > before + 0.3;  // summed over the nine sites, each about 0.27 when aligned
-      if (std::string(noise) == "tagsize=1") EXPECT_NEAR(reg.fx / s.camera.fx, 1.0, 0.02) << seed;
+      if (std::string(noise) == "tagsize=1") {
+        EXPECT_NEAR(reg.fx / s.camera.fx, 1.0, 0.02) << seed;
+      }
       for (const auto& o : perc.observe_sites(s.image, s.nominal_camera, dets))
         if (o.site == "s12" || o.site == "s23") seen_blocked += o.p_blocked > 0.5;
     }
