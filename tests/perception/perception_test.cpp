@@ -51,7 +51,7 @@ TEST(Catalogue, SixtyBlocksIndexedByMaterialColourShape) {
   ASSERT_EQ(cat.blocks.size(), 60u);
   for (const auto& b : cat.blocks) {
     EXPECT_EQ(b.id, cat.index_of(1, b.material) * 15 + cat.index_of(0, b.color) * 3 + cat.index_of(2, b.shape));
-    EXPECT_EQ(b.constant, "b" + std::to_string(b.id));
+    EXPECT_EQ(b.constant, std::string("b").append(std::to_string(b.id)));
   }
   EXPECT_EQ(cat.find(60), nullptr);
   EXPECT_EQ(cat.find(17)->material, "brick");
