@@ -230,8 +230,14 @@ Camera register_on_sites(const World& world, const cv::Mat& image, const Camera&
     }
     if (q.size() == 4) cv::fillConvexPoly(covered, q, cv::Scalar(255));
   }
+  // Grey levels: computed where sampled for the first check; the whole image is converted only
+  // when a search follows.
   cv::Mat grey;
-  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  auto pix = [&](int x, int y) -> double {
+    if (!grey.empty()) return grey.at<uint8_t>(y, x);
+    const cv::Vec3b& p = image.at<cv::Vec3b>(y, x);
+    return 0.114 * p[0] + 0.587 * p[1] + 0.299 * p[2];
+  };
   // Per edge point of every site (as site_view's registration): three table points on the
   // outline and one on the table outside it; projected through a camera, then shifted.
   using P2 = std::array<double, 2>;
@@ -274,12 +280,11 @@ Camera register_on_sites(const World& world, const cv::Mat& image, const Camera&
   };
   auto at = [&](const cv::Point2d& p, double dx, double dy, double& g) {
     const double u = p.x + dx, v = p.y + dy;
-    if (!(u >= 0 && v >= 0 && u <= grey.cols - 2 && v <= grey.rows - 2)) return false;
+    if (!(u >= 0 && v >= 0 && u <= image.cols - 2 && v <= image.rows - 2)) return false;
     const int x0 = int(u), y0 = int(v);
     if (covered.at<uint8_t>(y0, x0)) return false;
     const double fx = u - x0, fy = v - y0;
-    g = (1 - fy) * ((1 - fx) * grey.at<uint8_t>(y0, x0) + fx * grey.at<uint8_t>(y0, x0 + 1)) +
-        fy * ((1 - fx) * grey.at<uint8_t>(y0 + 1, x0) + fx * grey.at<uint8_t>(y0 + 1, x0 + 1));
+    g = (1 - fy) * ((1 - fx) * pix(x0, y0) + fx * pix(x0 + 1, y0)) + fy * ((1 - fx) * pix(x0, y0 + 1) + fx * pix(x0 + 1, y0 + 1));
     return true;
   };
   // The mean registration of every `stride`-th edge point seen at a shift; -1 when fewer than
@@ -321,8 +326,9 @@ Camera register_on_sites(const World& world, const cv::Mat& image, const Camera&
     return double(on) / double(vals.size());
   };
   const std::vector<Px> base = project(cam);
-  const double r0 = score(base, 0, 0, 1);
   if (whole(base) >= 0.8) return cam;  // the grid lines up where it is believed to be
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  const double r0 = score(base, 0, 0, 1);
   // One site's size in pixels: the translations searched.
   double range = 0;
   {
