@@ -34,6 +34,12 @@ include(GNUInstallDirs)
 # Warnings for strata's own targets.
 add_library(strata_warnings INTERFACE)
 target_compile_options(strata_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# GCC 12 reports -Wrestrict on std::string's operator+ inlined at -O2, a known false positive
+# (GCC bug 105329); it is switched off for GCC 12 alone.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
+   AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(strata_warnings INTERFACE -Wno-restrict)
+endif()
 install(TARGETS strata_warnings EXPORT strataTargets)
 
 # strata_add_layer(NAME DIR [DEPS ...]): one library per layer, exported as strata::NAME.

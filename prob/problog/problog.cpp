@@ -506,7 +506,7 @@ void ProbLog::Impl::run_grounding() {
             }
             sum += p;
             ids.push_back(uint32_t(g.choices.size()));
-            g.choices.push_back({grp, uint32_t(h), p});
+            g.choices.push_back({grp, uint32_t(h), p, {}});
           }
           if (sum > 1 + 1e-9)
             throw ProbLogError(name + ": error: the probabilities of an annotated disjunction sum to " +
