@@ -267,7 +267,7 @@ Camera register_on_sites(const World& world, const cv::Mat& image, const Camera&
   auto project = [&](const Camera& c) {
     std::vector<Px> v(edges.size());
     for (size_t i = 0; i < edges.size(); ++i) {
-      double u, w;
+      double u = 0, w = 0;
       bool ok = c.project({edges[i].out[0], edges[i].out[1], 0}, u, w);
       v[i].out = {u * sx, w * sy};
       for (size_t j = 0; j < 3; ++j) {
