@@ -233,9 +233,11 @@ Camera register_on_sites(const World& world, const cv::Mat& image, const Camera&
   // Grey levels: computed where sampled for the first check; the whole image is converted only
   // when a search follows.
   cv::Mat grey;
+  const uint8_t* grey_data = nullptr;  // set once converted
+  size_t grey_step = 0;
   auto pix = [&](int x, int y) -> double {
-    if (!grey.empty()) return grey.at<uint8_t>(y, x);
-    const cv::Vec3b& p = image.at<cv::Vec3b>(y, x);
+    if (grey_data) return grey_data[size_t(y) * grey_step + size_t(x)];
+    const uint8_t* p = image.ptr<uint8_t>(y) + 3 * x;
     return 0.114 * p[0] + 0.587 * p[1] + 0.299 * p[2];
   };
   // Per edge point of every site (as site_view's registration): three table points on the
@@ -264,16 +266,21 @@ Camera register_on_sites(const World& world, const cv::Mat& image, const Camera&
     cv::Point2d out;
     bool ok;
   };
+  // Camera::project's arithmetic with the extrinsics computed once per camera.
   auto project = [&](const Camera& c) {
+    double R[9], t[3];
+    c.extrinsics(R, t);
+    auto one = [&](const P2& p, cv::Point2d& out) {
+      double q[3];
+      for (int r = 0; r < 3; ++r) q[r] = R[3 * r] * p[0] + R[3 * r + 1] * p[1] + R[3 * r + 2] * 0.0 + t[r];
+      if (q[2] <= 1e-6) return false;
+      out = {(c.fx * q[0] / q[2] + c.cx) * sx, (c.fy * q[1] / q[2] + c.cy) * sy};
+      return true;
+    };
     std::vector<Px> v(edges.size());
     for (size_t i = 0; i < edges.size(); ++i) {
-      double u = 0, w = 0;
-      bool ok = c.project({edges[i].out[0], edges[i].out[1], 0}, u, w);
-      v[i].out = {u * sx, w * sy};
-      for (size_t j = 0; j < 3; ++j) {
-        ok = ok && c.project({edges[i].line[j][0], edges[i].line[j][1], 0}, u, w);
-        v[i].line[j] = {u * sx, w * sy};
-      }
+      bool ok = one(edges[i].out, v[i].out);
+      for (size_t j = 0; j < 3; ++j) ok = one(edges[i].line[j], v[i].line[j]) && ok;
       v[i].ok = ok;
     }
     return v;
@@ -328,6 +335,7 @@ Camera register_on_sites(const World& world, const cv::Mat& image, const Camera&
   const std::vector<Px> base = project(cam);
   if (whole(base) >= 0.8) return cam;  // the grid lines up where it is believed to be
   cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  grey_data = grey.data, grey_step = grey.step;
   const double r0 = score(base, 0, 0, 1);
   // One site's size in pixels: the translations searched.
   double range = 0;
