@@ -620,8 +620,9 @@ struct ToAst {
   // An acyclic term nested deeper than kMaxAstDepth (the path set finds real cycles): too deep
   // to convert with bounded stack, which is a different error from a cycle.
   static constexpr int kMaxAstDepth = 100000;
-  // Past it, conv returns placeholders and the caller throws once the recursion has unwound
-  // (throwing from 100,000 frames deep is what AddressSanitizer cannot follow, and it is slow).
+  // Past it, conv stops descending and sets too_deep; to_ast discards the partial result and
+  // raises representation_error(term_depth) once the recursion has unwound (throwing from
+  // 100,000 frames deep is what AddressSanitizer cannot follow, and it is slow).
   bool too_deep = false;
 
   Ast conv(Cell c) {
@@ -807,7 +808,7 @@ void Machine::check_resident() {
     return;
   }
   if (r > ceiling)
-    throw LimitExceeded("memory", "memory limit exceeded (resident memory " + std::to_string(r >> 20) +
+    throw LimitExceeded("memory", "memory limit exceeded (resident memory " + std::to_string((r + (1u << 20) - 1) >> 20) +
                                       " MB, above the limit of " + std::to_string(ceiling >> 20) + " MB)");
   if (H > heap_touched_) heap_touched_ = H;
   // The heap may grow past the pages it has touched by what the ceiling still allows.
@@ -825,8 +826,8 @@ void Machine::heap_overflow(size_t n) {
 }
 
 void Machine::memory_exceeded() {
-  throw LimitExceeded("memory", "memory limit (" + std::to_string(opts.limits.max_memory_bytes >> 20) +
-                                    " MB of term heap) exceeded");
+  throw LimitExceeded("memory", "memory limit exceeded (term heap full at the limit of " +
+                                    std::to_string(opts.limits.max_memory_bytes >> 20) + " MB)");
 }
 
 Cell Machine::pred_indicator(uint32_t name, uint32_t arity) {
