@@ -5,7 +5,7 @@
 set -euo pipefail
 name=$1 out=$2
 tmp=$out.tmp.$$
-trap 'rm -f "$tmp"' EXIT
+trap 'rm -rf "$tmp"' EXIT
 mkdir -p "$(dirname "$out")"
 
 # random_bytes N SEED: N bytes from a 31-bit LCG, written as octal escapes.
@@ -51,7 +51,19 @@ case $name in
     { printf 'a :- b'; repeat ', b' 9999; printf '.\nb.\n'; } >"$tmp" ;;
   facts_500k.pl)          # f(0). ... f(499999).
     seq 0 499999 | sed 's/.*/f(&)./' >"$tmp" ;;
+  learn_between|learn_length|learn_type_error|learn_exs_syntax|learn_head_arity)
+    # A Popper task folder: datasets/examples/learn-above with one line added or changed.
+    mkdir "$tmp"
+    cp "$(dirname "$0")"/../../datasets/examples/learn-above/{bias,bk,exs}.pl "$tmp"/
+    case $name in
+      learn_between)    echo 'on(X,Y) :- between(1,1000000000,_), fail.' >>"$tmp/bk.pl" ;;   # backtracks for ever
+      learn_length)     echo 'on(X,Y) :- length(_,100000000), fail.' >>"$tmp/bk.pl" ;;       # a 100M-cell list
+      learn_type_error) echo 'on(X,Y) :- atom_length(X, foo).' >>"$tmp/bk.pl" ;;            # a type error
+      learn_exs_syntax) echo 'pos(above(b1,b2)' >>"$tmp/exs.pl" ;;                           # unterminated example
+      learn_head_arity) sed -i 's/^head_pred(above,2)\./head_pred(above,3)./' "$tmp/bias.pl" ;;  # against type/2
+    esac ;;
   *) echo "gen_input.sh: unknown input $name" >&2; exit 2 ;;
 esac
+rm -rf "$out"
 mv "$tmp" "$out"
 trap - EXIT

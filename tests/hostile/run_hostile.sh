@@ -17,7 +17,7 @@ if [ -n "${STRATA_SANITIZE:-}" ]; then max_rss=-; seconds=$(( seconds * 3 )); fi
 
 # Generated inputs: make @BUILD@/<file> when missing or older than the generator.
 for f in $(grep -oE '@BUILD@/[A-Za-z0-9_.]+' <<<"$argv" | sed 's|@BUILD@/||' | sort -u); do
-  if [ ! -f "$build/$f" ] || [ "$src/gen_input.sh" -nt "$build/$f" ]; then
+  if [ ! -e "$build/$f" ] || [ "$src/gen_input.sh" -nt "$build/$f" ]; then
     bash "$src/gen_input.sh" "$f" "$build/$f" || { echo "error: cannot generate $f" >&2; exit 2; }
   fi
 done
