@@ -25,6 +25,27 @@ Population parse_population(const std::string& text) {
   throw std::invalid_argument("unknown population '" + text + "' (spares or plain)");
 }
 
+namespace {
+// Each detection's face in image pixels: the face's corners (the world's face layout around the
+// tag, tag_fraction and tag_center) through the tag's homography; a degenerate one is left out.
+std::vector<std::array<cv::Point2d, 4>> face_quads(const World& world, const std::vector<Detection>& dets) {
+  std::vector<std::array<cv::Point2d, 4>> faces;
+  const double h = 0.4 * world.tag_fraction;
+  for (const Detection& d : dets) {
+    std::array<cv::Point2d, 4> q;
+    int k = 0;
+    for (auto [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
+      const double tx = (u - world.tag_center[0]) / h, ty = (v - world.tag_center[1]) / h;
+      const double w = d.H[6] * tx + d.H[7] * ty + d.H[8];
+      if (!(std::abs(w) > 1e-12)) break;
+      q[size_t(k++)] = {(d.H[0] * tx + d.H[1] * ty + d.H[2]) / w, (d.H[3] * tx + d.H[4] * ty + d.H[5]) / w};
+    }
+    if (k == 4) faces.push_back(q);
+  }
+  return faces;
+}
+}  // namespace
+
 std::optional<double> site_marker_fraction(const World& world, const cv::Mat& image, const Camera& cam,
                                            const std::string& site) {
   auto v = site_view(world, image, cam, site, {});
@@ -60,21 +81,8 @@ std::optional<SiteView> site_view(const World& world, const cv::Mat& image, cons
   cv::cvtColor(image(bb), hsv, cv::COLOR_BGR2HSV);
   for (cv::Point& p : poly) p -= bb.tl();
   cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
-  // The detected blocks' faces (face corners through each tag's homography, in image pixels),
-  // once for the covered mask here and the registration below; a degenerate one is left out.
-  std::vector<std::array<cv::Point2d, 4>> faces;
-  const double h = 0.4 * world.tag_fraction;
-  for (const Detection& d : occluders) {
-    std::array<cv::Point2d, 4> q;
-    int k = 0;
-    for (auto [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
-      const double tx = (u - world.tag_center[0]) / h, ty = (v - world.tag_center[1]) / h;
-      const double w = d.H[6] * tx + d.H[7] * ty + d.H[8];
-      if (!(std::abs(w) > 1e-12)) break;
-      q[size_t(k++)] = {(d.H[0] * tx + d.H[1] * ty + d.H[2]) / w, (d.H[3] * tx + d.H[4] * ty + d.H[5]) / w};
-    }
-    if (k == 4) faces.push_back(q);
-  }
+  // The detected blocks' faces, once for the covered mask here and the registration below.
+  const std::vector<std::array<cv::Point2d, 4>> faces = face_quads(world, occluders);
   // The faces over the region.
   cv::Mat covered(bb.size(), CV_8UC1, cv::Scalar(0));
   for (const auto& f : faces) {
@@ -218,17 +226,10 @@ Camera register_on_sites(const World& world, const cv::Mat& image, const Camera&
   const double sx = double(image.cols) / cam.width, sy = double(image.rows) / cam.height;
   // The detected faces over the image, once (as site_view sees them).
   cv::Mat covered(image.size(), CV_8UC1, cv::Scalar(0));
-  const double h = 0.4 * world.tag_fraction;
-  for (const Detection& d : occluders) {
+  for (const auto& f : face_quads(world, occluders)) {
     std::vector<cv::Point> q;
-    for (auto [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
-      const double tx = (u - world.tag_center[0]) / h, ty = (v - world.tag_center[1]) / h;
-      const double w = d.H[6] * tx + d.H[7] * ty + d.H[8];
-      if (!(std::abs(w) > 1e-12)) break;
-      q.emplace_back(int(std::lround((d.H[0] * tx + d.H[1] * ty + d.H[2]) / w)),
-                     int(std::lround((d.H[3] * tx + d.H[4] * ty + d.H[5]) / w)));
-    }
-    if (q.size() == 4) cv::fillConvexPoly(covered, q, cv::Scalar(255));
+    for (const cv::Point2d& c : f) q.emplace_back(int(std::lround(c.x)), int(std::lround(c.y)));
+    cv::fillConvexPoly(covered, q, cv::Scalar(255));
   }
   // Grey levels: computed where sampled for the first check; the whole image is converted only
   // when a search follows.
@@ -337,11 +338,11 @@ Camera register_on_sites(const World& world, const cv::Mat& image, const Camera&
   cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
   grey_data = grey.data, grey_step = grey.step;
   const double r0 = score(base, 0, 0, 1);
-  // One site's size in pixels: the translations searched.
+  // The grid's centre on the table, and one site's size in pixels there: the translations searched.
+  double gx = 0, gy = 0;
+  for (const Site& s : world.sites) gx += s.center[0] / double(world.sites.size()), gy += s.center[1] / double(world.sites.size());
   double range = 0;
   {
-    double gx = 0, gy = 0;
-    for (const Site& s : world.sites) gx += s.center[0] / double(world.sites.size()), gy += s.center[1] / double(world.sites.size());
     double u0, v0, u1, v1;
     if (!cam.project({gx - half, gy, 0}, u0, v0) || !cam.project({gx + half, gy, 0}, u1, v1)) return cam;
     range = std::hypot((u1 - u0) * sx, (v1 - v0) * sy);
@@ -410,8 +411,6 @@ Camera register_on_sites(const World& world, const cv::Mat& image, const Camera&
   {
     Camera z = cam;
     z.fx *= bk, z.fy *= bk;
-    double gx = 0, gy = 0;
-    for (const Site& s : world.sites) gx += s.center[0] / double(world.sites.size()), gy += s.center[1] / double(world.sites.size());
     auto centre = [&](const Camera& c, cv::Point2d& p) {
       double u, v;
       if (!c.project({gx, gy, 0}, u, v)) return false;
