@@ -8,6 +8,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "cli.hpp"
 #include "strata/perception/world.hpp"
 
 namespace strata::cli {
@@ -101,6 +102,14 @@ cv::Mat read_image(const std::string& path, uint64_t max_pixels) {
   }
   if (img.empty()) throw sp::PerceptionError(path, "cannot decode image (corrupt or truncated)");
   return img;
+}
+
+sp::Population population_option(const std::string& text) {
+  try {
+    return sp::parse_population(text);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--population: ") + e.what());
+  }
 }
 
 }  // namespace strata::cli

@@ -1,4 +1,5 @@
-// The command line's one image-loading path (perceive, batch, plan --atoms IMAGE).
+// The command line's one image-loading path (perceive, batch, plan --atoms IMAGE), and the
+// perception option those commands share.
 #pragma once
 
 #include <cstdint>
@@ -6,6 +7,8 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+
+#include "strata/perception/perception.hpp"
 
 namespace strata::cli {
 
@@ -23,5 +26,8 @@ bool header_dims(const std::vector<uint8_t>& bytes, uint64_t& w, uint64_t& h);
 /// than `max_pixels`. Throws perception::PerceptionError naming the file and the reason (cannot
 /// open, empty, unreadable header, zero size, over --max-pixels, too large, cannot decode).
 cv::Mat read_image(const std::string& path, uint64_t max_pixels);
+
+/// --population's value (perception::parse_population: spares or plain); a UsageError otherwise.
+perception::Population population_option(const std::string& text);
 
 }  // namespace strata::cli

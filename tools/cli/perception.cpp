@@ -111,11 +111,7 @@ int cmd_perceive(const std::vector<std::string>& argv) {
   po.detector.sigma = float(a.get_double("sigma", po.detector.sigma));
   po.detector.refine = a.get_u64("refine", po.detector.refine ? 1 : 0) != 0;
   po.detector.threads = int(a.get_u64("detector-threads", uint64_t(po.detector.threads)));
-  try {
-    po.population = sp::parse_population(a.get_or("population", "spares"));
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("--population: ") + e.what());
-  }
+  po.population = population_option(a.get_or("population", "spares"));
   if (!(po.detector.decimate >= 1) || !(po.detector.sigma >= 0) || po.detector.threads < 1)
     throw UsageError("--decimate must be >= 1, --sigma >= 0, --detector-threads >= 1");
   std::string emit = a.get_or("emit", "");

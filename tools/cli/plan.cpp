@@ -35,11 +35,7 @@ namespace {
 // --population: the scenes the attribute probabilities are calibrated for (PerceiveOptions).
 perception::PerceiveOptions perceive_options(const Args& a) {
   perception::PerceiveOptions po;
-  try {
-    po.population = perception::parse_population(a.get_or("population", "spares"));
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("--population: ") + e.what());
-  }
+  po.population = population_option(a.get_or("population", "spares"));
   return po;
 }
 #endif
