@@ -12,11 +12,6 @@ namespace strata::prob {
 
 using namespace detail;
 
-LimitExceeded::LimitExceeded(std::string limit, uint64_t value)
-    : CompileError("strata::prob: " + limit + " exceeded (" + std::to_string(value) + ")"),
-      limit_(std::move(limit)),
-      value_(value) {}
-
 // --- construction ---------------------------------------------------------------------------
 
 BddManager::BddManager(uint32_t num_vars, BddOptions options) {
@@ -78,7 +73,7 @@ void BddManager::set_deadline(std::chrono::steady_clock::time_point t) {
 void BddManager::clear_deadline() { has_deadline_ = false; }
 
 void BddManager::check_deadline() {
-  if (has_deadline_ && std::chrono::steady_clock::now() > deadline_) throw LimitExceeded("deadline", deadline_ms_);
+  if (has_deadline_ && std::chrono::steady_clock::now() > deadline_) throw LimitExceeded("time", "strata::prob: time limit exceeded (the deadline of " + std::to_string(deadline_ms_) + " ms passed)", deadline_ms_);
 }
 
 BddManager::Stats BddManager::stats() const {
@@ -104,7 +99,7 @@ uint32_t BddManager::alloc() {
   if (live_ >= gc_threshold_ && !reordering_) {
     collect();
     const size_t slack = std::max<size_t>(1, node_limit_ / 16);
-    if (live_ + slack > node_limit_) throw LimitExceeded("node_limit", node_limit_);
+    if (live_ + slack > node_limit_) throw LimitExceeded("nodes", "strata::prob: node limit exceeded (" + std::to_string(node_limit_) + " live BDD nodes)", node_limit_);
     gc_threshold_ = std::min(node_limit_, std::max(gc_min_, 2 * live_));
   }
   uint32_t i;

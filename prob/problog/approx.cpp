@@ -259,7 +259,7 @@ ApproxReport bounds(const GroundProgram& g, const BoundsOptions& opts, const std
     } catch (const Timeout&) {
       return false;
     } catch (const LimitExceeded& e) {
-      if (e.limit() != "deadline") r.stopped_by = "node_limit";
+      if (e.limit() != "time") r.stopped_by = "node_limit";
       return false;
     }
     for (size_t i = 0; i < res.size(); ++i) {  // every unfolding's bounds hold: keep the tightest

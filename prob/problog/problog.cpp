@@ -572,7 +572,7 @@ ProbLog::Impl::Compiled ProbLog::Impl::compile(bool one_hot, bool simplify) {
     return compile_unchecked(one_hot, simplify);
   } catch (const LimitExceeded& e) {
     throw ProbLogError(name + ": error: BDD compilation stopped: " + e.what() +
-                       (e.limit() == "deadline" ? " (the time limit)" : "") +
+                       (e.limit() == "time" ? " (the time limit)" : "") +
                        "; approximate inference (sample, bounds) does not need the whole circuit");
   }
 }

@@ -231,7 +231,7 @@ bool OpTable::is_op(const std::string& name) const { return find(name) != nullpt
 // Diagnostics
 
 ParseError::ParseError(Location loc, std::string message, std::string source_line)
-    : std::runtime_error(format_diagnostic(loc, "error", message, source_line)),
+    : Error(format_diagnostic(loc, "error", message, source_line), loc),
       loc_(std::move(loc)),
       message_(std::move(message)),
       source_line_(std::move(source_line)) {}

@@ -771,9 +771,9 @@ TEST(Bdd, NodeLimitThrowsCleanly) {
     queens(m, 8);
     FAIL() << "expected LimitExceeded";
   } catch (const LimitExceeded& e) {
-    EXPECT_EQ(e.limit(), "node_limit");
+    EXPECT_EQ(e.limit(), "nodes");
     EXPECT_EQ(e.value(), 3000u);
-    EXPECT_NE(std::string(e.what()).find("node_limit"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("node limit"), std::string::npos);
   }
   EXPECT_LE(m.stats().peak_live_nodes, 3000u);
   EXPECT_EQ(m.verify(), "");
@@ -782,7 +782,7 @@ TEST(Bdd, NodeLimitThrowsCleanly) {
   EXPECT_EQ(m.verify(), "");
   // A catch by the base class works too, and small problems still fit.
   BddManager small(36, BddOptions{.order = {}, .node_limit = 100});
-  EXPECT_THROW(queens(small, 6), CompileError);
+  EXPECT_THROW(queens(small, 6), strata::Error);
   BddManager ok(36);
   const Bdd q6 = queens(ok, 6);
   const LiteralWeights<CountSemiring> ones{std::vector<double>(36, 1), std::vector<double>(36, 1)};
@@ -796,7 +796,7 @@ TEST(Bdd, DeadlineThrows) {
     queens(m, 8);
     FAIL() << "expected LimitExceeded";
   } catch (const LimitExceeded& e) {
-    EXPECT_EQ(e.limit(), "deadline");
+    EXPECT_EQ(e.limit(), "time");
   }
   EXPECT_EQ(m.verify(), "");
   m.clear_deadline();

@@ -22,11 +22,13 @@
 #include <string_view>
 #include <vector>
 
+#include "strata/logic/error.hpp"
+
 namespace strata::domain {
 
-class WorldError : public std::runtime_error {
+class WorldError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 struct Block {

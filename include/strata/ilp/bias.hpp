@@ -29,6 +29,8 @@
 #include <string_view>
 #include <vector>
 
+#include "strata/logic/error.hpp"
+
 namespace strata::ilp {
 
 enum class Direction : uint8_t { in, out };
@@ -88,10 +90,10 @@ struct Bias {
   void validate() const;
 };
 
-class BiasError : public std::runtime_error {
+class BiasError : public Error {
  public:
   BiasError(std::string message, bool unsupported = false, std::string construct = {})
-      : std::runtime_error(std::move(message)), unsupported_(unsupported), construct_(std::move(construct)) {}
+      : Error(message), unsupported_(unsupported), construct_(std::move(construct)) {}
   /// True when the input is well-formed but uses a construct strata does not implement.
   bool unsupported() const { return unsupported_; }
   /// The construct, as written (for unsupported ones).

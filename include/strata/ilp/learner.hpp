@@ -35,6 +35,7 @@
 #include <string_view>
 #include <vector>
 
+#include "strata/logic/error.hpp"
 #include "strata/ilp/bias.hpp"
 #include "strata/logic/ast.hpp"
 
@@ -58,9 +59,9 @@ struct Task {
 };
 
 /// A task or its files are unusable (missing file, malformed example, undefined predicate...).
-class TaskError : public std::runtime_error {
+class TaskError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 struct TaskReadOptions {

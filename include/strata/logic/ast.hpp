@@ -15,17 +15,11 @@
 #include <string>
 #include <vector>
 
+#include "strata/logic/error.hpp"
+#include "strata/logic/location.hpp"
+
 namespace strata::logic {
 
-/// A position in a source text. `line` and `col` are 1-based; `col` counts bytes.
-struct Location {
-  std::shared_ptr<const std::string> file;  ///< file name as given by the caller (may be null)
-  int line = 0;
-  int col = 0;
-
-  std::string file_name() const { return file ? *file : std::string("<input>"); }
-  std::string str() const { return file_name() + ":" + std::to_string(line) + ":" + std::to_string(col); }
-};
 
 /// One term of the source language.
 struct Ast {
@@ -103,7 +97,7 @@ class OpTable {
 
 /// An error in a program text: where, and what. `what()` gives the full diagnostic in the
 /// compiler form `file:line:col: error: message`, then the offending source line and a caret.
-class ParseError : public std::runtime_error {
+class ParseError : public Error {
  public:
   ParseError(Location loc, std::string message, std::string source_line);
   const Location& location() const { return loc_; }

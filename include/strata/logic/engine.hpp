@@ -68,21 +68,14 @@ struct EngineOptions {
   ParseOptions parse;
 };
 
-/// A limit of Limits was hit. `limit()` is "depth", "steps", "time" or "memory".
-class LimitExceeded : public std::runtime_error {
- public:
-  LimitExceeded(std::string limit, std::string message)
-      : std::runtime_error(std::move(message)), limit_(std::move(limit)) {}
-  const std::string& limit() const { return limit_; }
-
- private:
-  std::string limit_;
-};
+/// A limit of Limits was hit: strata::LimitExceeded (strata/logic/error.hpp), whose `limit()` is
+/// "depth", "steps", "time" or "memory".
+using LimitExceeded = strata::LimitExceeded;
 
 /// An uncaught Prolog exception. `ball()` is the thrown term; `what()` describes it.
-class PrologError : public std::runtime_error {
+class PrologError : public Error {
  public:
-  PrologError(Ast ball, std::string message) : std::runtime_error(std::move(message)), ball_(std::move(ball)) {}
+  PrologError(Ast ball, std::string message) : Error(message), ball_(std::move(ball)) {}
   const Ast& ball() const { return ball_; }
 
  private:
@@ -91,9 +84,9 @@ class PrologError : public std::runtime_error {
 
 /// halt/0 or halt/1 was called: the program asks its host to stop with `code`. The library
 /// never exits; the CLI does.
-class HaltRequest : public std::runtime_error {
+class HaltRequest : public Error {
  public:
-  explicit HaltRequest(int code) : std::runtime_error("halt(" + std::to_string(code) + ")"), code_(code) {}
+  explicit HaltRequest(int code) : Error("halt(" + std::to_string(code) + ")"), code_(code) {}
   int code() const { return code_; }
 
  private:
@@ -101,9 +94,9 @@ class HaltRequest : public std::runtime_error {
 };
 
 /// A file could not be read. `what()` names the path and the reason.
-class IoError : public std::runtime_error {
+class IoError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 /// Counters of the engine's work, cumulative since construction or reset_stats().

@@ -14,12 +14,14 @@
 #include <string>
 #include <vector>
 
+#include "strata/logic/error.hpp"
+
 namespace strata::perception {
 
 /// Every failure of the perception layer: `path` names the file (or "" for in-memory input).
-struct PerceptionError : std::runtime_error {
+struct PerceptionError : Error {
   PerceptionError(std::string path, const std::string& reason)
-      : std::runtime_error(path.empty() ? reason : path + ": " + reason), path(std::move(path)) {}
+      : Error(path.empty() ? reason : path + ": " + reason), path(std::move(path)) {}
   std::string path;
 };
 

@@ -52,13 +52,14 @@
 #include <utility>
 #include <vector>
 
+#include "strata/logic/error.hpp"
 #include "strata/logic/weighted.hpp"
 
 namespace strata::plan {
 
-class PlanError : public std::runtime_error {
+class PlanError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 struct Tower {

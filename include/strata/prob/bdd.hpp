@@ -78,28 +78,22 @@
 #include <string>
 #include <vector>
 
+#include "strata/logic/error.hpp"
+
 #include "strata/prob/formula.hpp"
 
 namespace strata::prob {
 
 /// Base of the knowledge compiler's errors.
-class CompileError : public std::runtime_error {
+class CompileError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
-/// A resource limit was hit. limit() names it ("node_limit" or "deadline"); value() is the
-/// limit's value (nodes, or milliseconds left when the deadline was set — 0 if unknown).
-class LimitExceeded : public CompileError {
- public:
-  LimitExceeded(std::string limit, uint64_t value);
-  const std::string& limit() const noexcept { return limit_; }
-  uint64_t value() const noexcept { return value_; }
-
- private:
-  std::string limit_;
-  uint64_t value_;
-};
+/// A resource limit was hit: strata::LimitExceeded (strata/logic/error.hpp), limit() "nodes"
+/// (value(): the node budget) or "time" (value(): the milliseconds the deadline gave, 0 if
+/// unknown).
+using LimitExceeded = strata::LimitExceeded;
 
 /// Heuristics for a variable order computed from a formula (see the file comment).
 enum class OrderHeuristic : uint8_t { Natural, Dfs, Force };

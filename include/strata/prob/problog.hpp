@@ -32,15 +32,16 @@
 #include <utility>
 #include <vector>
 
+#include "strata/logic/error.hpp"
 #include "strata/logic/engine.hpp"
 #include "strata/logic/weighted.hpp"
 #include "strata/prob/bdd.hpp"
 
 namespace strata::prob {
 
-class ProbLogError : public std::runtime_error {
+class ProbLogError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 struct ProbLogOptions {
