@@ -6,7 +6,7 @@
 #include <random>
 #include <utility>
 
-#include "encode.hpp"
+#include "strata/prob/compile.hpp"
 #include "strata/prob/problog.hpp"
 #include "strata/prob/wmc.hpp"
 
@@ -50,7 +50,7 @@ std::pair<double, double> wilson_interval(double k, double n) {
 
 ApproxReport sample(const GroundProgram& g, const SampleOptions& opts, const std::string& name) {
   if (opts.samples == 0) throw ProbLogError(name + ": error: sampling needs at least one sample");
-  detail::Components cs = detail::atom_components(g, name);
+  Components cs = atom_components(g, name);
   auto groups = choice_groups(g);
   std::mt19937_64 rng(opts.seed);
   auto uniform = [&] { return double(rng() >> 11) * 0x1.0p-53; };  // the same on every platform
@@ -139,7 +139,7 @@ struct Timeout {};
 // Atoms entered from another component are unfolded afresh (memoised by atom).
 struct Unfolder {
   const GroundProgram& g;
-  const detail::Components& cs;
+  const Components& cs;
   BddManager& mgr;
   const std::vector<Bdd>& choice;
   uint32_t depth;
@@ -213,11 +213,11 @@ struct Unfolder {
 }  // namespace
 
 ApproxReport bounds(const GroundProgram& g, const BoundsOptions& opts, const std::string& name) {
-  detail::Components cs = detail::atom_components(g, name);
+  Components cs = atom_components(g, name);
   BddOptions bo;
   bo.node_limit = opts.bdd_node_limit;
   BddManager mgr(0, bo);
-  detail::ChoiceEncoding enc = detail::encode_choices(g, mgr, false);
+  ChoiceEncoding enc = encode_choices(g.choices, mgr);
   LiteralWeights<ProbabilitySemiring> w(enc.pos, enc.neg);
   auto prob = [&](const Bdd& f) { return WmcCircuit(f).evaluate(w)[0]; };
   auto start = Clock::now();

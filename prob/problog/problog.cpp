@@ -21,7 +21,6 @@
 #include "strata/logic/parser.hpp"
 #include "strata/logic/writer.hpp"
 #include "strata/prob/wmc.hpp"
-#include "encode.hpp"
 
 namespace strata::prob {
 
@@ -140,6 +139,8 @@ struct ProbLog::Impl {
   std::vector<std::string> defined;
   size_t next_clause = 0;
   std::vector<std::pair<logic::Location, std::string>> clause_info;  ///< per probabilistic clause: where, its head
+  std::vector<ChoiceOrigin> clause_origin;  ///< per probabilistic clause: the hand-over item it was made from
+  ChoiceOrigin origin;                      ///< of the clauses being added (add_weighted)
   logic::OpTable ops;
   bool grounded = false;
   GroundProgram gp;
@@ -206,6 +207,8 @@ struct ProbLog::Impl {
     size_t k = next_clause++;
     if (clause_info.size() <= k) clause_info.resize(k + 1);
     clause_info[k] = {rc.loc, text(head, ops)};
+    if (clause_origin.size() <= k) clause_origin.resize(k + 1);
+    clause_origin[k] = origin;
     std::vector<std::string> vars;
     collect_vars(t, vars);
     std::string v = "v(" + std::to_string(k);
@@ -375,16 +378,39 @@ void ProbLog::add_evidence_text(const std::string& text, const std::string& sour
 
 void ProbLog::add_weighted(const std::vector<logic::WeightedAtom>& atoms,
                            const std::vector<logic::CategoricalGroup>& groups) {
-  std::ostringstream src;
-  src.precision(17);
-  for (const auto& a : atoms) src << a.p << "::" << a.atom << ".\n";
-  for (const auto& g : groups) {
-    for (size_t i = 0; i < g.atoms.size(); ++i) src << (i ? "; " : "") << g.atoms[i].p << "::" << g.atoms[i].atom;
-    if (!g.condition.empty()) src << " :- " << g.condition;
-    src << ".\n";
+  add_weighted(WeightedTerms::read(atoms, groups));
+}
+
+void ProbLog::add_weighted(const WeightedTerms& w) {
+  // Each item becomes a probabilistic clause of the program, built as a term (its atom was read
+  // once, by WeightedTerms::read) and tagged with its origin, which its ground choices keep.
+  Impl& m = *impl_;
+  m.grounded = false;
+  auto add = [&](Ast clause, ChoiceOrigin origin) {
+    logic::ReadClause rc;
+    rc.term = std::move(clause);
+    m.origin = origin;
+    try {
+      m.add_clause(rc);
+    } catch (...) {
+      m.origin = {};
+      throw;
+    }
+    m.origin = {};
+  };
+  for (size_t i = 0; i < w.atoms.size(); ++i)
+    add(Ast::compound("::", {Ast::real(w.atoms[i].p), w.atoms[i].term}), {ChoiceOrigin::Kind::weighted, uint32_t(i)});
+  for (size_t gi = 0; gi < w.groups.size(); ++gi) {
+    const auto& g = w.groups[gi];
+    if (g.heads.empty()) continue;
+    Ast head;
+    for (size_t i = g.heads.size(); i-- > 0;) {
+      Ast h = Ast::compound("::", {Ast::real(g.heads[i].p), g.heads[i].term});
+      head = i + 1 == g.heads.size() ? std::move(h) : Ast::compound(";", {std::move(h), std::move(head)});
+    }
+    if (g.condition) head = Ast::compound(":-", {std::move(head), *g.condition});
+    add(std::move(head), {ChoiceOrigin::Kind::group, uint32_t(gi)});
   }
-  impl_->grounded = false;
-  impl_->load_text(src.str(), "<weighted atoms>");
 }
 
 const GroundProgram& ProbLog::ground() {
@@ -506,7 +532,13 @@ void ProbLog::Impl::run_grounding() {
             }
             sum += p;
             ids.push_back(uint32_t(g.choices.size()));
-            g.choices.push_back({grp, uint32_t(h), p, {}});
+            ChoiceOrigin origin;
+            {
+              const Ast& v = lit.args[2];
+              size_t k = v.args.empty() ? SIZE_MAX : size_t(v.args[0].ival);
+              if (k < clause_origin.size()) origin = clause_origin[k];
+            }
+            g.choices.push_back({grp, uint32_t(h), p, {}, origin});
           }
           if (sum > 1 + 1e-9)
             throw ProbLogError(name + ": error: the probabilities of an annotated disjunction sum to " +
@@ -579,7 +611,6 @@ ProbLog::Impl::Compiled ProbLog::Impl::compile(bool one_hot, bool simplify) {
 
 ProbLog::Impl::Compiled ProbLog::Impl::compile_unchecked(bool one_hot, bool simplify) {
   const GroundProgram& g = gp;
-  size_t n = g.atoms.size();
   Compiled c;
   BddOptions bo;
   bo.node_limit = opts.bdd_node_limit;
@@ -594,61 +625,23 @@ ProbLog::Impl::Compiled ProbLog::Impl::compile_unchecked(bool one_hot, bool simp
     if (opts.limits.deadline != std::chrono::steady_clock::time_point{} && opts.limits.deadline < d) d = opts.limits.deadline;
     if (d != std::chrono::steady_clock::time_point::max()) mgr.set_deadline(d);
   }
-  detail::ChoiceEncoding enc = detail::encode_choices(g, mgr, one_hot, simplify);
-  c.constraint = enc.constraint;
-  c.eliminated = enc.eliminated;
-  c.pos = std::move(enc.pos);
-  c.neg = std::move(enc.neg);
-  c.choice_var = std::move(enc.choice_var);
-  const std::vector<Bdd>& choice_bdd = enc.choice;
-  detail::Components cs = detail::atom_components(g, name);
-  c.value.assign(n, mgr.bdd_false());
-  for (size_t ci = 0; ci < cs.comps.size(); ++ci) {
-    const auto& cc = cs.comps[ci];
-    bool cyclic = cs.cyclic[ci];
-    for (;;) {  // a positive cycle is iterated from false to its least fixpoint
-      bool changed = false;
-      for (uint32_t a : cc) {
-        Bdd f = mgr.bdd_false();
-        for (const auto& body : g.rules[a]) {
-          Bdd conj = mgr.bdd_true();
-          for (const auto& l : body) {
-            if (l.kind == GroundProgram::Literal::Choice) conj &= choice_bdd[l.index];
-            else if (l.kind == GroundProgram::Literal::Atom) conj &= c.value[l.index];
-            else conj &= ~c.value[l.index];
-            if (conj.is_false()) break;
-          }
-          f |= conj;
-          if (f.is_true()) break;
-        }
-        if (f.id() != c.value[a].id()) {
-          c.value[a] = f;
-          changed = true;
-        }
-      }
-      if (!cyclic || !changed) break;
-    }
-  }
-  c.evidence = mgr.bdd_true();
-  for (auto [a, v] : g.evidence) c.evidence &= v ? c.value[a] : ~c.value[a];
+  CompiledProgram cp = prob::compile(g, mgr, {one_hot, simplify}, name);
+  c.constraint = cp.encoding.constraint;
+  c.eliminated = std::move(cp.encoding.eliminated);
+  c.pos = std::move(cp.encoding.pos);
+  c.neg = std::move(cp.encoding.neg);
+  c.choice_var = std::move(cp.encoding.choice_var);
+  c.value = std::move(cp.atom);
+  c.evidence = cp.evidence;
   return c;
 }
 
 // Weights of the sequential encoding from the choices' current probabilities (one variable
 // per choice, in choice order).
 void ProbLog::Impl::sequential_weights(std::vector<double>& pos, std::vector<double>& neg) const {
-  const auto& ch = gp.choices;
-  pos.assign(ch.size(), 0);
-  neg.assign(ch.size(), 1);
-  double before = 0;
-  for (size_t i = 0; i < ch.size(); ++i) {
-    if (ch[i].head == 0) before = 0;
-    double rest = 1 - before;
-    double q = rest <= 1e-15 ? 0.0 : std::min(1.0, ch[i].p / rest);
-    pos[i] = q;
-    neg[i] = 1 - q;
-    before += ch[i].p;
-  }
+  pos = sequential_q(gp.choices, choice_probabilities(gp.choices));
+  neg.resize(pos.size());
+  for (size_t i = 0; i < pos.size(); ++i) neg[i] = 1 - pos[i];
 }
 
 // The evidence's circuit, then one per query answer, in evaluate()'s order.

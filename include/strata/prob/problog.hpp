@@ -36,41 +36,15 @@
 #include "strata/logic/engine.hpp"
 #include "strata/logic/weighted.hpp"
 #include "strata/prob/bdd.hpp"
+#include "strata/prob/compile.hpp"
+#include "strata/prob/ground.hpp"
+#include "strata/prob/weigh.hpp"
 
 namespace strata::prob {
-
-class ProbLogError : public Error {
- public:
-  using Error::Error;
-};
 
 struct ProbLogOptions {
   logic::Limits limits;        ///< limits of the grounding proof
   size_t bdd_node_limit = 50'000'000;  ///< live BDD nodes before compilation gives up
-};
-
-/// The relevant ground program: atoms, their ground rules, and the probabilistic choices.
-struct GroundProgram {
-  struct Literal {
-    enum Kind : uint8_t { Atom, NegAtom, Choice } kind;
-    uint32_t index;   ///< atom id, or choice id
-  };
-  struct Choice {
-    std::string group;  ///< the clause instance it belongs to, e.g. "c3(b17)"
-    uint32_t head;      ///< which head of its annotated disjunction
-    double p;           ///< probability of this head
-    std::string atom;   ///< the atom this head makes true (e.g. "burglary"), when used
-  };
-  std::vector<std::string> atoms;                     ///< ground atoms, as text
-  std::vector<std::vector<std::vector<Literal>>> rules;  ///< per atom: bodies (conjunctions)
-  std::vector<Choice> choices;
-  std::vector<uint32_t> queries;                      ///< atom ids
-  std::vector<uint32_t> negated_queries;              ///< atom ids of queries written query(\+ A)
-  std::vector<uint32_t> nonground_answers;            ///< answers of queries that kept variables
-  std::vector<std::pair<uint32_t, bool>> evidence;    ///< atom id, value
-
-  /// Prints the ground program as ProbLog-like text: choices, then rules, queries, evidence.
-  std::string to_string() const;
 };
 
 struct QueryResult {
@@ -168,6 +142,9 @@ class ProbLog {
   /// facts and annotated disjunctions of the program, before grounding.
   void add_weighted(const std::vector<logic::WeightedAtom>& atoms,
                     const std::vector<logic::CategoricalGroup>& groups = {});
+  /// The same for a hand-over already read as terms; every choice ground from item i records
+  /// ChoiceOrigin{weighted or group, i} (GroundProgram::Choice::origin).
+  void add_weighted(const WeightedTerms& w);
 
   /// Grounds (once) and returns the relevant ground program.
   const GroundProgram& ground();

@@ -1,51 +1,52 @@
-#include "encode.hpp"
-
+// compile: a ground program's atoms into BDDs over its choices (see strata/prob/compile.hpp).
 #include <algorithm>
 #include <utility>
 
-namespace strata::prob::detail {
+#include "strata/logic/writer.hpp"
+#include "strata/prob/compile.hpp"
+#include "strata/prob/weigh.hpp"
 
-ChoiceEncoding encode_choices(const GroundProgram& g, BddManager& mgr, bool one_hot, bool simplify) {
+namespace strata::prob {
+
+ChoiceEncoding encode_choices(std::span<const GroundProgram::Choice> choices, BddManager& mgr, const CompileOptions& opts) {
+  const bool one_hot = opts.one_hot, simplify = opts.simplify;
   ChoiceEncoding e;
-  e.eliminated.assign(g.choices.size(), false);
+  e.eliminated.assign(choices.size(), false);
   e.constraint = mgr.bdd_true();
-  e.choice.resize(g.choices.size());
-  e.choice_var.assign(g.choices.size(), 0);
-  for (size_t i = 0; i < g.choices.size();) {
+  e.choice.resize(choices.size());
+  e.choice_var.assign(choices.size(), 0);
+  const std::vector<double> p = choice_probabilities(choices);
+  const std::vector<double> q = sequential_q(choices, p);
+  for (size_t i = 0; i < choices.size();) {
     size_t k = 1;
-    while (i + k < g.choices.size() && g.choices[i + k].group == g.choices[i].group) ++k;
+    while (i + k < choices.size() && choices[i + k].group == choices[i].group) ++k;
     if (!one_hot || k == 1) {
-      double before = 0;
       Bdd prefix = mgr.bdd_true();
       for (size_t h = 0; h < k; ++h) {
-        const auto& ch = g.choices[i + h];
-        double rest = 1 - before;
-        double q = rest <= 1e-15 ? 0.0 : std::min(1.0, ch.p / rest);
         Var v = mgr.new_var();
-        e.pos.push_back(q);
-        e.neg.push_back(1 - q);
+        e.pos.push_back(q[i + h]);
+        e.neg.push_back(1 - q[i + h]);
         e.choice_var[i + h] = v;
-        if (simplify && (q >= 1.0 || q <= 0.0)) {
+        if (simplify && (q[i + h] >= 1.0 || q[i + h] <= 0.0)) {
           e.eliminated[i + h] = true;
-          e.choice[i + h] = q >= 1.0 ? prefix : mgr.bdd_false();
-          if (q >= 1.0) prefix = mgr.bdd_false();
+          e.choice[i + h] = q[i + h] >= 1.0 ? prefix : mgr.bdd_false();
+          if (q[i + h] >= 1.0) prefix = mgr.bdd_false();
         } else {
           e.choice[i + h] = prefix & mgr.var(v);
           prefix &= ~mgr.var(v);
         }
-        before += ch.p;
       }
     } else {
       std::vector<Var> vars;
       double sum = 0;
       for (size_t h = 0; h < k; ++h) {
         Var v = mgr.new_var();
-        e.pos.push_back(g.choices[i + h].p);
+        e.pos.push_back(choices[i + h].p);
         e.neg.push_back(1);
         e.choice_var[i + h] = v;
         e.choice[i + h] = mgr.var(v);
         vars.push_back(v);
-        sum += g.choices[i + h].p;
+        sum += choices[i + h].p;
       }
       Var none = mgr.new_var();
       e.pos.push_back(std::max(0.0, 1 - sum));
@@ -133,4 +134,67 @@ Components atom_components(const GroundProgram& g, const std::string& name) {
   return r;
 }
 
-}  // namespace strata::prob::detail
+
+CompiledProgram compile(const GroundProgram& g, BddManager& mgr, const CompileOptions& opts, const std::string& name) {
+  CompiledProgram c;
+  c.encoding = encode_choices(g.choices, mgr, opts);
+  const std::vector<Bdd>& choice_bdd = c.encoding.choice;
+  Components cs = atom_components(g, name);
+  c.atom.assign(g.atoms.size(), mgr.bdd_false());
+  for (size_t ci = 0; ci < cs.comps.size(); ++ci) {
+    const auto& cc = cs.comps[ci];
+    const bool cyclic = cs.cyclic[ci];
+    for (;;) {  // a positive cycle is iterated from false to its least fixpoint
+      bool changed = false;
+      for (uint32_t a : cc) {
+        Bdd f = mgr.bdd_false();
+        for (const auto& body : g.rules[a]) {
+          Bdd conj = mgr.bdd_true();
+          for (const auto& l : body) {
+            if (l.kind == GroundProgram::Literal::Choice) conj &= choice_bdd[l.index];
+            else if (l.kind == GroundProgram::Literal::Atom) conj &= c.atom[l.index];
+            else conj &= ~c.atom[l.index];
+            if (conj.is_false()) break;
+          }
+          f |= conj;
+          if (f.is_true()) break;
+        }
+        if (f.id() != c.atom[a].id()) {
+          c.atom[a] = f;
+          changed = true;
+        }
+      }
+      if (!cyclic || !changed) break;
+    }
+  }
+  c.evidence = mgr.bdd_true();
+  for (auto [a, v] : g.evidence) c.evidence &= v ? c.atom[a] : ~c.atom[a];
+  return c;
+}
+
+Bdd proof_bdd(const Proof& proof, const std::vector<Bdd>& choice, BddManager& mgr) {
+  Bdd c = mgr.bdd_true();
+  if (proof.choices) {
+    for (int64_t i : *proof.choices) {
+      c &= choice.at(size_t(i));
+      if (c.is_false()) break;
+    }
+    return c;
+  }
+  if (!proof.term) return c;
+  for (const auto& x : proof.term->args) {
+    if (x.kind == logic::Ast::Kind::Int) {
+      c &= choice.at(size_t(x.ival));
+    } else if (x.is_compound("n", 1)) {
+      Bdd d = mgr.bdd_false();
+      for (const auto& f : x.args[0].args) d |= proof_bdd(Proof{nullptr, &f}, choice, mgr);
+      c &= ~d;
+    } else {
+      throw ProbLogError("lineage: unexpected proof element " + logic::format_term(x, logic::OpTable()));
+    }
+    if (c.is_false()) break;
+  }
+  return c;
+}
+
+}  // namespace strata::prob
