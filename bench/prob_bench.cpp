@@ -71,7 +71,7 @@ int main() {
     }
     o << "path(X,Y) :- e(X,Y).\npath(X,Y) :- e(X,Z), path(Z,Y).\nquery(path(0," << n - 1 << ")).\n";
     ProbLogOptions opts;
-    opts.limits.max_seconds = 10;
+    opts.limits.timeout = 10;
     opts.bdd_node_limit = 2'000'000;
     auto t0 = Clock::now();
     try {
@@ -89,7 +89,7 @@ int main() {
       double tg = ms_since(t1);
       t1 = Clock::now();
       BoundsOptions bo;
-      bo.max_seconds = 3;
+      bo.timeout = 3;
       auto b = pl.bounds(bo);
       double tb = ms_since(t1);
       t1 = Clock::now();

@@ -69,8 +69,8 @@ ApproxReport sample(const GroundProgram& g, const SampleOptions& opts, const std
     return true;
   };
   for (uint64_t s = 0; s < opts.samples; ++s) {
-    if (opts.max_seconds > 0 && (s & 255) == 0 && s > 0 &&
-        std::chrono::duration<double>(Clock::now() - start).count() > opts.max_seconds) {
+    if (opts.timeout > 0 && (s & 255) == 0 && s > 0 &&
+        std::chrono::duration<double>(Clock::now() - start).count() > opts.timeout) {
       r.stopped_by = "time";
       break;
     }
@@ -221,9 +221,9 @@ ApproxReport bounds(const GroundProgram& g, const BoundsOptions& opts, const std
   LiteralWeights<ProbabilitySemiring> w(enc.pos, enc.neg);
   auto prob = [&](const Bdd& f) { return WmcCircuit(f).evaluate(w)[0]; };
   auto start = Clock::now();
-  auto deadline = opts.max_seconds > 0 ? start + std::chrono::microseconds(int64_t(opts.max_seconds * 1e6))
+  auto deadline = opts.timeout > 0 ? start + std::chrono::microseconds(int64_t(opts.timeout * 1e6))
                                        : Clock::time_point::max();
-  if (opts.max_seconds > 0) mgr.set_deadline(deadline);
+  if (opts.timeout > 0) mgr.set_deadline(deadline);
   auto names = query_names(g);
   ApproxReport r;
   r.method = "bounds";

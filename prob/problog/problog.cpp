@@ -620,8 +620,8 @@ ProbLog::Impl::Compiled ProbLog::Impl::compile_unchecked(bool one_hot, bool simp
     // Compilation gets the same time budget as grounding, and never runs past Limits::deadline
     // (a command's overall timeout).
     auto d = std::chrono::steady_clock::time_point::max();
-    if (opts.limits.max_seconds > 0 && opts.limits.max_seconds < logic::kNoTimeLimit)
-      d = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(opts.limits.max_seconds * 1e6));
+    if (opts.limits.timeout > 0 && opts.limits.timeout < logic::kNoTimeLimit)
+      d = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(opts.limits.timeout * 1e6));
     if (opts.limits.deadline != std::chrono::steady_clock::time_point{} && opts.limits.deadline < d) d = opts.limits.deadline;
     if (d != std::chrono::steady_clock::time_point::max()) mgr.set_deadline(d);
   }

@@ -1214,7 +1214,7 @@ bool bi_consult(Machine& m, Cell* a) {
   }
   std::string text;
   try {
-    text = read_file(path, std::min(kMaxFileBytes, m.opts.limits.max_memory_bytes));
+    text = read_file(path, std::min(kMaxFileBytes, mb_bytes(m.opts.limits.max_memory_mb)));
   } catch (const IoError&) {
     m.permission_error("open", "source_sink", a[0]);
   }

@@ -81,7 +81,7 @@ Engine::~Engine() = default;
 
 void Engine::consult_file(const std::string& path) {
   // The text is capped by the term heap too: a program larger than its heap cannot be loaded.
-  consult_string(read_file(path, std::min(kMaxFileBytes, m_->opts.limits.max_memory_bytes)), path);
+  consult_string(read_file(path, std::min(kMaxFileBytes, mb_bytes(m_->opts.limits.max_memory_mb))), path);
 }
 
 void Engine::consult_string(std::string_view text, const std::string& name) {

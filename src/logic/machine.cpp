@@ -60,11 +60,11 @@ Machine::Machine(EngineOptions o) : opts(std::move(o)) {
 
   // The heap is reserved (MAP_NORESERVE), but a reservation beyond the physical memory fails
   // or would only end in the kernel's OOM killer: clamp it.
-  size_t heap_bytes = std::max<size_t>(opts.limits.max_memory_bytes, size_t(1) << 20);
+  size_t heap_bytes = std::max<size_t>(mb_bytes(opts.limits.max_memory_mb), size_t(1) << 20);
   long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
   if (pages > 0 && page > 0 && heap_bytes / size_t(page) > size_t(pages)) {
     heap_bytes = size_t(pages) * size_t(page);
-    opts.limits.max_memory_bytes = heap_bytes;
+    opts.limits.max_memory_mb = heap_bytes >> 20;
   }
   heap_region_ = Region(heap_bytes);
   heap_base_init();
@@ -827,7 +827,7 @@ void Machine::heap_overflow(size_t n) {
 
 void Machine::memory_exceeded() {
   throw LimitExceeded("memory", "memory limit exceeded (term heap full at the limit of " +
-                                    std::to_string(opts.limits.max_memory_bytes >> 20) + " MB)");
+                                    std::to_string(opts.limits.max_memory_mb) + " MB)");
 }
 
 Cell Machine::pred_indicator(uint32_t name, uint32_t arity) {

@@ -157,15 +157,15 @@ void Machine::check_limits() {
   if (has_deadline_ || L.max_resident_bytes) {
     auto now = std::chrono::steady_clock::now();
     if (has_deadline_ && now > deadline_) {
-      if (!(L.max_seconds > 0 && L.max_seconds < kNoTimeLimit))
+      if (!(L.timeout > 0 && L.timeout < kNoTimeLimit))
         throw LimitExceeded("time", "time limit exceeded (the deadline passed)");
       char buf[64];
-      std::snprintf(buf, sizeof buf, "%g", L.max_seconds);
+      std::snprintf(buf, sizeof buf, "%g", L.timeout);
       throw LimitExceeded("time", std::string("time limit (") + buf + " s) exceeded");
     }
     if (L.max_resident_bytes && now >= next_rss_sample_) check_resident();
   }
-  if (trail.size() * sizeof(TrailEntry) > L.max_memory_bytes) memory_exceeded();
+  if (trail.size() * sizeof(TrailEntry) > mb_bytes(L.max_memory_mb)) memory_exceeded();
   uint64_t next = inferences + 4096;
   if (step_limit_ && step_limit_ < next) next = step_limit_;
   next_time_check_ = next;
@@ -956,11 +956,11 @@ void Machine::open_query(Cell goal) {
   query_base_tr_ = trail.size();
   inferences_at_start_ = inferences;
   step_limit_ = opts.limits.max_steps ? inferences + opts.limits.max_steps : 0;
-  // max_seconds: 0, NaN, infinity or anything beyond kNoTimeLimit is no limit (and no overflow).
+  // timeout: 0, NaN, infinity or anything beyond kNoTimeLimit is no limit (and no overflow).
   const Limits& L = opts.limits;
   deadline_ = std::chrono::steady_clock::time_point::max();
-  if (L.max_seconds > 0 && L.max_seconds < kNoTimeLimit)
-    deadline_ = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(L.max_seconds * 1e6));
+  if (L.timeout > 0 && L.timeout < kNoTimeLimit)
+    deadline_ = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(L.timeout * 1e6));
   if (L.deadline != std::chrono::steady_clock::time_point{} && L.deadline < deadline_) deadline_ = L.deadline;
   has_deadline_ = deadline_ != std::chrono::steady_clock::time_point::max();
   next_rss_sample_ = {};  // the first check (at the first step) samples resident memory

@@ -113,15 +113,15 @@ void Session::Impl::search(Structure& s, Result& res) {
   const size_t want = opts.k + 1;
   // Beyond about 31 years (logic::kNoTimeLimit) a timeout is none; clamped, it cannot overflow.
   const auto deadline =
-      t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(std::min(opts.timeout_s, 1e9)));
-  auto past_deadline = [&] { return opts.timeout_s > 0 && Clock::now() > deadline; };
+      t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(std::min(opts.timeout, 1e9)));
+  auto past_deadline = [&] { return opts.timeout > 0 && Clock::now() > deadline; };
   double best_rejected = -1;  // the best exact probability found below the floor
   while (!q.empty() && found.size() < want) {
     if (res.stats.expansions >= opts.max_expansions) {
       res.stats.limit_hit = "max_expansions";
       break;
     }
-    if ((res.stats.expansions & 255) == 0 && opts.timeout_s > 0 && Clock::now() > deadline) {
+    if ((res.stats.expansions & 255) == 0 && opts.timeout > 0 && Clock::now() > deadline) {
       res.stats.limit_hit = "timeout";
       break;
     }

@@ -148,7 +148,7 @@ void Session::Impl::load_engine() {
   eo.limits.max_steps = opts.max_steps;
   eo.limits.max_depth = 200'000;
   if (opts.max_memory_mb > 0)
-    eo.limits.max_memory_bytes = std::min(eo.limits.max_memory_bytes, size_t(opts.max_memory_mb) << 20);
+    eo.limits.max_memory_mb = std::min(eo.limits.max_memory_mb, opts.max_memory_mb);
   eo.unknown_fails = true;
   grounder.reset();
   grounder = as_plan_error([&] { return std::make_unique<prob::LineageGrounder>(program, name, eo); });
@@ -164,8 +164,8 @@ void Session::Impl::begin_frame() {
 
 void Session::Impl::plan_limits(logic::Limits& l) const {
   l.deadline = {};
-  if (opts.timeout_s > 0 && opts.timeout_s < logic::kNoTimeLimit)
-    l.deadline = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(opts.timeout_s * 1e6));
+  if (opts.timeout > 0 && opts.timeout < logic::kNoTimeLimit)
+    l.deadline = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(opts.timeout * 1e6));
   l.max_resident_bytes = opts.max_memory_mb > 0 ? logic::resident_ceiling(size_t(opts.max_memory_mb) << 20) : 0;
 }
 

@@ -91,7 +91,7 @@ struct Session::Impl {
                                      const std::vector<logic::CategoricalGroup>& groups);
   void load_engine();
   void begin_frame();
-  /// The plan's deadline (timeout_s from now) and memory ceiling, for every engine query of it.
+  /// The plan's deadline (timeout from now) and memory ceiling, for every engine query of it.
   void plan_limits(logic::Limits& l) const;
 
   void build(const std::vector<logic::WeightedAtom>& atoms, const std::vector<logic::CategoricalGroup>& groups);

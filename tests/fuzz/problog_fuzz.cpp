@@ -13,10 +13,10 @@ using namespace strata;
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   prob::ProbLogOptions o;
-  o.limits.max_seconds = 1;
+  o.limits.timeout = 1;
   o.limits.max_steps = 200000;
   o.limits.max_depth = 2000;
-  o.limits.max_memory_bytes = size_t(64) << 20;
+  o.limits.max_memory_mb = 64;
   o.limits.max_resident_bytes = logic::resident_ceiling(size_t(256) << 20);
   o.bdd_node_limit = 100000;
   try {

@@ -153,7 +153,7 @@ TEST(Engine, StepLimitStopsTailRecursion) {
 
 TEST(Engine, TimeLimit) {
   EngineOptions o;
-  o.limits.max_seconds = 0.2;
+  o.limits.timeout = 0.2;
   Engine e(o);
   e.consult_string("r :- r.\n", "t.pl");
   try {
@@ -166,7 +166,7 @@ TEST(Engine, TimeLimit) {
 
 TEST(Engine, MemoryLimit) {
   EngineOptions o;
-  o.limits.max_memory_bytes = size_t(16) << 20;
+  o.limits.max_memory_mb = 16;
   Engine e(o);
   try {
     e.prove("numlist(1, 10000000, L)");
@@ -354,7 +354,7 @@ TEST(Limits, DeadlineHoldsWhileBacktracking) {
 TEST(Limits, InfiniteOrNanSecondsAreNoLimit) {
   for (double s : {std::numeric_limits<double>::infinity(), std::nan(""), 1e300}) {
     EngineOptions o;
-    o.limits.max_seconds = s;
+    o.limits.timeout = s;
     EXPECT_EQ(joined(prove("p(1).", "p(X)", o)), "p(1)\n");
   }
 }
@@ -369,12 +369,12 @@ TEST(Limits, ResidentMemoryCountsBuiltinCopies) {
   EXPECT_EQ(limit_hit("", "between(1, 100000000, X), assertz(g(X, [X, X])), fail", o2), "memory");
   // length/2 is refused before it allocates its list.
   EngineOptions o3;
-  o3.limits.max_memory_bytes = size_t(16) << 20;
+  o3.limits.max_memory_mb = 16;
   EXPECT_EQ(limit_hit("", "length(_, 100000000)", o3), "memory");
 }
 
 TEST(Limits, HugeHeapIsClampedNotBadAlloc) {
   EngineOptions o;
-  o.limits.max_memory_bytes = size_t(1) << 50;
+  o.limits.max_memory_mb = uint64_t(1) << 30;
   EXPECT_EQ(joined(prove("p(1).", "p(X)", o)), "p(1)\n");
 }

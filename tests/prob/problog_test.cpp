@@ -76,7 +76,7 @@ TEST(ProbLog, Errors) {
   EXPECT_THROW(run("0.5::p(X).\nquery(p(X)).\n"), ProbLogError);
   // a non-ground query over an infinite domain: the grounding limit, reported as such
   strata::prob::ProbLogOptions o;
-  o.limits.max_seconds = 0.5;
+  o.limits.timeout = 0.5;
   try {
     ProbLog::from_string("nat(0).\nnat(s(X)) :- nat(X).\n0.5::a.\nquery(nat(X)).\n", "inf.pl", o).evaluate();
     ADD_FAILURE() << "no error for an infinite domain";

@@ -15,7 +15,7 @@ namespace {
 prob::ProbLogOptions problog_options(const Args& a) {
   prob::ProbLogOptions o;
   o.limits = limit_options(a, 300);
-  if (a.has("max-memory")) o.bdd_node_limit = std::min(o.bdd_node_limit, o.limits.max_memory_bytes / 64);
+  if (a.has("max-memory")) o.bdd_node_limit = std::min(o.bdd_node_limit, logic::mb_bytes(o.limits.max_memory_mb) / 64);
   return o;
 }
 }  // namespace
@@ -53,7 +53,7 @@ int cmd_prob(const std::vector<std::string>& argv) {
       prob::SampleOptions so;
       so.samples = a.get_u64("samples", so.samples);
       so.seed = a.get_u64("seed", so.seed);
-      so.max_seconds = budget;
+      so.timeout = budget;
       rep = pl.sample(so);
       print(rep);
       std::fprintf(stderr, "%% sample: %llu worlds drawn, %llu consistent with the evidence (stopped by %s); "
@@ -62,7 +62,7 @@ int cmd_prob(const std::vector<std::string>& argv) {
     } else if (approx == "bounds") {
       prob::BoundsOptions bo;
       bo.max_depth = uint32_t(a.get_u64("depth", bo.max_depth));
-      bo.max_seconds = a.get_seconds("timeout", 10);
+      bo.timeout = a.get_seconds("timeout", 10);
       rep = pl.bounds(bo);
       print(rep);
       std::fprintf(stderr, "%% bounds: unfolded to depth %u, stopped by %s%s; lower <= P <= upper, "

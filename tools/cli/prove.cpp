@@ -14,15 +14,15 @@ logic::Limits limit_options(const Args& a, double default_timeout) {
   l.max_depth = a.get_u64("max-depth", l.max_depth);
   l.max_steps = a.get_u64("max-steps", l.max_steps);
   // One deadline for the whole command (the directives run while loading, then the query).
-  l.max_seconds = a.get_seconds("timeout", default_timeout);
-  if (l.max_seconds > 0 && l.max_seconds < logic::kNoTimeLimit)
-    l.deadline = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(l.max_seconds * 1e6));
-  uint64_t mb = a.get_u64("max-memory", l.max_memory_bytes >> 20);
+  l.timeout = a.get_seconds("timeout", default_timeout);
+  if (l.timeout > 0 && l.timeout < logic::kNoTimeLimit)
+    l.deadline = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(l.timeout * 1e6));
+  uint64_t mb = a.get_u64("max-memory", l.max_memory_mb);
   if (mb < 1) throw UsageError("--max-memory must be at least 1 (MB)");
   if (mb > (uint64_t(1) << 40)) throw UsageError("--max-memory is above 2^40 MB");
-  l.max_memory_bytes = size_t(mb) << 20;
+  l.max_memory_mb = mb;
   // The memory the command may take beyond what it holds now, builtins' copies included.
-  l.max_resident_bytes = logic::resident_ceiling(l.max_memory_bytes);
+  l.max_resident_bytes = logic::resident_ceiling(logic::mb_bytes(l.max_memory_mb));
   return l;
 }
 

@@ -39,12 +39,12 @@ namespace strata::logic {
 struct Limits {
   uint64_t max_depth = 10'000'000;        ///< nested (non-tail) calls
   uint64_t max_steps = 10'000'000'000ULL; ///< inference steps (calls and redos), per query
-  double max_seconds = 0;                 ///< wall time per query; 0, infinity or NaN: none
-  /// Term heap size (trail and choicepoints extra). The heap is reserved, not committed, and
-  /// never larger than the machine's physical memory (a larger request is clamped to it).
-  size_t max_memory_bytes = size_t(4) << 30;
+  double timeout = 0;                 ///< wall time per query; 0, infinity or NaN: none
+  /// Term heap size in MB (trail and choicepoints extra). The heap is reserved, not committed,
+  /// and never larger than the machine's physical memory (a larger request is clamped to it).
+  uint64_t max_memory_mb = 4096;
   /// An absolute deadline, shared by every query (a caller's overall timeout, such as the
-  /// learner's); the default (the clock's epoch) is none. The earlier of it and max_seconds holds.
+  /// learner's); the default (the clock's epoch) is none. The earlier of it and timeout holds.
   std::chrono::steady_clock::time_point deadline{};
   /// A ceiling on the process's resident memory (Linux: /proc/self/statm), which counts what
   /// the term heap does not: findall/3 and assertz/1 copies, tables, atoms. 0: none.
@@ -52,7 +52,10 @@ struct Limits {
   size_t max_resident_bytes = 0;
 };
 
-/// Limits::max_seconds at or beyond this (about 31 years), infinity or NaN mean no time limit.
+/// `mb` megabytes in bytes, saturating (a huge --max-memory is no limit, not an overflow).
+inline size_t mb_bytes(uint64_t mb) { return mb >= (uint64_t(1) << 43) ? SIZE_MAX : size_t(mb) << 20; }
+
+/// Limits::timeout at or beyond this (about 31 years), infinity or NaN mean no time limit.
 inline constexpr double kNoTimeLimit = 1e9;
 
 /// The process's resident memory in bytes (Linux: /proc/self/statm; 0 where it cannot be read).

@@ -151,12 +151,12 @@ struct PlanOptions {
   size_t explain_atoms = 5;              ///< influences per plan
   // Limits (reported in SearchStats::limit_hit, or a PlanError naming the limit).
   size_t max_expansions = 2'000'000;     ///< search queue pops
-  double timeout_s = 60;                 ///< wall time of one search
+  double timeout = 60;                 ///< wall time of one search
   size_t max_candidates = 200'000;       ///< candidate towers per height (PlanError "max_candidates")
   uint64_t max_steps = 200'000'000;      ///< inference steps of candidate generation and grounding
   /// The memory one plan may take (MB): the engine's term heap and the growth of the process's
   /// resident memory from the plan's start, in candidate generation and grounding (PlanError
-  /// naming "memory"); 0: none. timeout_s bounds those phases too (from the plan's start).
+  /// naming "memory"); 0: none. timeout bounds those phases too (from the plan's start).
   uint64_t max_memory_mb = 4096;
   /// How candidates are ground: "lineage" (the program is compiled so that each clause threads
   /// the list of probabilistic choices its proof uses, and the crisp engine runs it: negation of

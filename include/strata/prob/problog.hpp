@@ -70,11 +70,11 @@ struct AtomGradient {
 struct SampleOptions {
   uint64_t samples = 10000;  ///< worlds drawn (rejection sampling: those violating the evidence are dropped)
   uint64_t seed = 0;         ///< the same seed gives the same estimates
-  double max_seconds = 0;    ///< stop early after this long (0: no limit); reported in stopped_by
+  double timeout = 0;    ///< stop early after this long (0: no limit); reported in stopped_by
 };
 struct BoundsOptions {
   uint32_t max_depth = 64;            ///< deepest unfolding of a recursive component tried
-  double max_seconds = 10;            ///< anytime: the bounds of the last finished depth are returned
+  double timeout = 10;            ///< anytime: the bounds of the last finished depth are returned
   size_t bdd_node_limit = 5'000'000;  ///< likewise when the BDDs of one depth grow beyond this
 };
 /// One query's approximate probability: for sampling the estimate and its 95% (Wilson)
