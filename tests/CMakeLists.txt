@@ -44,6 +44,15 @@ if(TARGET strata_plan AND TARGET strata_perception AND TARGET strata_domain)
   set_tests_properties(cli.batch PROPERTIES TIMEOUT 600)
 endif()
 
+# The umbrella header names every public header, and compiles and links as a whole.
+add_test(NAME umbrella.complete COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/umbrella/complete.sh ${PROJECT_SOURCE_DIR})
+if(TARGET strata_ilp AND TARGET strata_prob AND TARGET strata_plan AND TARGET strata_domain AND TARGET strata_perception)
+  add_executable(umbrella_all_layers umbrella/all_layers.cpp)
+  target_link_libraries(umbrella_all_layers PRIVATE strata::logic strata::ilp strata::prob strata::plan strata::domain
+                        strata::perception strata_warnings)
+  add_test(NAME umbrella.all_layers COMMAND umbrella_all_layers)
+endif()
+
 # find_package(strata) works after cmake --install (not in a sanitized build: the installed
 # libraries would need the consumer to link the sanitizers' runtimes too).
 if(NOT STRATA_SANITIZE)

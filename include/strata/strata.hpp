@@ -1,20 +1,49 @@
 // strata — learn interpretable task rules from demonstrations, use them under uncertainty.
-// The umbrella header: includes every public header of the layers this build has.
+// The umbrella header: includes every public header of every layer (tests/umbrella checks that
+// none is missing). Link the layers you use: strata::logic, ilp, prob, plan, domain, perception.
 #pragma once
 
+// logic: terms, parser, writer, proof engine, errors (strata::logic)
 #include "strata/logic/ast.hpp"
 #include "strata/logic/engine.hpp"
+#include "strata/logic/error.hpp"
+#include "strata/logic/io.hpp"
+#include "strata/logic/location.hpp"
 #include "strata/logic/parser.hpp"
 #include "strata/logic/weighted.hpp"
 #include "strata/logic/writer.hpp"
 
-#if __has_include("strata/prob/bdd.hpp")
-#include "strata/prob/bdd.hpp"
-#endif
-#if __has_include("strata/ilp/learner.hpp")
+// ilp: the learner (strata::ilp)
+#include "strata/ilp/bias.hpp"
 #include "strata/ilp/learner.hpp"
-#endif
-// Perception needs OpenCV on the include path (a target linked with strata::perception has it).
-#if __has_include("strata/perception/perception.hpp") && __has_include(<opencv2/core.hpp>)
+
+// prob: ProbLog programs, BDDs, weighted model counting (strata::prob)
+#include "strata/prob/bdd.hpp"
+#include "strata/prob/formula.hpp"
+#include "strata/prob/problog.hpp"
+#include "strata/prob/semiring.hpp"
+#include "strata/prob/wmc.hpp"
+
+// plan: the probabilistic planner (strata::plan)
+#include "strata/plan/plan.hpp"
+
+// domain: the block-assembly world (strata::domain; staged.hpp and experiment.hpp need strata::ilp)
+#include "strata/domain/demos.hpp"
+#include "strata/domain/experiment.hpp"
+#include "strata/domain/metrics.hpp"
+#include "strata/domain/planner.hpp"
+#include "strata/domain/program.hpp"
+#include "strata/domain/staged.hpp"
+#include "strata/domain/world.hpp"
+
+// perception: rendering, tag detection, calibration, grounding (strata::perception). It needs
+// OpenCV's headers, which a target linked with strata::perception has on its include path.
+#if __has_include(<opencv2/core.hpp>)
+#include "strata/perception/attributes.hpp"
+#include "strata/perception/calibrate.hpp"
+#include "strata/perception/detect.hpp"
+#include "strata/perception/ground.hpp"
 #include "strata/perception/perception.hpp"
+#include "strata/perception/render.hpp"
+#include "strata/perception/world.hpp"
 #endif
