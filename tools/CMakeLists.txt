@@ -39,3 +39,17 @@ if(TARGET strata_plan)
     add_test(NAME example.plan COMMAND plan_example)
   endif()
 endif()
+
+# From an image file to a plan through the library: perception, then the planner under the block
+# world's rules. Its test renders a scene with `strata render` and checks the plan against
+# `strata plan` on the same image.
+if(TARGET strata_plan AND TARGET strata_perception AND TARGET strata_domain)
+  add_executable(image_to_plan examples/image_to_plan.cpp)
+  target_link_libraries(image_to_plan PRIVATE strata::perception strata::plan strata::domain strata_warnings)
+  if(STRATA_BUILD_TESTS)
+    add_test(NAME example.image_to_plan
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/image_to_plan_test.sh $<TARGET_FILE:strata>
+              $<TARGET_FILE:image_to_plan> ${PROJECT_SOURCE_DIR}/datasets ${CMAKE_CURRENT_BINARY_DIR}/image-to-plan-test)
+    set_tests_properties(example.image_to_plan PROPERTIES TIMEOUT 300)
+  endif()
+endif()
