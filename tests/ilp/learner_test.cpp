@@ -800,6 +800,7 @@ TEST(Cli, LearnPrintsOnlyTheProgram) {
   EXPECT_EQ(miss.rc, 2);
 }
 
+// The examples of docs/learning.md ("In the library") and of include/strata/ilp/learner.hpp.
 TEST(Docs, ReadmeAndHeaderExamples) {
   Task t;
   t.background = "on(b1,b2). on(b2,b3). on(b3,b4).";
