@@ -18,11 +18,16 @@
 #include "strata/ilp/learner.hpp"
 
 // prob: ProbLog programs, BDDs, weighted model counting (strata::prob)
+// prob's stages: ground, compile, weigh, count (ground.hpp says which header is which)
+#include "strata/prob/ground.hpp"
+#include "strata/prob/lineage.hpp"
+#include "strata/prob/compile.hpp"
+#include "strata/prob/weigh.hpp"
 #include "strata/prob/bdd.hpp"
 #include "strata/prob/formula.hpp"
-#include "strata/prob/problog.hpp"
 #include "strata/prob/semiring.hpp"
 #include "strata/prob/wmc.hpp"
+#include "strata/prob/problog.hpp"
 
 // plan: the probabilistic planner (strata::plan)
 #include "strata/plan/plan.hpp"
