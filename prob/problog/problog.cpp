@@ -573,8 +573,13 @@ void ProbLog::Impl::run_grounding() {
 std::string GroundProgram::to_string() const {
   std::ostringstream o;
   o.precision(10);
-  for (size_t c = 0; c < choices.size(); ++c)
-    o << "% choice c" << c << ": " << choices[c].p << "::head " << choices[c].head << " of " << choices[c].group << "\n";
+  for (size_t c = 0; c < choices.size(); ++c) {
+    const ChoiceOrigin& from = choices[c].origin;
+    o << "% choice c" << c << ": " << choices[c].p << "::head " << choices[c].head << " of " << choices[c].group;
+    if (from.kind == ChoiceOrigin::Kind::weighted) o << " (weighted atom " << from.index << ")";
+    else if (from.kind == ChoiceOrigin::Kind::group) o << " (group " << from.index << ")";
+    o << "\n";
+  }
   for (size_t a = 0; a < atoms.size(); ++a) {
     for (const auto& body : rules[a]) {
       o << atoms[a];
