@@ -260,7 +260,7 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
     try {
       Structure tmp;
       tmp.levels = s.levels;
-      ground_lineage(tmp, w);
+      lineage_candidates(tmp, w);
       s = std::move(tmp);  // s holds no BDDs yet
       grounded = true;
       limits.max_steps = steps;
@@ -277,7 +277,7 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
     t0 = Clock::now();
     generate();
     s.generate_ms = ms_since(t0);
-    ground_problog(s, w, towers);
+    tabled_candidates(s, w, towers);
   }
   t0 = Clock::now();
   std::map<std::string, size_t> block_index;
@@ -330,7 +330,7 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
   st = std::move(st_new);
 }
 
-void Session::Impl::ground_lineage(Structure& s, const prob::WeightedTerms& w) {
+void Session::Impl::lineage_candidates(Structure& s, const prob::WeightedTerms& w) {
   const size_t n = opts.heights.size();
   auto t0 = Clock::now();
   // Choices: one per weighted atom, one per head of each group (prob's sequential encoding).
@@ -469,7 +469,7 @@ Bdd Session::Impl::lineage_of(Structure& s, const std::string& goal) {
   return f;
 }
 
-void Session::Impl::ground_problog(Structure& s, const prob::WeightedTerms& w,
+void Session::Impl::tabled_candidates(Structure& s, const prob::WeightedTerms& w,
                                    const std::vector<std::vector<std::vector<std::string>>>& towers) {
   const size_t n = opts.heights.size();
   auto t0 = Clock::now();

@@ -95,9 +95,9 @@ struct Session::Impl {
   void plan_limits(logic::Limits& l) const;
 
   void build(const std::vector<logic::WeightedAtom>& atoms, const std::vector<logic::CategoricalGroup>& groups);
-  void ground_problog(Structure& s, const prob::WeightedTerms& w,
+  void tabled_candidates(Structure& s, const prob::WeightedTerms& w,
                       const std::vector<std::vector<std::vector<std::string>>>& towers);
-  void ground_lineage(Structure& s, const prob::WeightedTerms& w);
+  void lineage_candidates(Structure& s, const prob::WeightedTerms& w);
   /// Lineage mode: the BDD of a ground goal in the current frame (all its proofs).
   Bdd lineage_of(Structure& s, const std::string& goal);
   void set_weights(Structure& s, const std::vector<logic::WeightedAtom>& atoms,
