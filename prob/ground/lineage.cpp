@@ -18,7 +18,7 @@ logic::Ast parse_ast(const std::string& text, const std::string& what) {
   try {
     return logic::parse_term(text, what, ops).term;
   } catch (const logic::ParseError& e) {
-    throw ProbLogError(what + ": " + e.what());
+    throw ProbLogError(what + ": " + e.what(), e.location());
   }
 }
 
@@ -264,6 +264,8 @@ LineageGrounder::LineageGrounder(const std::string& program, const std::string& 
   m.engine = std::make_unique<logic::Engine>(eo);
   try {
     m.engine->consult_string(program, name);
+  } catch (const logic::ParseError& e) {
+    throw ProbLogError(e.what(), e.location());
   } catch (const std::exception& e) {
     throw ProbLogError(e.what());
   }
@@ -273,7 +275,7 @@ LineageGrounder::LineageGrounder(const std::string& program, const std::string& 
   try {
     clauses = logic::parse_program(program, name, ops);
   } catch (const logic::ParseError& e) {
-    throw ProbLogError(e.what());
+    throw ProbLogError(e.what(), e.location());
   }
   for (const auto& rc : clauses) {
     const logic::Ast& t = rc.term;

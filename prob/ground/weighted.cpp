@@ -11,7 +11,7 @@ logic::Ast read_term(const std::string& text, const std::string& what) {
   try {
     return logic::parse_term(text, what, ops).term;
   } catch (const logic::ParseError& e) {
-    throw ProbLogError(what + ": " + e.what());
+    throw ProbLogError(what + ": " + e.what(), e.location());
   }
 }
 

@@ -268,7 +268,7 @@ struct ProbLog::Impl {
       for (const auto& rc : logic::parse_program(src, file, ops, po)) add_clause(rc);
     } catch (const logic::ParseError& e) {
       loading.pop_back();
-      throw ProbLogError(e.what());
+      throw ProbLogError(e.what(), e.location());
     } catch (...) {
       loading.pop_back();
       throw;
@@ -328,7 +328,7 @@ logic::Ast read_callable(const std::string& text, const std::string& source, log
   try {
     rc = logic::parse_term(text, source, ops);
   } catch (const logic::ParseError& e) {
-    throw ProbLogError(e.what());
+    throw ProbLogError(e.what(), e.location());
   }
   using K = logic::Ast::Kind;
   if (rc.term.kind != K::Atom && rc.term.kind != K::Compound)
@@ -443,7 +443,7 @@ void ProbLog::Impl::run_grounding() {
     e.consult_string(kGrounder, "<grounder>");
     e.consult_string(src, name);
   } catch (const logic::ParseError& err) {
-    throw ProbLogError(err.what());
+    throw ProbLogError(err.what(), err.location());
   }
   try {
     if (!e.prove("'$ground_all'")) throw ProbLogError(name + ": error: grounding failed");
@@ -744,7 +744,7 @@ std::vector<Explanation> ProbLog::explain(const std::string& query, size_t k) {
   try {
     qtext = logic::format_term(logic::parse_term(query, "<query>", ops).term, ops);
   } catch (const logic::ParseError& e) {
-    throw ProbLogError(e.what());
+    throw ProbLogError(e.what(), e.location());
   }
   std::vector<std::string> qvars;
   collect_vars(logic::parse_term(query, "<query>", ops).term, qvars);

@@ -338,7 +338,7 @@ void Tester::load_background(const Task& task) {
     try {
       e.add_clause(c);
     } catch (const logic::ParseError& err) {
-      throw TaskError(std::string("background clause: ") + err.what());
+      throw TaskError(std::string("background clause: ") + err.what(), err.location());
     }
   }
   for (const std::string& w : e.warnings()) warnings_.push_back(w);

@@ -72,7 +72,7 @@ AtomsText parse_atoms(const std::string& text, const std::string& name) {
   try {
     clauses = logic::parse_program(text, name, ops);
   } catch (const logic::ParseError& e) {
-    throw PlanError(e.what());
+    throw PlanError(e.what(), e.location());
   }
   std::ostringstream rest;
   for (const auto& rc : clauses) {

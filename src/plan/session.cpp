@@ -37,7 +37,7 @@ auto as_plan_error(F&& f) {
   try {
     return f();
   } catch (const prob::ProbLogError& e) {
-    throw PlanError(e.what());
+    throw PlanError(e.what(), e.location());
   }
 }
 
@@ -68,7 +68,7 @@ logic::Ast parse_ast(const std::string& text, const std::string& what) {
   try {
     return logic::parse_term(text, what, ops).term;
   } catch (const logic::ParseError& e) {
-    throw PlanError(what + ": " + e.what());
+    throw PlanError(what + ": " + e.what(), e.location());
   }
 }
 
@@ -352,7 +352,7 @@ void Session::Impl::lineage_candidates(Structure& s, const prob::WeightedTerms& 
     } catch (const LimitExceeded& e) {
       throw PlanError("limit " + limit_name(e) + " hit while grounding: " + e.what());
     } catch (const prob::ProbLogError& e) {
-      throw PlanError(e.what());
+      throw PlanError(e.what(), e.location());
     }
   };
   auto ground_goal = [&](const std::string& goal) {
@@ -493,7 +493,7 @@ void Session::Impl::tabled_candidates(Structure& s, const prob::WeightedTerms& w
     pl.add_weighted(w);
     g = pl.ground();
   } catch (const prob::ProbLogError& e) {
-    throw PlanError(e.what());
+    throw PlanError(e.what(), e.location());
   } catch (const logic::LimitExceeded& e) {
     throw PlanError("limit " + limit_name(e) + " hit while grounding: " + std::string(e.what()));
   }

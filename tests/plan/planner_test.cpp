@@ -465,3 +465,25 @@ TEST(Planner, LineageOfCyclicRulesEqualsProbLogGrounding) {
   ASSERT_TRUE(d.best) << d.reason;
   EXPECT_NEAR(d.best->probability, b.best->probability, 1e-12);
 }
+
+TEST(Planner, ErrorsKeepTheirSourceLocation) {
+  // A syntax error in the rules, and one in a weighted atom: PlanError carries where it is.
+  try {
+    Session s("ok.\np(X) :- q(X.\n", PlanOptions{}, "rules.pl");
+    FAIL() << "expected PlanError";
+  } catch (const PlanError& e) {
+    ASSERT_TRUE(e.location().has_value()) << e.what();
+    EXPECT_EQ(e.location()->line, 2);
+    EXPECT_EQ(e.location()->file_name(), "rules.pl");
+  }
+  Scene s = scene(1.0, 1.0, 1.0);
+  s.atoms.push_back({"block(b99", 0.5});
+  try {
+    plan(rules(), s.atoms, s.groups);
+    FAIL() << "expected PlanError";
+  } catch (const strata::Error& e) {  // the one base class of every layer's errors
+    EXPECT_NE(dynamic_cast<const PlanError*>(&e), nullptr);
+    ASSERT_TRUE(e.location().has_value()) << e.what();
+    EXPECT_NE(std::string(e.what()).find("weighted atom block(b99"), std::string::npos) << e.what();
+  }
+}
