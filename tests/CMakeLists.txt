@@ -44,6 +44,10 @@ if(TARGET strata_plan AND TARGET strata_perception AND TARGET strata_domain)
   set_tests_properties(cli.batch PROPERTIES TIMEOUT 600)
 endif()
 
+# Every verb's --help states its default limits, as docs/cli.md does.
+add_test(NAME cli.help_limits COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/help_limits.sh $<TARGET_FILE:strata>
+         ${PROJECT_SOURCE_DIR})
+
 # The umbrella header names every public header, and compiles and links as a whole.
 add_test(NAME umbrella.complete COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/umbrella/complete.sh ${PROJECT_SOURCE_DIR})
 if(TARGET strata_ilp AND TARGET strata_prob AND TARGET strata_plan AND TARGET strata_domain AND TARGET strata_perception)

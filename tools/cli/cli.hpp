@@ -10,6 +10,8 @@
 
 #include "strata/logic/engine.hpp"
 
+#include "defaults.hpp"
+
 namespace strata::cli {
 
 /// A usage error: the CLI prints it with the command's usage and exits 2.

@@ -104,7 +104,7 @@ int cmd_train(const std::vector<std::string>& argv) {
   to.seed = seed;
   to.rep = rep;
   to.task = int(&pick_task(r, which) - &r.train[0]);
-  to.timeout = a.get_seconds("timeout", to.timeout);
+  to.timeout = a.get_seconds("timeout", kTrain.timeout);
   if (auto d = a.get("export")) to.export_dir = *d;
   TrainResult tr = train_rules(w, to);
   std::fprintf(stderr, "task %s: %zu demonstrations\n", tr.task_name.c_str(), tr.demonstrations);
@@ -133,7 +133,7 @@ int cmd_experiment(const std::vector<std::string>& argv) {
   o.select = a.get_or("select", "random");
   if (o.select != "random" && o.select != "informative")
     throw UsageError("--select needs random or informative, got '" + o.select + "'");
-  o.learn.timeout = a.get_seconds("timeout", o.learn.timeout);
+  o.learn.timeout = a.get_seconds("timeout", kTrain.timeout);
   if (auto e = a.get("export")) o.export_dir = *e;
   if (auto f = a.get("fractions")) {
     o.fractions.clear();

@@ -93,7 +93,7 @@ int cmd_learn(const std::vector<std::string>& argv) {
   if (a.positional().size() != 1) throw UsageError("expected one task directory");
   ilp::LearnOptions lo;
   lo.noisy = a.has("noisy");
-  lo.timeout = a.get_seconds("timeout", 600);
+  lo.timeout = a.get_seconds("timeout", kLearn.timeout);
   lo.max_tested = a.get_u64("max-tested", 0);
   lo.max_steps = a.get_u64("max-steps", lo.max_steps);
   lo.max_depth = a.get_u64("max-depth", lo.max_depth);

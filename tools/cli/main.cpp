@@ -259,7 +259,7 @@ void* run_main(void* p) {
   for (const Command& c : kCommands) {
     if (name != c.name) continue;
     if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
-      std::printf("usage: strata %s\n  %s\n", c.usage, c.summary);
+      std::printf("usage: strata %s\n  %s\n%s", c.usage, c.summary, limit_help(c.name).c_str());
       return nullptr;
     }
     g_command = c.name;

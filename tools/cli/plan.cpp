@@ -61,7 +61,7 @@ plan::PlanOptions plan_options(const Args& a, size_t default_k) {
   o.k = a.get_u64("k", default_k);
   o.min_prob = a.get_double("min-prob", 0);
   if (o.min_prob < 0 || o.min_prob > 1) throw UsageError("--min-prob takes a probability in [0,1]");
-  o.timeout = a.get_seconds("timeout", o.timeout);
+  o.timeout = a.get_seconds("timeout", kPlan.timeout);
   o.max_expansions = a.get_u64("max-expansions", o.max_expansions);
   o.max_candidates = a.get_u64("max-candidates", o.max_candidates);
   o.max_steps = a.get_u64("max-steps", o.max_steps);

@@ -14,7 +14,7 @@ namespace {
 // (MB: the grounding's term heap and resident growth, and the BDDs' nodes at ~64 bytes each).
 prob::ProbLogOptions problog_options(const Args& a) {
   prob::ProbLogOptions o;
-  o.limits = limit_options(a, 300);
+  o.limits = limit_options(a, kInference.timeout);
   if (a.has("max-memory")) o.bdd_node_limit = std::min(o.bdd_node_limit, logic::mb_bytes(o.limits.max_memory_mb) / 64);
   return o;
 }
@@ -48,7 +48,7 @@ int cmd_prob(const std::vector<std::string>& argv) {
         std::printf("%s: %.10g [%.10g, %.10g]\n", x.atom.c_str(), x.p, x.lower, x.upper);
       std::fflush(stdout);
     };
-    double budget = a.get_seconds("timeout", 300);
+    double budget = a.get_seconds("timeout", kInference.timeout);
     if (approx == "sample") {
       prob::SampleOptions so;
       so.samples = a.get_u64("samples", so.samples);
@@ -62,7 +62,7 @@ int cmd_prob(const std::vector<std::string>& argv) {
     } else if (approx == "bounds") {
       prob::BoundsOptions bo;
       bo.max_depth = uint32_t(a.get_u64("depth", bo.max_depth));
-      bo.timeout = a.get_seconds("timeout", 10);
+      bo.timeout = a.get_seconds("timeout", kBounds.timeout);
       rep = pl.bounds(bo);
       print(rep);
       std::fprintf(stderr, "%% bounds: unfolded to depth %u, stopped by %s%s; lower <= P <= upper, "

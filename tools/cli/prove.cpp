@@ -28,7 +28,7 @@ logic::Limits limit_options(const Args& a, double default_timeout) {
 
 static EngineOptions engine_options(const Args& a) {
   EngineOptions o;
-  o.limits = limit_options(a, 300);
+  o.limits = limit_options(a, kInference.timeout);
   return o;
 }
 
@@ -82,9 +82,9 @@ int cmd_check(const std::vector<std::string>& argv) {
   if (a.positional().empty()) throw UsageError("expected at least one FILE.pl");
   int rc = 0;
   for (const std::string& f : a.positional()) {
-    // Directives run while the file loads: with limits (default 60 s), each file its own.
+    // Directives run while the file loads: with limits (kCheck), each file its own.
     EngineOptions eo;
-    eo.limits = limit_options(a, 60);
+    eo.limits = limit_options(a, kCheck.timeout);
     Engine e(eo);
     try {
       e.consult_file(f);
