@@ -775,7 +775,7 @@ TEST(Cli, LearnPrintsOnlyTheProgram) {
   EXPECT_NE(r.err.find("optimal"), std::string::npos) << r.err;
   CliRun j = run_cli("learn --json " + d);
   EXPECT_EQ(j.rc, 0);
-  EXPECT_NE(j.out.find("\"program\": [\"f(A):-b(A).\"]"), std::string::npos) << j.out;
+  EXPECT_NE(j.out.find("\"program\": [\n    \"f(A):-b(A).\"\n  ]"), std::string::npos) << j.out;
   EXPECT_NE(j.out.find("\"size\": 2"), std::string::npos) << j.out;
   CliRun s = run_cli("learn --stats " + d);
   EXPECT_EQ(s.out, "f(A):-b(A).\n");

@@ -2,8 +2,11 @@
 #ifdef STRATA_HAVE_ilp
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "cli.hpp"
 #include "strata/ilp/learner.hpp"
@@ -13,55 +16,52 @@ namespace strata::cli {
 
 namespace {
 
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\t': o += "\\t"; break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          o += buf;
-        } else {
-          o += char(c);
-        }
-    }
-  }
-  return o + "\"";
-}
-
 std::string num(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6g", x);
   return buf;
 }
 
+// A figure at num()'s six significant digits (the JSON's scores and seconds, as the text says them).
+double six_digits(double x) { return std::strtod(num(x).c_str(), nullptr); }
+
+// The result as JSON (nlohmann's ordered_json: the keys in this order, two-space indent).
 void print_json(const ilp::LearnResult& r, bool noisy) {
   const ilp::LearnStats& s = r.stats;
-  std::ostringstream o;
-  o << "{\n  \"found\": " << (r.found ? "true" : "false") << ",\n  \"optimal\": "
-    << (r.found && r.complete_search ? "true" : "false") << ",\n  \"complete_search\": "
-    << (r.complete_search ? "true" : "false") << ",\n  \"limit\": " << (r.limit.empty() ? "null" : json_string(r.limit))
-    << ",\n  \"program\": [";
-  for (size_t i = 0; i < r.program.size(); ++i) o << (i ? ", " : "") << json_string(r.program[i]);
-  o << "],\n  \"size\": " << r.size << ",\n  \"tp\": " << r.train.tp << ", \"fn\": " << r.train.fn
-    << ", \"fp\": " << r.train.fp << ", \"tn\": " << r.train.tn << ",\n";
-  if (noisy) o << "  \"mdl\": " << num(r.score) << ",\n";
-  o << "  \"weighted_fn\": " << num(r.weighted_fn) << ", \"weighted_fp\": " << num(r.weighted_fp) << ",\n";
-  o << "  \"time\": " << num(s.t_total) << ",\n  \"stats\": {\"generated\": " << s.generated
-    << ", \"tested\": " << s.tested << ", \"example_tests\": " << s.example_tests
-    << ", \"pruned_specialisations\": " << s.pruned_spec << ", \"pruned_subsumed\": " << s.pruned_subsumed
-    << ", \"constraints\": " << s.constraints << ", \"candidates\": " << s.candidates
-    << ", \"limit_hits\": " << s.limit_hits << ", \"errors\": " << s.errors << ", \"combine_calls\": " << s.combine_calls
-    << ", \"combine_nodes\": " << s.combine_nodes << ", \"combine_budget_hits\": " << s.combine_budget_hits << ", \"max_clause_size\": " << s.max_clause_size
-    << ",\n    \"t_load\": " << num(s.t_load) << ", \"t_generate\": " << num(s.t_generate)
-    << ", \"t_test\": " << num(s.t_test) << ", \"t_recursion\": " << num(s.t_recursion)
-    << ", \"t_combine\": " << num(s.t_combine) << "}\n}\n";
-  std::cout << o.str();
+  nlohmann::ordered_json j;
+  j["found"] = r.found;
+  j["optimal"] = r.found && r.complete_search;
+  j["complete_search"] = r.complete_search;
+  j["limit"] = r.limit.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.limit);
+  j["program"] = r.program;
+  j["size"] = r.size;
+  j["tp"] = r.train.tp;
+  j["fn"] = r.train.fn;
+  j["fp"] = r.train.fp;
+  j["tn"] = r.train.tn;
+  if (noisy) j["mdl"] = six_digits(r.score);
+  j["weighted_fn"] = six_digits(r.weighted_fn);
+  j["weighted_fp"] = six_digits(r.weighted_fp);
+  j["time"] = six_digits(s.t_total);
+  j["stats"] = {{"generated", s.generated},
+                {"tested", s.tested},
+                {"example_tests", s.example_tests},
+                {"pruned_specialisations", s.pruned_spec},
+                {"pruned_subsumed", s.pruned_subsumed},
+                {"constraints", s.constraints},
+                {"candidates", s.candidates},
+                {"limit_hits", s.limit_hits},
+                {"errors", s.errors},
+                {"combine_calls", s.combine_calls},
+                {"combine_nodes", s.combine_nodes},
+                {"combine_budget_hits", s.combine_budget_hits},
+                {"max_clause_size", s.max_clause_size},
+                {"t_load", six_digits(s.t_load)},
+                {"t_generate", six_digits(s.t_generate)},
+                {"t_test", six_digits(s.t_test)},
+                {"t_recursion", six_digits(s.t_recursion)},
+                {"t_combine", six_digits(s.t_combine)}};
+  std::cout << j.dump(2) << "\n";
 }
 
 void print_stats(const ilp::LearnResult& r) {
