@@ -62,6 +62,7 @@ if(STRATA_BUILD_TESTS)
 endif()
 
 add_subdirectory(src/logic)
+add_subdirectory(src/world)  # the world vocabulary (catalogue, task, plan types): every layer above logic may use it
 set(STRATA_LAYERS "ilp;prob;perception;domain;plan" CACHE STRING
   "Layers to build besides logic (a subset of ilp;prob;perception;domain;plan)")
 foreach(layer ilp prob perception domain plan)

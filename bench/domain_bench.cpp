@@ -41,7 +41,7 @@ int main() {
   for (int rep = 0; rep < 3; ++rep) {
     Repetition r = generate_repetition(w.catalogue, 1, rep);
     for (size_t k = 0; k < r.train.size(); ++k) {
-      const BlockTask& t = r.train[k];
+      const Task& t = r.train[k];
       auto t0 = Clock::now();
       auto demos = make_demonstrations(w, t);
       auto pools = extract_examples(w, t, demos, {"target_z", "tower_from", "anchor_neighbour", "tower_site"});

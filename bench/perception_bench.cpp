@@ -20,7 +20,7 @@ namespace sp = strata::perception;
 namespace {
 
 struct Fixture {
-  sp::Perceiver perc{sp::default_data_dir()};
+  sp::Perceiver perc{strata::world::default_data_dir()};
   std::vector<sp::RenderedScene> scenes;
   Fixture() {
     // Workspace and state scenes with moderate mixed noise, as a camera would see them.

@@ -22,12 +22,9 @@ find_package(apriltag REQUIRED)
 
 file(GLOB_RECURSE STRATA_PERCEPTION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 strata_add_layer(perception SOURCES ${STRATA_PERCEPTION_SOURCES}
-  DEPS strata::logic ${OpenCV_LIBS} nlohmann_json::nlohmann_json
+  DEPS strata::logic strata::world ${OpenCV_LIBS} nlohmann_json::nlohmann_json
   PRIVATE_DEPS Ceres::ceres apriltag::apriltag)
 target_include_directories(strata_perception SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_compile_definitions(strata_perception PRIVATE
-  STRATA_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/datasets"
-  STRATA_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/strata")
 
 # What an installed strata's config must find for this layer (see cmake/strataConfig.cmake.in).
 set(STRATA_CONFIG_DEPENDENCIES "

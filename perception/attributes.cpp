@@ -41,7 +41,7 @@ namespace {
 // included): the log ratio of the mean grey step across the image's 8x8 block boundaries to the
 // mean step elsewhere, over steps of at most 6 grey levels (smooth regions, where the blocks
 // show; edges would drown them): about 0 uncompressed, rising with compression.
-std::pair<double, double> surround_noise(const cv::Mat& image, const cv::Mat& Htag, const World& world) {
+std::pair<double, double> surround_noise(const cv::Mat& image, const cv::Mat& Htag, const Table& world) {
   const double h = 0.4 * world.tag_fraction;
   std::vector<cv::Point2f> quad;
   for (auto [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
@@ -96,7 +96,7 @@ std::pair<double, double> surround_noise(const cv::Mat& image, const cv::Mat& Ht
 }
 }  // namespace
 
-FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& Hd, const World& world, int size) {
+FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& Hd, const Table& world, int size) {
   cv::Mat H(3, 3, CV_64F);
   for (int i = 0; i < 9; ++i) H.at<double>(i / 3, i % 3) = Hd[size_t(i)];
   const double h = 0.4 * world.tag_fraction;
@@ -160,7 +160,7 @@ cv::Vec3d mean_of(const std::vector<cv::Vec3d>& v) {
 }
 }  // namespace
 
-FaceFeatures face_features(const FacePatch& face, const World& world) {
+FaceFeatures face_features(const FacePatch& face, const Table& world) {
   FaceFeatures out;
   const cv::Mat& m = face.bgr;
   const double contrast = std::max(20.0, face.white - face.black);

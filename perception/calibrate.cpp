@@ -307,7 +307,7 @@ void Calibration::save(const std::string& path) const {
   if (!out) throw PerceptionError(path, "cannot write file");
 }
 
-void label_scene(const World& world, const Catalogue& cat, const RenderedScene& scene, const std::vector<Detection>& dets,
+void label_scene(const Table& world, const Catalogue& cat, const RenderedScene& scene, const std::vector<Detection>& dets,
                  const cv::Mat& image, CalibrationSet& out) {
   out.scenes += 1;
   out.true_tags += int(scene.blocks.size());
@@ -322,7 +322,7 @@ void label_scene(const World& world, const Catalogue& cat, const RenderedScene& 
     }
     out.detections.push_back({d, match != nullptr, noise});
     if (!match) continue;
-    const BlockInfo& info = *cat.find(d.id);
+    const Block& info = *cat.find(d.id);
     FaceSample fs;
     fs.feats = face_features(extract_face(image, d.H, world), world);
     fs.label[0] = cat.index_of(0, info.color);
@@ -336,7 +336,7 @@ void label_scene(const World& world, const Catalogue& cat, const RenderedScene& 
 namespace {
 // The seen sites of a scene on which no block stands, with their marker fraction (the camera
 // the robot believes in: the nominal one) and whether a marker is there.
-void label_sites(const World& world, const Catalogue& cat, const RenderedScene& scene, const std::vector<Detection>& dets,
+void label_sites(const Table& world, const Catalogue& cat, const RenderedScene& scene, const std::vector<Detection>& dets,
                  CalibrationSet& out) {
   std::vector<Detection> faces;  // as the pipeline: every detection of a catalogue id
   for (const Detection& d : dets)
@@ -354,7 +354,7 @@ void label_sites(const World& world, const Catalogue& cat, const RenderedScene& 
 }
 }  // namespace
 
-CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, const Detector& det,
+CalibrationSet make_calibration_set(const Table& world, const Catalogue& cat, const Detector& det,
                                     const CalibrationSetOptions& opts) {
   const auto& knobs = noise_knobs();
   std::vector<CalibrationSet> per_scene(size_t(std::max(0, opts.scenes)));
@@ -472,7 +472,7 @@ std::vector<double> fit_top_map(const NaiveBayesClassifier& cls, Attribute a, co
 }
 }  // namespace
 
-Calibration fit_calibration(const World& world, const Catalogue& cat, const CalibrationSet& train,
+Calibration fit_calibration(const Table& world, const Catalogue& cat, const CalibrationSet& train,
                             const CalibrationSet& fit, const CalibrationSet* fit_plain) {
   (void)world;
   Calibration c;

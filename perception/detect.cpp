@@ -65,7 +65,7 @@ struct Detector::Pool {
   }
 };
 
-Detector::Detector(const World& world, const Catalogue& cat, DetectorOptions opts)
+Detector::Detector(const Table& world, const Catalogue& cat, DetectorOptions opts)
     : world_(world), cat_(cat), opts_(opts), pool_(std::make_unique<Pool>()) {
   pool_->opts = opts;
 }

@@ -44,7 +44,7 @@ Grounding ground(const std::vector<PerceivedBlock>& blocks, const std::vector<Si
       const std::string name = attribute_name(Attribute(a));
       logic::CategoricalGroup grp{name + "(" + c + ")", {}, cond};
       if (opts.mode == GroundingMode::catalogue) {
-        const BlockInfo* info = opts.catalogue->find(id);
+        const Block* info = opts.catalogue->find(id);
         if (!info) continue;
         bool distractor = false;
         for (int d : opts.distractors) distractor = distractor || d == id;

@@ -9,13 +9,13 @@
 namespace strata::perception {
 
 Perceiver::Perceiver(const std::string& data_dir, const std::string& calibration_path, PerceiveOptions opts)
-    : Perceiver(World::load(data_dir + "/block_assembly/world.json"),
+    : Perceiver(Table::load(data_dir + "/block_assembly/world.json"),
                 Catalogue::load(data_dir + "/block_assembly/catalogue.json"),
                 Calibration::load(calibration_path.empty() ? data_dir + "/block_assembly/calibration.json"
                                                            : calibration_path),
                 opts) {}
 
-Perceiver::Perceiver(World world, Catalogue cat, Calibration cal, PerceiveOptions opts)
+Perceiver::Perceiver(Table world, Catalogue cat, Calibration cal, PerceiveOptions opts)
     : world_(std::move(world)), cat_(std::move(cat)), cal_(std::move(cal)), opts_(opts),
       det_(std::make_unique<Detector>(world_, cat_, opts.detector)) {}
 
@@ -28,7 +28,7 @@ Population parse_population(const std::string& text) {
 namespace {
 // Each detection's face in image pixels: the face's corners (the world's face layout around the
 // tag, tag_fraction and tag_center) through the tag's homography; a degenerate one is left out.
-std::vector<std::array<cv::Point2d, 4>> face_quads(const World& world, const std::vector<Detection>& dets) {
+std::vector<std::array<cv::Point2d, 4>> face_quads(const Table& world, const std::vector<Detection>& dets) {
   std::vector<std::array<cv::Point2d, 4>> faces;
   const double h = 0.4 * world.tag_fraction;
   for (const Detection& d : dets) {
@@ -46,14 +46,14 @@ std::vector<std::array<cv::Point2d, 4>> face_quads(const World& world, const std
 }
 }  // namespace
 
-std::optional<double> site_marker_fraction(const World& world, const cv::Mat& image, const Camera& cam,
+std::optional<double> site_marker_fraction(const Table& world, const cv::Mat& image, const Camera& cam,
                                            const std::string& site) {
   auto v = site_view(world, image, cam, site, {});
   if (!v) return std::nullopt;
   return v->marker_fraction;
 }
 
-std::optional<SiteView> site_view(const World& world, const cv::Mat& image, const Camera& cam, const std::string& site,
+std::optional<SiteView> site_view(const Table& world, const cv::Mat& image, const Camera& cam, const std::string& site,
                                   const std::vector<Detection>& occluders) {
   const Site* s = nullptr;
   for (const Site& x : world.sites)
@@ -220,7 +220,7 @@ std::optional<SiteView> site_view(const World& world, const cv::Mat& image, cons
   return SiteView{double(hit) / n, double(seen) / n, registered, tint};
 }
 
-Camera register_on_sites(const World& world, const cv::Mat& image, const Camera& cam,
+Camera register_on_sites(const Table& world, const cv::Mat& image, const Camera& cam,
                          const std::vector<Detection>& occluders) {
   if (image.type() != CV_8UC3 || world.sites.empty()) return cam;
   const double sx = double(image.cols) / cam.width, sy = double(image.rows) / cam.height;

@@ -278,7 +278,7 @@ std::string RenderedScene::truth_json() const {
   return j.dump(1);
 }
 
-RenderedScene render_scene(const World& world, const Catalogue& cat, const SceneSpec& spec, uint64_t seed) {
+RenderedScene render_scene(const Table& world, const Catalogue& cat, const SceneSpec& spec, uint64_t seed) {
   const Task& task = spec.task.blocks.empty() ? world.default_task : spec.task;
   const Noise& nz = spec.noise;
   cv::RNG rng(seed * 0x9E3779B97F4A7C15ull + 0x1234567ull);
@@ -432,7 +432,7 @@ RenderedScene render_scene(const World& world, const Catalogue& cat, const Scene
     return p;
   };
   for (const Placed& pl : placed) {
-    const BlockInfo& info = *cat.find(pl.id);
+    const Block& info = *cat.find(pl.id);
     const bool distractor = task.is_distractor(pl.id);
     double zc = (std::max(pl.level, 1) - 1) * world.level_height + bs / 2;
     Panel p = make_panel(pl.x, pl.y, zc, bs);
@@ -557,7 +557,7 @@ RenderedScene render_scene(const World& world, const Catalogue& cat, const Scene
   out.image = img;
   // Gamma(x) of the scene.
   for (const TrueBlock& b : out.blocks) {
-    const BlockInfo& info = *cat.find(b.id);
+    const Block& info = *cat.find(b.id);
     out.true_atoms.push_back("block(" + info.constant + ")");
     if (!b.distractor) out.true_atoms.push_back("material(" + info.constant + "," + info.material + ")");
     out.true_atoms.push_back("color(" + info.constant + "," + info.color + ")");

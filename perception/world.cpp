@@ -1,9 +1,7 @@
-// The catalogue, the table geometry and the camera model, read from the data files.
+// The table geometry and the camera model, read from the data files.
 #include "strata/perception/world.hpp"
 
 #include <cmath>
-#include <cstdlib>
-#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -53,36 +51,6 @@ Camera camera_from(const json& c) {
 }
 }  // namespace
 
-Catalogue Catalogue::load(const std::string& path) {
-  json j = read_json(path);
-  Catalogue c;
-  try {
-    c.materials = j.at("materials").get<std::vector<std::string>>();
-    c.colors = j.at("colors").get<std::vector<std::string>>();
-    c.shapes = j.at("shapes").get<std::vector<std::string>>();
-    for (const json& b : j.at("blocks")) {
-      BlockInfo info{b.at("id").get<int>(), b.at("constant").get<std::string>(), b.at("material").get<std::string>(),
-                     b.at("color").get<std::string>(), b.at("shape").get<std::string>()};
-      if (info.id != int(c.blocks.size())) throw PerceptionError(path, "block ids must be 0, 1, 2, ... in order");
-      c.blocks.push_back(std::move(info));
-    }
-  } catch (const json::exception& e) {
-    throw PerceptionError(path, std::string("bad catalogue: ") + e.what());
-  }
-  return c;
-}
-
-const BlockInfo* Catalogue::find(int id) const {
-  return id >= 0 && id < int(blocks.size()) ? &blocks[size_t(id)] : nullptr;
-}
-
-int Catalogue::index_of(int attr, const std::string& value) const {
-  const auto& v = attr == 0 ? colors : attr == 1 ? materials : shapes;
-  for (size_t i = 0; i < v.size(); ++i)
-    if (v[i] == value) return int(i);
-  return -1;
-}
-
 Camera Camera::scaled_to(int w, int h) const {
   Camera c = *this;
   if (w != c.width || h != c.height) {
@@ -121,27 +89,9 @@ bool Camera::project(const std::array<double, 3>& p, double& u, double& v) const
   return true;
 }
 
-bool Task::is_distractor(int id) const {
-  for (int d : distractors)
-    if (d == id) return true;
-  return false;
-}
-
-const Task::LookAlike* Task::lookalike(int id) const {
-  for (const LookAlike& l : lookalikes)
-    if (l.id == id) return &l;
-  return nullptr;
-}
-
-const Task::Marker* Task::marker(const std::string& site) const {
-  for (const Marker& m : markers)
-    if (m.site == site) return &m;
-  return nullptr;
-}
-
-World World::load(const std::string& path) {
+Table Table::load(const std::string& path) {
   json j = read_json(path);
-  World w;
+  Table w;
   try {
     w.block_size = j.at("block_size").get<double>();
     w.level_height = j.at("level_height").get<double>();
@@ -182,32 +132,22 @@ World World::load(const std::string& path) {
   return w;
 }
 
-const Site* World::find_site(const std::string& name) const {
+const Site* Table::find_site(const std::string& name) const {
   for (const Site& s : sites)
     if (s.name == name) return &s;
   return nullptr;
 }
 
-const Site* World::site_at(double x, double y) const {
+const Site* Table::site_at(double x, double y) const {
   for (const Site& s : sites)
     if (std::abs(x - s.center[0]) <= site_pitch / 2 && std::abs(y - s.center[1]) <= site_pitch / 2) return &s;
   return nullptr;
 }
 
-std::array<int, 3> World::rgb(const std::string& color) const {
+std::array<int, 3> Table::rgb(const std::string& color) const {
   for (auto& [n, v] : colors_rgb)
     if (n == color) return v;
   return {128, 128, 128};
-}
-
-std::string default_data_dir() {
-  namespace fs = std::filesystem;
-  if (const char* env = std::getenv("STRATA_DATA"); env && *env) return env;
-  for (const char* dir : {STRATA_INSTALL_DATA_DIR, STRATA_SOURCE_DATA_DIR}) {
-    std::error_code ec;
-    if (fs::exists(fs::path(dir) / "block_assembly" / "world.json", ec)) return dir;
-  }
-  return STRATA_SOURCE_DATA_DIR;
 }
 
 Camera load_camera(const std::string& path) {

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One GoogleTest binary per layer: tests/<layer>/*_test.cpp, linked against strata::<layer>.
-foreach(layer logic ilp prob perception domain plan)
+foreach(layer logic world ilp prob perception domain plan)
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cpp)
   if(tests AND TARGET strata_${layer})
     add_executable(${layer}_tests ${tests})

@@ -5,7 +5,7 @@ file(GLOB STRATA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*
 # images to `strata-perception` (installed beside it), which links everything.
 function(strata_cli target with_perception)
   add_executable(${target} ${STRATA_CLI_SOURCES})
-  target_link_libraries(${target} PRIVATE strata::logic strata_warnings)
+  target_link_libraries(${target} PRIVATE strata::logic strata::world strata_warnings)
   foreach(layer ilp prob perception domain plan)
     if(TARGET strata_${layer} AND (with_perception OR NOT layer STREQUAL "perception"))
       target_link_libraries(${target} PRIVATE strata::${layer})

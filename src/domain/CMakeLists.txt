@@ -27,7 +27,7 @@ const std::vector<EmbeddedFile>& embedded_files() {
 
 set(STRATA_DOMAIN_SOURCES world.cpp program.cpp planner.cpp demos.cpp metrics.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/embedded_data.cpp)
-set(STRATA_DOMAIN_DEPS strata::logic)
+set(STRATA_DOMAIN_DEPS strata::logic strata::world)
 if(TARGET strata_ilp)
   list(APPEND STRATA_DOMAIN_SOURCES staged.cpp experiment.cpp)
   list(APPEND STRATA_DOMAIN_DEPS strata::ilp)

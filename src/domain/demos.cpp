@@ -26,16 +26,26 @@ std::string key_of(const std::vector<std::vector<std::string>>& towers, const st
   return prolog_list_of_lists(towers) + prolog_list(sites);
 }
 
+// A plan's towers as compile_plan takes them: the blocks of each tower, and the sites.
+struct Layout {
+  std::vector<std::vector<std::string>> towers;
+  std::vector<std::string> sites;
+  explicit Layout(const Plan& p) {
+    for (const Tower& t : p.towers) towers.push_back(t.blocks), sites.push_back(t.site);
+  }
+};
+
 }  // namespace
 
-std::vector<Demonstration> make_demonstrations(const World& world, const BlockTask& task) {
+std::vector<Demonstration> make_demonstrations(const World& world, const Task& task) {
   std::vector<Demonstration> out;
   Planner planner(world, task, world.h_gt);
   std::vector<Plan> plans = planner.all();
   std::set<std::string> seen;
   for (const Plan& p : plans) {
     out.push_back({p.actions, true, "plan"});
-    seen.insert(key_of(p.towers, p.sites));
+    const Layout l(p);
+    seen.insert(key_of(l.towers, l.sites));
   }
   const Catalogue& cat = world.catalogue;
   auto material = [&](const std::string& c) -> std::string {
@@ -53,7 +63,8 @@ std::vector<Demonstration> make_demonstrations(const World& world, const BlockTa
     if (!e.valid || e.goal) return;
     out.push_back(std::move(d));
   };
-  for (const Plan& p : plans) {
+  for (const Plan& plan : plans) {
+    const Layout p(plan);
     // Cells of the plan: (tower, position).
     std::vector<std::pair<size_t, size_t>> cells;
     for (size_t t = 0; t < p.towers.size(); ++t)
@@ -95,7 +106,7 @@ const std::vector<std::string>& extractable_targets() {
   return t;
 }
 
-std::map<std::string, std::vector<LabelledExample>> extract_examples(const World& world, const BlockTask& task,
+std::map<std::string, std::vector<LabelledExample>> extract_examples(const World& world, const Task& task,
                                                                      const std::vector<Demonstration>& demos,
                                                                      const std::vector<std::string>& targets) {
   for (const std::string& t : targets)

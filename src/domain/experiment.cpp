@@ -34,10 +34,10 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // Memo of metric evaluations keyed by task and rule text (learned programs repeat a lot).
 class MetricCache {
  public:
-  bool goal(const World& w, const BlockTask& t, const std::string& rules) {
+  bool goal(const World& w, const Task& t, const std::string& rules) {
     return get(goal_, t.name + "\n" + rules, [&] { return goal_satisfaction(w, t, rules); });
   }
-  bool match(const World& w, const BlockTask& t, const std::string& rules) {
+  bool match(const World& w, const Task& t, const std::string& rules) {
     return get(match_, t.name + "\n" + rules, [&] { return rule_match(w, t, rules).equal; });
   }
 
@@ -78,8 +78,8 @@ std::string join_lines(const std::vector<std::string>& v) {
 
 TaskOutcome run_task(const World& world, const Repetition& rep, size_t k, const ExperimentOptions& opts,
                      MetricCache& cache) {
-  const BlockTask& task = rep.train[k];
-  const BlockTask& test = rep.test;
+  const Task& task = rep.train[k];
+  const Task& test = rep.test;
   std::vector<std::string> targets = stage_targets(world);
   auto demos = make_demonstrations(world, task);
   auto pools = extract_examples(world, task, demos, targets);
@@ -382,7 +382,7 @@ TrainResult train_rules(const World& w, const TrainOptions& o) {
   Repetition r = generate_repetition(w.catalogue, o.seed, o.rep);
   if (o.task < 0 || size_t(o.task) >= r.train.size())
     throw WorldError("train_rules: no training task " + std::to_string(o.task));
-  const BlockTask& t = r.train[size_t(o.task)];
+  const Task& t = r.train[size_t(o.task)];
   ExperimentOptions defaults;
   auto demos = make_demonstrations(w, t);
   auto pools = extract_examples(w, t, demos, stage_targets(w));

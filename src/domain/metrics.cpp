@@ -116,7 +116,7 @@ std::string combine_rules(const World& world, const std::map<std::string, std::v
   return s;
 }
 
-bool goal_satisfaction(const World& world, const BlockTask& task, std::string_view rules) {
+bool goal_satisfaction(const World& world, const Task& task, std::string_view rules) {
   Planner p(world, task, rules);
   auto plan = p.first();
   if (!plan) return false;
@@ -131,7 +131,7 @@ struct QuerySet {
 };
 
 // Every ground query of the task, for the targets of the stage list.
-std::vector<std::string> ground_queries(const World& world, const BlockTask& task) {
+std::vector<std::string> ground_queries(const World& world, const Task& task) {
   std::vector<std::string> q;
   std::vector<std::string> blocks;
   for (int id : task.blocks) blocks.push_back(world.catalogue.at(id).constant);
@@ -175,7 +175,7 @@ std::vector<std::string> ground_queries(const World& world, const BlockTask& tas
   return q;
 }
 
-std::vector<bool> truth(const World& world, const BlockTask& task, std::string_view rules,
+std::vector<bool> truth(const World& world, const Task& task, std::string_view rules,
                         const std::vector<std::string>& queries) {
   TaskProgram p(world, task, rules, 200'000);
   std::vector<bool> out;
@@ -186,7 +186,7 @@ std::vector<bool> truth(const World& world, const BlockTask& task, std::string_v
 
 }  // namespace
 
-RuleMatch rule_match(const World& world, const BlockTask& task, std::string_view rules) {
+RuleMatch rule_match(const World& world, const Task& task, std::string_view rules) {
   static std::mutex mu;
   static std::unordered_map<std::string, std::shared_ptr<std::pair<std::vector<std::string>, std::vector<bool>>>> gt_cache;
   std::string key = task_facts(task, world.catalogue) + "\n" + world.h_gt + world.bk;

@@ -42,11 +42,6 @@ void tuples(const std::vector<std::string>& pool, size_t n, std::vector<std::str
 
 }  // namespace
 
-std::string Action::text() const {
-  if (kind == Kind::pick) return "pick(" + block + ")";
-  return "place(" + block + "," + site + "," + level + ")";
-}
-
 std::vector<Action> compile_plan(const std::vector<std::vector<std::string>>& towers,
                                  const std::vector<std::string>& sites, const std::vector<std::string>& levels) {
   std::vector<Action> out;
@@ -60,14 +55,14 @@ std::vector<Action> compile_plan(const std::vector<std::vector<std::string>>& to
 
 struct Planner::Impl {
   const World& world;
-  const BlockTask& task;
+  const Task& task;
   PlannerOptions opts;
   TaskProgram prog;
   bool prepared = false;
   std::vector<std::vector<std::vector<std::string>>> cands;  // per tower index
   std::vector<std::vector<std::string>> site_lists;
 
-  Impl(const World& w, const BlockTask& t, std::string_view rules, PlannerOptions o)
+  Impl(const World& w, const Task& t, std::string_view rules, PlannerOptions o)
       : world(w), task(t), opts(o), prog(w, t, std::string(rules) + "\n" + kPlannerHelpers, o.max_steps) {}
 
   std::vector<std::string> pool(const char* pred) {
@@ -134,9 +129,9 @@ struct Planner::Impl {
           if (prog.failures() != before) ++st.limit_hits;
           if (!ok) continue;
           Plan p;
-          p.towers = chosen;
-          p.sites = sl;
-          p.actions = compile_plan(p.towers, p.sites, world.levels);
+          p.probability = 1;
+          for (size_t t = 0; t < chosen.size() && t < sl.size(); ++t) p.towers.push_back({sl[t], chosen[t]});
+          p.actions = compile_plan(chosen, sl, world.levels);
           out.push_back(std::move(p));
           if (out.size() >= max) return false;
         }
@@ -160,7 +155,7 @@ struct Planner::Impl {
   }
 };
 
-Planner::Planner(const World& world, const BlockTask& task, std::string_view rules, PlannerOptions opts)
+Planner::Planner(const World& world, const Task& task, std::string_view rules, PlannerOptions opts)
     : impl_(new Impl(world, task, rules, opts)) {}
 Planner::~Planner() { delete impl_; }
 
@@ -181,12 +176,12 @@ std::vector<Plan> Planner::all(size_t max) {
 
 struct Simulator::Impl {
   const World& world;
-  const BlockTask& task;
+  const Task& task;
   std::unique_ptr<TaskProgram> gt;  // loaded on first use
-  Impl(const World& w, const BlockTask& t) : world(w), task(t) {}
+  Impl(const World& w, const Task& t) : world(w), task(t) {}
 };
 
-Simulator::Simulator(const World& world, const BlockTask& task) : impl_(new Impl(world, task)) {}
+Simulator::Simulator(const World& world, const Task& task) : impl_(new Impl(world, task)) {}
 Simulator::~Simulator() { delete impl_; }
 
 State Simulator::initial() const {
@@ -208,7 +203,7 @@ int top_level(const State& s, const std::string& site) {
 
 bool Simulator::apply(State& s, const Action& a, std::string* why) const {
   auto fail = [&](const std::string& m) {
-    if (why) *why = a.text() + ": " + m;
+    if (why) *why = a.to_string() + ": " + m;
     return false;
   };
   auto it = s.at.find(a.block);

@@ -15,13 +15,13 @@ std::vector<std::string> stage_targets(const World& world) {
   return t;
 }
 
-std::string stage_background(const World& world, const BlockTask& task, const std::string& joined) {
+std::string stage_background(const World& world, const Task& task, const std::string& joined) {
   std::string s = world.bk + "\n" + task_facts(task, world.catalogue);
   if (!joined.empty()) s += "\n% learned and injected clauses of the earlier stages\n" + joined;
   return s;
 }
 
-StageResult learn_stage(const World& world, const BlockTask& task, const Stage& stage, const std::string& joined,
+StageResult learn_stage(const World& world, const Task& task, const Stage& stage, const std::string& joined,
                         const std::vector<LabelledExample>& examples, const StagedOptions& opts) {
   auto t0 = std::chrono::steady_clock::now();
   StageResult r;
@@ -62,7 +62,7 @@ void join_stage(const World& world, const Stage& st, StageResult r, const Staged
 }
 }  // namespace
 
-StagedResult learn_staged(const World& world, const BlockTask& task,
+StagedResult learn_staged(const World& world, const Task& task,
                           const std::map<std::string, std::vector<LabelledExample>>& examples,
                           const StagedOptions& opts) {
   auto t0 = std::chrono::steady_clock::now();
@@ -78,7 +78,7 @@ StagedResult learn_staged(const World& world, const BlockTask& task,
   return out;
 }
 
-std::vector<bool> covered(const World& world, const BlockTask& task, const std::string& joined,
+std::vector<bool> covered(const World& world, const Task& task, const std::string& joined,
                           const std::vector<std::string>& clauses, const std::vector<LabelledExample>& examples) {
   logic::EngineOptions eo;
   eo.limits.max_steps = 200'000;
@@ -102,7 +102,7 @@ std::vector<bool> covered(const World& world, const BlockTask& task, const std::
   return out;
 }
 
-Selection select_and_learn_stage(const World& world, const BlockTask& task, const Stage& stage,
+Selection select_and_learn_stage(const World& world, const Task& task, const Stage& stage,
                                  const std::string& joined, const std::vector<LabelledExample>& pool,
                                  uint64_t seed, const StagedOptions& opts) {
   std::vector<LabelledExample> order = pool;
@@ -142,7 +142,7 @@ Selection select_and_learn_stage(const World& world, const BlockTask& task, cons
   return sel;
 }
 
-StagedResult learn_staged_informative(const World& world, const BlockTask& task,
+StagedResult learn_staged_informative(const World& world, const Task& task,
                                       const std::map<std::string, std::vector<LabelledExample>>& pools,
                                       uint64_t seed, const StagedOptions& opts,
                                       std::map<std::string, std::vector<LabelledExample>>* selected) {

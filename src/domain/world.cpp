@@ -1,11 +1,10 @@
-// The block-assembly world: data, catalogue, stages, the task generator.
+// The block-assembly world: data, stages, the task generator.
 #include "strata/domain/world.hpp"
 
 #include <algorithm>
 #include <fstream>
 #include <map>
 #include <set>
-#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "embedded_data.hpp"
@@ -30,37 +29,6 @@ std::string trim(std::string s) {
 }
 
 }  // namespace
-
-const Block& Catalogue::at(int id) const {
-  if (id < 0 || size_t(id) >= blocks.size() || blocks[size_t(id)].id != id)
-    throw WorldError("catalogue: no block with id " + std::to_string(id));
-  return blocks[size_t(id)];
-}
-
-Catalogue parse_catalogue(std::string_view json, const std::string& file) {
-  Catalogue c;
-  try {
-    nlohmann::json j = nlohmann::json::parse(json.begin(), json.end());
-    c.materials = j.at("materials").get<std::vector<std::string>>();
-    c.colors = j.at("colors").get<std::vector<std::string>>();
-    c.shapes = j.at("shapes").get<std::vector<std::string>>();
-    for (const auto& b : j.at("blocks")) {
-      Block blk;
-      blk.id = b.at("id").get<int>();
-      blk.constant = b.at("constant").get<std::string>();
-      blk.material = b.at("material").get<std::string>();
-      blk.color = b.at("color").get<std::string>();
-      blk.shape = b.at("shape").get<std::string>();
-      c.blocks.push_back(std::move(blk));
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw WorldError(file + ": " + e.what());
-  }
-  std::sort(c.blocks.begin(), c.blocks.end(), [](const Block& a, const Block& b) { return a.id < b.id; });
-  for (size_t i = 0; i < c.blocks.size(); ++i)
-    if (c.blocks[i].id != int(i)) throw WorldError(file + ": block ids are not 0.." + std::to_string(c.blocks.size() - 1));
-  return c;
-}
 
 std::vector<Stage> parse_stages(std::string_view text, const std::string& file,
                                 const std::function<std::string(const std::string&)>& read_bias) {
@@ -108,7 +76,7 @@ const World& embedded_world() {
     x.bk = get("bk.pl");
     x.h_gt = get("h_gt.pl");
     x.objective = get("objective.pl");
-    x.catalogue = parse_catalogue(get("catalogue.json"), "catalogue.json");
+    x.catalogue = Catalogue::parse(get("catalogue.json"), "catalogue.json");
     x.stages = parse_stages(get("stages.txt"), "stages.txt", get);
     return x;
   }();
@@ -120,14 +88,10 @@ World load_world(const std::string& dir) {
   x.bk = read_text(dir + "/bk.pl");
   x.h_gt = read_text(dir + "/h_gt.pl");
   x.objective = read_text(dir + "/objective.pl");
-  x.catalogue = parse_catalogue(read_text(dir + "/catalogue.json"), dir + "/catalogue.json");
+  x.catalogue = Catalogue::parse(read_text(dir + "/catalogue.json"), dir + "/catalogue.json");
   x.stages = parse_stages(read_text(dir + "/stages.txt"), dir + "/stages.txt",
                           [&](const std::string& p) { return read_text(dir + "/" + p); });
   return x;
-}
-
-bool BlockTask::is_distractor(int id) const {
-  return std::find(distractors.begin(), distractors.end(), id) != distractors.end();
 }
 
 uint64_t Rng::next() {
@@ -158,7 +122,7 @@ uint64_t derive_seed(uint64_t seed, uint64_t a, uint64_t b, uint64_t c) {
   return x;
 }
 
-void add_spares(BlockTask& task, const Catalogue& cat, uint64_t seed, int spares) {
+void add_spares(Task& task, const Catalogue& cat, uint64_t seed, int spares) {
   if (spares <= 0) return;
   Rng rng(seed);
   std::set<int> in_task(task.blocks.begin(), task.blocks.end());
@@ -196,7 +160,7 @@ void add_spares(BlockTask& task, const Catalogue& cat, uint64_t seed, int spares
   for (int k = 0; k < spares && !free_ids.empty() && !needed.empty(); ++k) {
     int id = free_ids.back();
     free_ids.pop_back();
-    BlockTask::LookAlike la;
+    Task::LookAlike la;
     la.id = id;
     la.material = needed[rng.below(needed.size())];
     la.strength = 0.25 + 0.25 * rng.uniform();
@@ -209,7 +173,7 @@ void add_spares(BlockTask& task, const Catalogue& cat, uint64_t seed, int spares
   std::sort(task.distractors.begin(), task.distractors.end());
   std::sort(task.lookalikes.begin(), task.lookalikes.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
   for (const std::string& site : task.blocked) {
-    BlockTask::Marker mk;
+    Task::Marker mk;
     mk.site = site;
     switch (rng.below(3)) {
       case 0: break;
@@ -246,9 +210,9 @@ Repetition generate_repetition(const Catalogue& cat, uint64_t seed, int rep, int
       pool.pop_back();
     }
   };
-  std::vector<BlockTask> tasks(5);
+  std::vector<Task> tasks(5);
   for (int t = 0; t < 5; ++t) {
-    BlockTask& k = tasks[size_t(t)];
+    Task& k = tasks[size_t(t)];
     k.test = t == 4;
     k.name = "rep" + std::to_string(rep) + (k.test ? "/test" : "/task" + std::to_string(t));
     take(by["stone"], 3, k.blocks);
@@ -265,7 +229,7 @@ Repetition generate_repetition(const Catalogue& cat, uint64_t seed, int rep, int
   std::sort(rest.begin(), rest.end());
   rng.shuffle(rest);
   for (int t = 0; t < 5; ++t) {
-    BlockTask& k = tasks[size_t(t)];
+    Task& k = tasks[size_t(t)];
     take(rest, k.test ? 3 : 4, k.distractors);
     k.blocks.insert(k.blocks.end(), k.distractors.begin(), k.distractors.end());
     std::sort(k.blocks.begin(), k.blocks.end());
@@ -278,7 +242,7 @@ Repetition generate_repetition(const Catalogue& cat, uint64_t seed, int rep, int
   return r;
 }
 
-std::string task_facts(const BlockTask& task, const Catalogue& cat) {
+std::string task_facts(const Task& task, const Catalogue& cat) {
   std::ostringstream o;
   o << "% task " << task.name << "\n";
   for (int id : task.blocks) o << "block(" << cat.at(id).constant << ").\n";

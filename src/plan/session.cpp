@@ -500,11 +500,6 @@ void compile_atoms(Structure& s) {
 
 }  // namespace
 
-std::string Action::to_string() const {
-  if (kind == Kind::pick) return "pick(" + block + ")";
-  return "place(" + block + "," + site + "," + level + ")";
-}
-
 struct Session::Impl {
   std::string program, name;
   PlanOptions opts;

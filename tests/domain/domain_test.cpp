@@ -27,7 +27,7 @@ namespace {
 
 const World& W() { return embedded_world(); }
 
-int count_material(const BlockTask& t, const std::string& m) {
+int count_material(const Task& t, const std::string& m) {
   int n = 0;
   for (int id : t.blocks)
     if (!t.is_distractor(id) && W().catalogue.at(id).material == m) ++n;
@@ -63,10 +63,10 @@ TEST(DomainGenerator, CountsHeightsBlockedSitesAndDisjointIdentities) {
     Repetition r = generate_repetition(W().catalogue, 7, rep);
     ASSERT_EQ(r.train.size(), 4u);
     std::set<int> all;
-    std::vector<const BlockTask*> tasks;
+    std::vector<const Task*> tasks;
     for (const auto& t : r.train) tasks.push_back(&t);
     tasks.push_back(&r.test);
-    for (const BlockTask* t : tasks) {
+    for (const Task* t : tasks) {
       EXPECT_EQ(t->blocks.size(), 12u) << t->name;
       for (int id : t->blocks) EXPECT_TRUE(all.insert(id).second) << "block " << id << " dealt twice";
       EXPECT_EQ(count_material(*t, "stone"), 3);
@@ -108,21 +108,24 @@ TEST(DomainPlanner, GroundTruthPlanOnTheTestTask) {
   auto plan = p.first();
   ASSERT_TRUE(plan.has_value());
   ASSERT_EQ(plan->towers.size(), 3u);
-  EXPECT_EQ(plan->sites[0], "s22");
-  std::set<std::string> others(plan->sites.begin() + 1, plan->sites.end());
+  std::vector<std::string> sites;
+  for (const auto& t : plan->towers) sites.push_back(t.site);
+  EXPECT_EQ(sites[0], "s22");
+  std::set<std::string> others(sites.begin() + 1, sites.end());
   EXPECT_EQ(others, (std::set<std::string>{r.test.blocked[0] == "s21" || r.test.blocked[1] == "s21" ? "s23" : "s21",
                                            r.test.blocked[0] == "s12" || r.test.blocked[1] == "s12" ? "s32" : "s12"}));
   ASSERT_EQ(plan->actions.size(), 18u);  // 9 blocks, a pick and a place each
   const std::vector<std::string> order = {"stone", "brick", "glass", "wood"};
   size_t i = 0;
   for (size_t t = 0; t < plan->towers.size(); ++t) {
-    EXPECT_EQ(plan->towers[t].size(), size_t(r.test.heights[t]));
-    for (size_t k = 0; k < plan->towers[t].size(); ++k) {
+    const std::vector<std::string>& blocks = plan->towers[t].blocks;
+    EXPECT_EQ(blocks.size(), size_t(r.test.heights[t]));
+    for (size_t k = 0; k < blocks.size(); ++k) {
       const Action& pick = plan->actions[i++];
       const Action& place = plan->actions[i++];
-      EXPECT_EQ(pick.text(), "pick(" + plan->towers[t][k] + ")");
-      EXPECT_EQ(place.text(), "place(" + plan->towers[t][k] + "," + plan->sites[t] + ",z" + std::to_string(k + 1) + ")");
-      int id = std::stoi(plan->towers[t][k].substr(1));
+      EXPECT_EQ(pick.to_string(), "pick(" + blocks[k] + ")");
+      EXPECT_EQ(place.to_string(), "place(" + blocks[k] + "," + sites[t] + ",z" + std::to_string(k + 1) + ")");
+      int id = std::stoi(blocks[k].substr(1));
       EXPECT_EQ(W().catalogue.at(id).material, order[k]);
       EXPECT_FALSE(r.test.is_distractor(id));
     }
@@ -173,7 +176,7 @@ TEST(DomainSimulator, TransitionFunction) {
 
 TEST(DomainDemonstrations, PositivesAreEveryGroundTruthPlanNegativesFail) {
   Repetition r = generate_repetition(W().catalogue, 1, 0);
-  const BlockTask& t = r.train[0];
+  const Task& t = r.train[0];
   auto demos = make_demonstrations(W(), t);
   size_t pos = 0;
   std::set<std::string> kinds;
@@ -270,7 +273,7 @@ TEST(DomainPopper, ExportedTaskDirectory) {
 #ifdef STRATA_DOMAIN_HAVE_ILP
 TEST(DomainStaged, LearnsTheGroundTruthFromOneTrainingTask) {
   Repetition r = generate_repetition(W().catalogue, 1, 0);
-  const BlockTask& t = r.train[0];
+  const Task& t = r.train[0];
   auto demos = make_demonstrations(W(), t);
   auto pools = extract_examples(W(), t, demos, stage_targets(W()));
   std::map<std::string, std::vector<LabelledExample>> exs;
@@ -321,7 +324,7 @@ TEST(DomainExperiment, SameSeedSameBytesWhateverTheJobs) {
 #ifdef STRATA_DOMAIN_HAVE_ILP
 TEST(DomainSelection, InformativeExamplesAreFewAndSufficient) {
   Repetition r = generate_repetition(W().catalogue, 1, 0);
-  const BlockTask& t = r.train[1];
+  const Task& t = r.train[1];
   auto pools = extract_examples(W(), t, make_demonstrations(W(), t), stage_targets(W()));
   std::map<std::string, std::vector<LabelledExample>> chosen;
   StagedResult s = learn_staged_informative(W(), t, pools, 1, {}, &chosen);

@@ -1,7 +1,8 @@
 // json_fuzz.cpp — libFuzzer target: the JSON files a user gives perception. The first byte picks
 // the reader (calibration, catalogue, world, camera); the rest is the file's text (written to a
-// temporary file for the readers that take a path). Only PerceptionError (and the JSON library's
-// own exceptions, which the readers must turn into it -- so none here) may escape.
+// temporary file for the readers that take a path). Only PerceptionError and (from the catalogue,
+// the world vocabulary's reader) world::WorldError may escape: the JSON library's own exceptions
+// the readers must turn into those -- so none here.
 #include <unistd.h>
 
 #include <cstddef>
@@ -27,11 +28,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         std::fwrite(text.data(), 1, text.size(), f);
         std::fclose(f);
         if (data[0] % 4 == 1) (void)perception::Catalogue::load(path);
-        else if (data[0] % 4 == 2) (void)perception::World::load(path);
+        else if (data[0] % 4 == 2) (void)perception::Table::load(path);
         else (void)perception::load_camera(path);
       }
     }
   } catch (const perception::PerceptionError&) {
+  } catch (const world::WorldError&) {
   }
   return 0;
 }

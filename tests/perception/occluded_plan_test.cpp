@@ -42,7 +42,7 @@ std::set<std::string> plan_blocks(const json& plan) {
 }  // namespace
 
 TEST(PlanFromImage, AvoidsABlockWhoseTagIsBadlyOccludedAndSaysWhy) {
-  const sp::World world = sp::World::load(kData + "/world.json");
+  const sp::Table world = sp::Table::load(kData + "/world.json");
   const sp::Catalogue cat = sp::Catalogue::load(kData + "/catalogue.json");
   fs::path dir = fs::temp_directory_path() / ("strata_occluded_plan_" + std::to_string(::getpid()));
   fs::remove_all(dir);

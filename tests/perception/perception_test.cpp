@@ -29,7 +29,7 @@ namespace {
 const std::string kData = std::string(STRATA_SOURCE_DIR) + "/datasets";
 
 struct Env {
-  sp::World world = sp::World::load(kData + "/block_assembly/world.json");
+  sp::Table world = sp::Table::load(kData + "/block_assembly/world.json");
   sp::Catalogue cat = sp::Catalogue::load(kData + "/block_assembly/catalogue.json");
 };
 const Env& env() {

@@ -50,8 +50,6 @@ struct Command {
 
 /// Runs the current command in the strata-perception executable (exec; returns only by throwing).
 int forward_perception(const std::vector<std::string>& args);
-/// The data folder: $STRATA_DATA, else the installed datasets, else the source tree's.
-std::string default_data_dir();
 /// A whole file's bytes; throws std::runtime_error naming the path and the reason.
 std::string read_text(const std::string& path);
 /// The engine limits of the options --max-depth, --max-steps, --timeout (seconds, one deadline

@@ -34,7 +34,7 @@ const World& world_of(const Args& a, World& storage) {
   return embedded_world();
 }
 
-const BlockTask& pick_task(const Repetition& r, const std::string& which) {
+const Task& pick_task(const Repetition& r, const std::string& which) {
   if (which == "test") return r.test;
   char* end = nullptr;
   long k = std::strtol(which.c_str(), &end, 10);
@@ -59,7 +59,7 @@ int cmd_block_plan(const std::vector<std::string>& argv) {
   World storage;
   const World& w = world_of(a, storage);
   Repetition r = generate_repetition(w.catalogue, a.get_u64("seed", 1), int(a.get_u64("rep", 0)));
-  const BlockTask& t = pick_task(r, a.get_or("task", "test"));
+  const Task& t = pick_task(r, a.get_or("task", "test"));
   std::string rules = a.has("rules") ? read_text(*a.get("rules")) : w.h_gt;
   Planner p(w, t, rules);
   auto plan = p.first();
@@ -73,14 +73,14 @@ int cmd_block_plan(const std::vector<std::string>& argv) {
     return 1;
   }
   for (size_t i = 0; i < plan->towers.size(); ++i) {
-    std::string line = "% tower at " + plan->sites[i] + ":";
-    for (const auto& b : plan->towers[i]) {
+    std::string line = "% tower at " + plan->towers[i].site + ":";
+    for (const auto& b : plan->towers[i].blocks) {
       const Block& blk = w.catalogue.at(std::stoi(b.substr(1)));
       line += " " + b + "(" + (t.is_distractor(blk.id) ? std::string("?") : blk.material) + ")";
     }
     std::printf("%s\n", line.c_str());
   }
-  for (const Action& act : plan->actions) std::printf("%s\n", act.text().c_str());
+  for (const Action& act : plan->actions) std::printf("%s\n", act.to_string().c_str());
   Simulator sim(w, t);
   Execution e = sim.execute(plan->actions);
   std::printf("%% goal satisfied under H_GT: %s\n", e.goal ? "yes" : "no");

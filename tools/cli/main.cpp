@@ -70,16 +70,6 @@ bool is_image_path(const std::string& path) {
   return false;
 }
 
-std::string default_data_dir() {
-  namespace fs = std::filesystem;
-  if (const char* env = std::getenv("STRATA_DATA"); env && *env) return env;
-  for (const char* dir : {STRATA_CLI_INSTALL_DATA_DIR, STRATA_CLI_SOURCE_DATA_DIR}) {
-    std::error_code ec;
-    if (fs::exists(fs::path(dir) / "block_assembly" / "bk.pl", ec)) return dir;
-  }
-  return STRATA_CLI_SOURCE_DATA_DIR;
-}
-
 static const Command kCommands[] = {
     {"prove", "prove [--max-depth N] [--max-steps N] [--timeout S] [--max-memory MB] [--max-answers N] FILE.pl GOAL",
      "print every answer of GOAL against FILE.pl, as SWI-Prolog's print/1 writes it", cmd_prove},

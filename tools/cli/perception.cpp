@@ -22,7 +22,6 @@
 #include "output.hpp"
 #include "strata/domain/world.hpp"
 #include "strata/perception/perception.hpp"
-#include "scene_task.hpp"
 
 namespace strata::cli {
 
@@ -32,7 +31,7 @@ using nlohmann::json;
 
 namespace {
 
-std::string data_dir(const Args& a) { return a.get_or("data", sp::default_data_dir()); }
+std::string data_dir(const Args& a) { return a.get_or("data", world::default_data_dir()); }
 
 void write_file(const fs::path& p, const std::string& text) { write_file_atomic(p.string(), text); }
 
@@ -70,7 +69,7 @@ int cmd_render(const std::vector<std::string>& argv) {
   a.check_known({"scene", "seed", "count", "noise", "out", "data", "spares"});
   if (!a.has("out")) throw UsageError("--out DIR is required");
   const std::string dir = data_dir(a);
-  sp::World world = sp::World::load(dir + "/block_assembly/world.json");
+  sp::Table world = sp::Table::load(dir + "/block_assembly/world.json");
   sp::Catalogue cat = sp::Catalogue::load(dir + "/block_assembly/catalogue.json");
   sp::SceneSpec spec;
   spec.kind = scene_kind(a.get_or("scene", "workspace"));
@@ -84,8 +83,8 @@ int cmd_render(const std::vector<std::string>& argv) {
   if (spares > 0 && spec.kind != sp::SceneKind::workspace) throw UsageError("--spares goes with --scene workspace");
   for (uint64_t i = 0; i < count; ++i) {
     if (spares > 0) {
-      const domain::Catalogue& dcat = domain::embedded_world().catalogue;
-      spec.task = scene_task(domain::generate_repetition(dcat, seed, int(i), spares).test);
+      const world::Catalogue& dcat = domain::embedded_world().catalogue;
+      spec.task = domain::generate_repetition(dcat, seed, int(i), spares).test;
     }
     sp::RenderedScene s = sp::render_scene(world, cat, spec, seed + i);
     std::string stem = a.get_or("scene", "workspace") + "_" + std::to_string(seed + i);
@@ -199,7 +198,7 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   a.check_known({"out", "scenes", "seed", "report", "data", "max-level"});
   if (!a.has("out")) throw UsageError("--out C.json is required");
   const std::string dir = data_dir(a);
-  sp::World world = sp::World::load(dir + "/block_assembly/world.json");
+  sp::Table world = sp::Table::load(dir + "/block_assembly/world.json");
   sp::Catalogue cat = sp::Catalogue::load(dir + "/block_assembly/catalogue.json");
   sp::Detector det(world, cat);
   const int n = int(std::max<uint64_t>(3, a.get_u64("scenes", 900)));
@@ -282,7 +281,7 @@ int cmd_perception_report(const std::vector<std::string>& argv) {
   Args a(argv, {});
   a.check_known({"calibration", "scenes", "levels", "seed", "out", "data", "knobs"});
   sp::Perceiver perc(data_dir(a), a.get_or("calibration", ""));
-  const sp::World& world = perc.world();
+  const sp::Table& world = perc.world();
   const sp::Catalogue& cat = perc.catalogue();
   const int n = int(std::max<uint64_t>(1, a.get_u64("scenes", 6)));
   const uint64_t seed = a.get_u64("seed", 1000);

@@ -16,6 +16,7 @@
 #include "strata/domain/experiment.hpp"
 #include "strata/domain/world.hpp"
 #endif
+#include "strata/world/vocabulary.hpp"
 #ifdef STRATA_HAVE_perception
 #include <opencv2/imgcodecs.hpp>
 
@@ -80,7 +81,7 @@ std::string companion(const Args& a, const std::string& opt, const std::string& 
   std::error_code ec;
   fs::path next = fs::path(rules).parent_path() / file;
   if (fs::exists(next, ec)) return next.string();
-  std::string data = a.get_or("data", default_data_dir());
+  std::string data = a.get_or("data", world::default_data_dir());
   fs::path p = fs::path(data) / "block_assembly" / file;
   if (!data.empty() && fs::exists(p, ec)) return p.string();
   throw UsageError("cannot find " + file + " (give --" + opt + " FILE, or --" + opt + " none)");
@@ -166,7 +167,7 @@ int cmd_plan(const std::vector<std::string>& argv) {
   std::string perceived_json;
   if (is_image_path(atoms_path)) {
 #ifdef STRATA_HAVE_perception
-    perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""),
+    perception::Perceiver perc(a.get_or("data", world::default_data_dir()), a.get_or("calibration", ""),
                                perceive_options(a));
     cv::Mat img = read_image(atoms_path, a.get_u64("max-pixels", kDefaultMaxPixels));
     perception::SceneResult sr = perc.perceive(img);
@@ -429,7 +430,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
     files = std::move(rest);
   }
 
-  perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""),
+  perception::Perceiver perc(a.get_or("data", world::default_data_dir()), a.get_or("calibration", ""),
                             perceive_options(a));
   const size_t n = files.size();
   const size_t window = 4 * jobs;  // results waiting in the reorder buffer at most

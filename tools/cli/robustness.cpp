@@ -32,7 +32,6 @@
 #include "strata/perception/render.hpp"
 #include "strata/plan/plan.hpp"
 #include "strata/prob/problog.hpp"
-#include "scene_task.hpp"
 #include "svg.hpp"
 
 namespace strata::cli {
@@ -117,7 +116,7 @@ plan::AtomsText threshold(const perception::Grounding& g) {
   return t;
 }
 
-Outcome judge(const plan::Result& r, const domain::World& world, const domain::BlockTask& task) {
+Outcome judge(const plan::Result& r, const domain::World& world, const domain::Task& task) {
   Outcome o;
   if (!r.best) {
     o.reason = r.reason.empty() ? "no plan" : r.reason;
@@ -127,17 +126,8 @@ Outcome judge(const plan::Result& r, const domain::World& world, const domain::B
   o.has_plan = true;
   o.probability = r.best->probability;
   o.plan = json::parse(plan::to_json(*r.best));
-  std::vector<domain::Action> actions;
-  for (const auto& a : r.best->actions) {
-    domain::Action d;
-    d.kind = a.kind == plan::Action::Kind::pick ? domain::Action::Kind::pick : domain::Action::Kind::place;
-    d.block = a.block;
-    d.site = a.site;
-    d.level = a.level;
-    actions.push_back(d);
-  }
   domain::Simulator sim(world, task);
-  domain::Execution ex = sim.execute(actions);
+  domain::Execution ex = sim.execute(r.best->actions);  // the planner's actions are the domain's (world::Action)
   o.success = ex.valid && ex.goal;
   if (!ex.valid) o.reason = ex.error;
   return o;
@@ -386,11 +376,11 @@ void run_scene(const Setup& st, const std::string& knob, plan::Session& session,
   const domain::World& world = *st.world;
   const perception::Perceiver& perc = *st.perc;
   domain::Repetition rep = domain::generate_repetition(world.catalogue, st.seed, rec.scene, st.spares);
-  const domain::BlockTask& task = rep.test;
+  const domain::Task& task = rep.test;
   rec.task = task.name;
   perception::SceneSpec spec;
   spec.kind = perception::SceneKind::workspace;
-  spec.task = scene_task(task);
+  spec.task = task;
   perception::set_noise(spec.noise, knob, st.levels[size_t(rec.level_index)]);
   uint64_t scene_seed = domain::derive_seed(st.seed, 0x5ce9e, uint64_t(rec.scene));
   perception::RenderedScene scene = perception::render_scene(perc.world(), perc.catalogue(), spec, scene_seed);
@@ -667,7 +657,7 @@ int cmd_robustness(const std::vector<std::string>& argv) {
   // look-alike distractors, plain tasks none (PerceiveOptions::population).
   perception::PerceiveOptions popts;
   popts.population = st.spares > 0 ? perception::Population::spares : perception::Population::plain;
-  perception::Perceiver perc(a.get_or("data", perception::default_data_dir()), a.get_or("calibration", ""), popts);
+  perception::Perceiver perc(a.get_or("data", world::default_data_dir()), a.get_or("calibration", ""), popts);
   st.perc = &perc;
 
   std::error_code ec;

@@ -26,7 +26,7 @@ struct Demonstration {
 };
 
 /// Every positive demonstration (H_GT plans) then the negatives, in a fixed order.
-std::vector<Demonstration> make_demonstrations(const World& world, const BlockTask& task);
+std::vector<Demonstration> make_demonstrations(const World& world, const Task& task);
 
 struct LabelledExample {
   std::string atom;  ///< a ground atom, e.g. target_z(b3,z1)
@@ -38,7 +38,7 @@ const std::vector<std::string>& extractable_targets();
 
 /// The distinct examples of each target in `targets` over every state of every demonstration,
 /// first-seen order, labelled with H_GT. Throws WorldError for a target it cannot extract.
-std::map<std::string, std::vector<LabelledExample>> extract_examples(const World& world, const BlockTask& task,
+std::map<std::string, std::vector<LabelledExample>> extract_examples(const World& world, const Task& task,
                                                                      const std::vector<Demonstration>& demos,
                                                                      const std::vector<std::string>& targets);
 

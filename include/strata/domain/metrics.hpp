@@ -21,7 +21,7 @@ std::vector<std::string> clauses_of(std::string_view program, const std::string&
 std::string combine_rules(const World& world, const std::map<std::string, std::vector<std::string>>& learned);
 
 /// Plans with `rules` and judges the plan's final state with H_GT. False when there is no plan.
-bool goal_satisfaction(const World& world, const BlockTask& task, std::string_view rules);
+bool goal_satisfaction(const World& world, const Task& task, std::string_view rules);
 
 struct RuleMatch {
   bool equal = true;
@@ -34,7 +34,7 @@ struct RuleMatch {
 /// level, tower_from(T,Z) for each list of 1..4 distinct blocks and each level, anchor_neighbour(S)
 /// for each site, tower_site(L) for each list of 1..3 distinct sites (the targets of world.stages;
 /// any other target: no queries).
-RuleMatch rule_match(const World& world, const BlockTask& task, std::string_view rules);
+RuleMatch rule_match(const World& world, const Task& task, std::string_view rules);
 
 /// True when the clauses of `preds` in `learned` and in `reference` are the same sets up to
 /// variable renaming and the order of body literals.

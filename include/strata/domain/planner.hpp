@@ -18,6 +18,7 @@
 //   Repetition r = generate_repetition(w.catalogue, 1, 0);
 //   Planner p(w, r.test, w.h_gt);
 //   std::optional<Plan> plan = p.first();          // plan->actions: pick(b3), place(b3,s22,z1), ...
+//                                                  // plan->towers: {site, blocks bottom first}, in goal order
 //   Simulator sim(w, r.test);
 //   Execution e = sim.execute(plan->actions);      // e.goal == true
 #pragma once
@@ -33,19 +34,11 @@
 
 namespace strata::domain {
 
-struct Action {
-  enum class Kind { pick, place };
-  Kind kind = Kind::pick;
-  std::string block;
-  std::string site, level;  ///< place only
-  std::string text() const;  ///< pick(b3) / place(b3,s22,z1)
-};
-
-struct Plan {
-  std::vector<std::vector<std::string>> towers;  ///< block constants, bottom first, in goal order
-  std::vector<std::string> sites;                ///< one per tower
-  std::vector<Action> actions;
-};
+// A plan and its actions are the world vocabulary's (strata/world/vocabulary.hpp), the same
+// types the probabilistic planner returns; the crisp planner's plans have probability 1.
+using world::Action;
+using world::Plan;
+using world::Tower;
 
 /// The bottom-up pick/place sequence that builds `towers` at `sites`.
 std::vector<Action> compile_plan(const std::vector<std::vector<std::string>>& towers,
@@ -66,7 +59,7 @@ struct PlannerStats {
 class Planner {
  public:
   /// Throws logic::ParseError when `rules` does not parse.
-  Planner(const World& world, const BlockTask& task, std::string_view rules, PlannerOptions opts = {});
+  Planner(const World& world, const Task& task, std::string_view rules, PlannerOptions opts = {});
   ~Planner();
   Planner(const Planner&) = delete;
   Planner& operator=(const Planner&) = delete;
@@ -103,7 +96,7 @@ struct Execution {
 
 class Simulator {
  public:
-  Simulator(const World& world, const BlockTask& task);
+  Simulator(const World& world, const Task& task);
   ~Simulator();
   Simulator(const Simulator&) = delete;
   Simulator& operator=(const Simulator&) = delete;

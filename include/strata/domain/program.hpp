@@ -16,7 +16,7 @@ class TaskProgram {
  public:
   /// Loads world.bk, task_facts(task), `rules` and world.objective. A rule set that does not
   /// parse throws logic::ParseError. `max_steps` bounds each query (a rule set may loop).
-  TaskProgram(const World& world, const BlockTask& task, std::string_view rules, uint64_t max_steps = 5'000'000);
+  TaskProgram(const World& world, const Task& task, std::string_view rules, uint64_t max_steps = 5'000'000);
 
   /// True when `goal` has an answer; a limit hit or a Prolog error counts as false.
   bool holds(std::string_view goal);

@@ -49,14 +49,14 @@ struct StagedResult {
 std::vector<std::string> stage_targets(const World& world);
 
 /// The background text of a stage's problem (bk.pl + task facts + the clauses that joined B).
-std::string stage_background(const World& world, const BlockTask& task, const std::string& joined);
+std::string stage_background(const World& world, const Task& task, const std::string& joined);
 
 /// Learns one stage's target over bk + facts + `joined` (clauses text) from `examples`.
-StageResult learn_stage(const World& world, const BlockTask& task, const Stage& stage, const std::string& joined,
+StageResult learn_stage(const World& world, const Task& task, const Stage& stage, const std::string& joined,
                         const std::vector<LabelledExample>& examples, const StagedOptions& opts = {});
 
 /// Learns every stage in order. A target missing from `examples` is an error (WorldError).
-StagedResult learn_staged(const World& world, const BlockTask& task,
+StagedResult learn_staged(const World& world, const Task& task,
                           const std::map<std::string, std::vector<LabelledExample>>& examples,
                           const StagedOptions& opts = {});
 
@@ -71,19 +71,19 @@ struct Selection {
   bool consistent = false;                 ///< the final program classifies every pool example correctly
 };
 
-Selection select_and_learn_stage(const World& world, const BlockTask& task, const Stage& stage,
+Selection select_and_learn_stage(const World& world, const Task& task, const Stage& stage,
                                  const std::string& joined, const std::vector<LabelledExample>& pool,
                                  uint64_t seed, const StagedOptions& opts = {});
 
 /// The staged learner with informative selection for every stage. `selected` (optional) receives
 /// each target's selected examples.
-StagedResult learn_staged_informative(const World& world, const BlockTask& task,
+StagedResult learn_staged_informative(const World& world, const Task& task,
                                       const std::map<std::string, std::vector<LabelledExample>>& pools,
                                       uint64_t seed, const StagedOptions& opts = {},
                                       std::map<std::string, std::vector<LabelledExample>>* selected = nullptr);
 
 /// Which examples of `examples` the program bk + task facts + `joined` + `clauses` entails.
-std::vector<bool> covered(const World& world, const BlockTask& task, const std::string& joined,
+std::vector<bool> covered(const World& world, const Task& task, const std::string& joined,
                           const std::vector<std::string>& clauses, const std::vector<LabelledExample>& examples);
 
 }  // namespace strata::domain

@@ -7,12 +7,12 @@
 //
 // Example:
 //   using namespace strata::domain;
-//   World w = embedded_world();
+//   World w = embedded_world();                                   // w.catalogue: world::Catalogue
 //   Repetition r = generate_repetition(w.catalogue, /*seed=*/1, /*rep=*/0);
 //   std::string facts = task_facts(r.train[0], w.catalogue);   // block/1, material/2, ... blocked/1
 //   // program of the task under the ground truth: w.bk + facts + w.h_gt + w.objective
 //
-// Errors: load_world / parse_catalogue / parse_stages throw WorldError (file and reason).
+// Errors: load_world / parse_stages (and world::Catalogue::parse) throw WorldError (file and reason).
 #pragma once
 
 #include <cstdint>
@@ -22,28 +22,16 @@
 #include <string_view>
 #include <vector>
 
-#include "strata/logic/error.hpp"
+#include "strata/world/vocabulary.hpp"
 
 namespace strata::domain {
 
-class WorldError : public Error {
- public:
-  using Error::Error;
-};
-
-struct Block {
-  int id = 0;            ///< also the block's AprilTag id
-  std::string constant;  ///< b<id>
-  std::string material, color, shape;
-};
-
-struct Catalogue {
-  std::vector<std::string> materials, colors, shapes;
-  std::vector<Block> blocks;  ///< indexed by id
-  const Block& at(int id) const;
-};
-
-Catalogue parse_catalogue(std::string_view json, const std::string& file = "catalogue.json");
+// The catalogue, its blocks, a task and the world's error are the world vocabulary's
+// (strata/world/vocabulary.hpp), shared with perception and the planner.
+using world::Block;
+using world::Catalogue;
+using world::Task;
+using world::WorldError;
 
 /// One target of the staged learner: its name, its bias (Popper syntax) and the clauses injected
 /// into the background knowledge after it is learned.
@@ -72,38 +60,10 @@ const World& embedded_world();
 /// Reads DIR/bk.pl, h_gt.pl, objective.pl, catalogue.json, stages.txt and the biases it names.
 World load_world(const std::string& dir);
 
-/// One task: its blocks (ids, ascending), which of them are distractors (no material/2 fact),
-/// its blocked sites and its goal heights.
-struct BlockTask {
-  std::string name;  ///< "rep<R>/task<T>" or "rep<R>/test"
-  bool test = false;
-  std::vector<int> blocks;
-  std::vector<int> distractors;
-  std::vector<std::string> blocked;
-  std::vector<int> heights;
-  /// Scenes with spares (generate_repetition's `spares`): distractors drawn with a faint
-  /// texture of a material they do not have, and how the blocked sites' markers look (faint:
-  /// alpha < 1; partly hidden: `hidden` share of the disc's diameter under a card from `angle`).
-  /// They change what a camera sees, not the task's facts.
-  struct LookAlike {
-    int id = 0;
-    std::string material;
-    double strength = 0.5;
-  };
-  std::vector<LookAlike> lookalikes;
-  struct Marker {
-    std::string site;
-    double alpha = 1, hidden = 0, angle = 0;
-  };
-  std::vector<Marker> markers;
-  int spares = 0;  ///< extra candidate blocks per needed material
-  bool is_distractor(int id) const;
-};
-
 struct Repetition {
   int index = 0;
-  std::vector<BlockTask> train;  ///< 4 training tasks
-  BlockTask test;
+  std::vector<Task> train;  ///< 4 training tasks
+  Task test;
   std::string train_h, train_v;  ///< the horizontal and vertical anchor neighbours training uses
 };
 
@@ -125,11 +85,11 @@ struct Repetition {
 Repetition generate_repetition(const Catalogue& cat, uint64_t seed, int rep, int spares = 0);
 
 /// Adds spares to a task as generate_repetition does (used by it; deterministic in its seed).
-void add_spares(BlockTask& task, const Catalogue& cat, uint64_t seed, int spares);
+void add_spares(Task& task, const Catalogue& cat, uint64_t seed, int spares);
 
 /// The task's facts: block/1, color/2, shape/2, material/2 (not for distractors), blocked/1,
 /// goal_heights/1, one clause a line, in a fixed order.
-std::string task_facts(const BlockTask& task, const Catalogue& cat);
+std::string task_facts(const Task& task, const Catalogue& cat);
 
 /// Deterministic pseudo-random numbers (splitmix64), the same on every platform.
 class Rng {

@@ -50,7 +50,7 @@ struct FacePatch {
 
 /// Rectifies the face around a tag with homography `H` (tag coords -> image px). Pixels outside
 /// the image are black. `size` is the patch side in pixels.
-FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& H, const World& world, int size = 64);
+FacePatch extract_face(const cv::Mat& image, const std::array<double, 9>& H, const Table& world, int size = 64);
 
 /// Feature vectors per attribute, computed from a face patch.
 struct FaceFeatures {
@@ -62,7 +62,7 @@ struct FaceFeatures {
   std::array<double, 5> quality{};
 };
 inline constexpr int kQuality = 5;
-FaceFeatures face_features(const FacePatch& face, const World& world);
+FaceFeatures face_features(const FacePatch& face, const Table& world);
 
 /// The hook: anything that maps an attribute and a face's features (or the face itself) to a
 /// distribution over `labels(attr)`.

@@ -110,16 +110,16 @@ struct CalibrationSetOptions {
 
 /// Renders scenes with mixed random noise (alternating workspace and state scenes with random
 /// tasks), detects, and labels every detection against the ground truth. Deterministic by seed.
-CalibrationSet make_calibration_set(const World& world, const Catalogue& cat, const Detector& det,
+CalibrationSet make_calibration_set(const Table& world, const Catalogue& cat, const Detector& det,
                                     const CalibrationSetOptions& opts);
 /// Labels of one rendered scene (used by make_calibration_set and the benchmarks).
-void label_scene(const World& world, const Catalogue& cat, const RenderedScene& scene,
+void label_scene(const Table& world, const Catalogue& cat, const RenderedScene& scene,
                  const std::vector<Detection>& dets, const cv::Mat& image, CalibrationSet& out);
 
 /// Fits the classifier on `train` and the detection model and temperatures on `fit` (Ceres);
 /// with `fit_plain` (a set made with CalibrationSetOptions::plain) also the attributes' maps for
 /// plain tasks (Model::top_map_plain).
-Calibration fit_calibration(const World& world, const Catalogue& cat, const CalibrationSet& train,
+Calibration fit_calibration(const Table& world, const Catalogue& cat, const CalibrationSet& train,
                             const CalibrationSet& fit, const CalibrationSet* fit_plain = nullptr);
 
 /// The camera re-registered on the sites' drawn outlines, for where it is not what it is believed
@@ -131,13 +131,13 @@ Calibration fit_calibration(const World& world, const Catalogue& cat, const Cali
 /// of the camera's look-at point instead (a pan or tilt also turns and foreshortens the grid);
 /// the best camera is kept when it registers the outlines by more than 0.05 better than `cam` and
 /// the whole grid lines up under it; otherwise `cam`.
-Camera register_on_sites(const World& world, const cv::Mat& image, const Camera& cam,
+Camera register_on_sites(const Table& world, const cv::Mat& image, const Camera& cam,
                          const std::vector<Detection>& occluders);
 
 /// The fraction of the central region of `site` (its disc of 0.4 site sizes, projected with
 /// `cam`) whose pixels have the obstacle marker's colour; nullopt when the site is out of view
 /// or the image is not BGR.
-std::optional<double> site_marker_fraction(const World& world, const cv::Mat& image, const Camera& cam,
+std::optional<double> site_marker_fraction(const Table& world, const cv::Mat& image, const Camera& cam,
                                            const std::string& site);
 /// What the image shows of a site: the marker fraction as above, and the share of the same region
 /// that no face of `occluders` covers (each detection's face: its tag's quad scaled to the
@@ -154,7 +154,7 @@ struct SiteView {
   /// plain marker, its opacity for a faint one, 0 for a free site).
   double tint = 0;
 };
-std::optional<SiteView> site_view(const World& world, const cv::Mat& image, const Camera& cam, const std::string& site,
+std::optional<SiteView> site_view(const Table& world, const cv::Mat& image, const Camera& cam, const std::string& site,
                                   const std::vector<Detection>& occluders);
 
 /// Metrics of probabilities `p` for binary outcomes `y`.

@@ -46,7 +46,7 @@ struct Detection {
 
 class Detector {
  public:
-  Detector(const World& world, const Catalogue& cat, DetectorOptions opts = {});
+  Detector(const Table& world, const Catalogue& cat, DetectorOptions opts = {});
   ~Detector();
   Detector(const Detector&) = delete;
   Detector& operator=(const Detector&) = delete;
@@ -61,7 +61,7 @@ class Detector {
 
  private:
   struct Pool;
-  const World& world_;
+  const Table& world_;
   const Catalogue& cat_;
   DetectorOptions opts_;
   std::unique_ptr<Pool> pool_;

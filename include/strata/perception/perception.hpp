@@ -1,7 +1,7 @@
 // strata/perception/perception.hpp — the whole perception chain, image to weighted atoms.
 //
 // Example:
-//   Perceiver perc(default_data_dir());          // catalogue, world, default calibration
+//   Perceiver perc(world::default_data_dir());   // catalogue, world, default calibration
 //   SceneResult r = perc.perceive(image);        // image: cv::Mat (BGR or grey)
 //   std::cout << to_problog(r.grounding);
 // Each stage is also callable on its own (detect.hpp, attributes.hpp, calibrate.hpp, ground.hpp),
@@ -48,7 +48,7 @@ class Perceiver {
   /// `data_dir`; `calibration_path` (when not empty) replaces the default calibration.
   explicit Perceiver(const std::string& data_dir, const std::string& calibration_path = "",
                      PerceiveOptions opts = {});
-  Perceiver(World world, Catalogue cat, Calibration cal, PerceiveOptions opts = {});
+  Perceiver(Table world, Catalogue cat, Calibration cal, PerceiveOptions opts = {});
   Perceiver(const Perceiver&) = delete;
   Perceiver& operator=(const Perceiver&) = delete;
 
@@ -71,14 +71,14 @@ class Perceiver {
   std::vector<SiteObservation> observe_sites(const cv::Mat& image, const Camera& cam, const std::vector<Detection>& dets,
                                              const std::vector<Detection>& occluders) const;
 
-  const World& world() const { return world_; }
+  const Table& world() const { return world_; }
   const Catalogue& catalogue() const { return cat_; }
   const Calibration& calibration() const { return cal_; }
   const Detector& detector() const { return *det_; }
   PerceiveOptions& options() { return opts_; }
 
  private:
-  World world_;
+  Table world_;
   Catalogue cat_;
   Calibration cal_;
   PerceiveOptions opts_;

@@ -92,6 +92,6 @@ struct RenderedScene {
 };
 
 /// Renders one scene; throws PerceptionError for a task naming ids or sites that do not exist.
-RenderedScene render_scene(const World& world, const Catalogue& cat, const SceneSpec& spec, uint64_t seed);
+RenderedScene render_scene(const Table& world, const Catalogue& cat, const SceneSpec& spec, uint64_t seed);
 
 }  // namespace strata::perception

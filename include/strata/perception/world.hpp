@@ -1,11 +1,12 @@
-// strata/perception/world.hpp — the block catalogue, the table geometry and the camera model.
+// strata/perception/world.hpp — the table geometry and the camera model (and, from the world
+// vocabulary, the block catalogue and the task).
 //
 // All numbers live in data files (datasets/block_assembly/catalogue.json and world.json); this
 // header only gives them types. Example:
-//   auto cat = Catalogue::load(std::string(dir) + "/catalogue.json");
-//   auto world = World::load(std::string(dir) + "/world.json");
-//   const BlockInfo* b = cat.find(17);   // b->constant == "b17", b->material == "brick"
-//   Camera cam = world.camera;           // 640x480 pinhole, looking at the grid
+//   auto cat = Catalogue::load(std::string(dir) + "/catalogue.json");   // world::Catalogue
+//   auto table = Table::load(std::string(dir) + "/world.json");
+//   const Block* b = cat.find(17);       // b->constant == "b17", b->material == "brick"
+//   Camera cam = table.camera;           // 640x480 pinhole, looking at the grid
 #pragma once
 
 #include <array>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "strata/logic/error.hpp"
+#include "strata/world/vocabulary.hpp"
 
 namespace strata::perception {
 
@@ -25,24 +27,11 @@ struct PerceptionError : Error {
   std::string path;
 };
 
-struct BlockInfo {
-  int id = 0;            ///< AprilTag tag36h11 id
-  std::string constant;  ///< Prolog constant, "b<id>"
-  std::string material, color, shape;
-};
-
-/// The 60 blocks of the block world, indexed by tag id.
-struct Catalogue {
-  std::vector<std::string> materials, colors, shapes;
-  std::vector<BlockInfo> blocks;  ///< sorted by id; blocks[i].id == i
-
-  /// Reads catalogue.json; throws PerceptionError on a missing file or malformed content.
-  static Catalogue load(const std::string& path);
-  /// The block with tag id `id`, or nullptr when `id` is not in the catalogue.
-  const BlockInfo* find(int id) const;
-  /// Index of `value` in materials/colors/shapes (attr 0/1/2); -1 when absent.
-  int index_of(int attr, const std::string& value) const;
-};
+// The catalogue, its blocks and the task are the world vocabulary's (strata/world/vocabulary.hpp),
+// shared with the domain and the planner.
+using world::Block;
+using world::Catalogue;
+using world::Task;
 
 /// A pinhole camera: intrinsics in pixels and a pose given as a position and a look-at point in the
 /// table frame (z up). `extrinsics` gives X_cam = R * X_table + t (OpenCV axes: x right, y down).
@@ -64,39 +53,9 @@ struct Site {
   std::array<double, 2> center{};
 };
 
-/// A block task: its blocks, which of them are distractors (plain, no material), blocked sites,
-/// and a state (towers, bottom first) for state scenes.
-struct Task {
-  std::vector<int> blocks, distractors;
-  std::vector<std::string> blocked;
-  struct Tower {
-    std::string site;
-    std::vector<int> blocks;
-  };
-  std::vector<Tower> state;
-  /// Look-alike distractors (scenes with spares): a distractor drawn with a faint texture of
-  /// `material` (`strength` in (0, 1]: the texture's share over the plain face), so that its
-  /// face resembles a material it does not have.
-  struct LookAlike {
-    int id = 0;
-    std::string material;
-    double strength = 0.5;
-  };
-  std::vector<LookAlike> lookalikes;
-  /// How a blocked site's obstacle marker looks (scenes with spares; a site without an entry has
-  /// the plain marker): `alpha` < 1 blends it with the table (faint), `hidden` > 0 covers that
-  /// share of its disc's diameter with a pale card lying on the table, from direction `angle`.
-  struct Marker {
-    std::string site;
-    double alpha = 1, hidden = 0, angle = 0;
-  };
-  std::vector<Marker> markers;
-  bool is_distractor(int id) const;
-  const LookAlike* lookalike(int id) const;
-  const Marker* marker(const std::string& site) const;
-};
-
-struct World {
+/// The table: the geometry of its sites, blocks and staging area, the faces' layout and colours,
+/// and the nominal camera (world.json).
+struct Table {
   double block_size = 0.06, level_height = 0.06, site_pitch = 0.15, site_size = 0.1;
   std::vector<std::string> levels;  ///< "z1".."z4"
   std::string anchor;
@@ -112,7 +71,7 @@ struct World {
   Task default_task;
 
   /// Reads world.json; throws PerceptionError.
-  static World load(const std::string& path);
+  static Table load(const std::string& path);
   /// Side of a tag's black square in metres (the size apriltag's pose estimation wants).
   double tag_black_size() const { return block_size * tag_fraction * 0.8; }
   const Site* find_site(const std::string& name) const;
@@ -120,10 +79,6 @@ struct World {
   const Site* site_at(double x, double y) const;
   std::array<int, 3> rgb(const std::string& color) const;
 };
-
-/// The data directory: $STRATA_DATA when set, else the installed or source-tree datasets folder
-/// holding block_assembly/ (compiled in). Never empty.
-std::string default_data_dir();
 
 /// Reads / writes a camera as JSON ({"width",..,"position","look_at"}); throws PerceptionError.
 Camera load_camera(const std::string& path);

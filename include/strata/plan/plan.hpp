@@ -54,6 +54,7 @@
 
 #include "strata/logic/error.hpp"
 #include "strata/logic/weighted.hpp"
+#include "strata/world/vocabulary.hpp"
 
 namespace strata::plan {
 
@@ -62,38 +63,12 @@ class PlanError : public Error {
   using Error::Error;
 };
 
-struct Tower {
-  std::string site;
-  std::vector<std::string> blocks;  ///< bottom first
-};
-
-struct Action {
-  enum class Kind : uint8_t { pick, place } kind = Kind::pick;
-  std::string block, site, level;  ///< site and level only for place
-  /// "pick(b4)" or "place(b4,s22,z1)".
-  std::string to_string() const;
-};
-
-/// One probabilistic atom's influence on a plan's probability.
-struct Influence {
-  std::string atom;     ///< e.g. "block(b7)" or "material(b7,stone)"
-  double p = 0;         ///< its probability (for a head of an annotated disjunction: the head's)
-  double p_goal_if_true = 0;   ///< P(goal | atom)
-  double p_goal_if_false = 0;  ///< P(goal | not atom)
-  /// How much the plan's probability would rise if the atom's uncertainty were resolved the
-  /// better way: P(goal | atom) - P(goal) = (1 - p) dP/dp when it helps to know the atom true,
-  /// P(goal | not atom) - P(goal) = -p dP/dp when it helps to know it false (an obstacle that
-  /// may be there, a block that may be another); `if_true` says which.
-  double gain = 0;
-  bool if_true = true;
-};
-
-struct Plan {
-  double probability = 0;
-  std::vector<Tower> towers;   ///< in the order of the heights
-  std::vector<Action> actions; ///< pick/place, tower by tower, bottom up
-  std::vector<Influence> explanation;  ///< largest gain first (at most PlanOptions::explain_atoms)
-};
+// A plan, its towers and actions and the influences that explain it are the world vocabulary's
+// (strata/world/vocabulary.hpp), shared with perception and the domain.
+using world::Action;
+using world::Influence;
+using world::Plan;
+using world::Tower;
 
 /// Why a block is not in the best plan.
 struct Avoided {

@@ -1,0 +1,82 @@
+// The world vocabulary: catalogue.json's one reader and its validity rules, tasks, actions.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "strata/world/vocabulary.hpp"
+
+using namespace strata::world;
+
+namespace {
+
+const std::string kCatalogue = std::string(STRATA_SOURCE_DIR) + "/datasets/block_assembly/catalogue.json";
+
+// The message of the WorldError `f` throws ("" when it throws none).
+template <class F>
+std::string error_of(F f) {
+  try {
+    f();
+  } catch (const WorldError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Catalogue, TheDatasetsCatalogue) {
+  Catalogue c = Catalogue::load(kCatalogue);
+  ASSERT_EQ(c.blocks.size(), 60u);
+  for (size_t i = 0; i < c.blocks.size(); ++i) {
+    EXPECT_EQ(c.blocks[i].id, int(i));
+    EXPECT_EQ(c.blocks[i].constant, "b" + std::to_string(i));
+  }
+  EXPECT_EQ(c.at(17).material, "brick");
+  EXPECT_EQ(c.find(17), &c.at(17));
+  EXPECT_EQ(c.find(60), nullptr);
+  EXPECT_EQ(c.find(-1), nullptr);
+  EXPECT_NE(error_of([&] { (void)c.at(60); }).find("no block with id 60"), std::string::npos);
+  EXPECT_EQ(c.index_of(1, "brick"), 1);
+  EXPECT_EQ(c.index_of(0, "no such colour"), -1);
+}
+
+TEST(Catalogue, ValidityRulesNameThePathAndTheReason) {
+  const std::string ok_block = R"({"id": 0, "constant": "b0", "material": "stone", "color": "red", "shape": "square"})";
+  auto doc = [](const std::string& blocks) {
+    return R"({"materials": ["stone"], "colors": ["red"], "shapes": ["square"], "blocks": [)" + blocks + "]}";
+  };
+  EXPECT_EQ(Catalogue::parse(doc(ok_block), "c.json").blocks.size(), 1u);
+  std::string e = error_of([&] { Catalogue::parse("{", "c.json"); });
+  EXPECT_EQ(e.rfind("c.json: malformed JSON", 0), 0u) << e;
+  e = error_of([&] { Catalogue::parse(R"({"materials": []})", "c.json"); });
+  EXPECT_EQ(e.rfind("c.json: bad catalogue", 0), 0u) << e;
+  // ids 0, 1, 2, ... in the file's order: a gap, a duplicate, or the right ids out of order
+  const std::string b1 = R"({"id": 1, "constant": "b1", "material": "stone", "color": "red", "shape": "square"})";
+  for (const std::string& blocks : {b1, ok_block + "," + ok_block, b1 + "," + ok_block}) {
+    e = error_of([&] { Catalogue::parse(doc(blocks), "c.json"); });
+    EXPECT_EQ(e, "c.json: block ids must be 0, 1, 2, ... in order") << blocks;
+  }
+  e = error_of([&] { Catalogue::parse(doc(R"({"id": "0", "constant": "b0", "material": "stone", "color": "red", "shape": "square"})"), "c.json"); });
+  EXPECT_EQ(e.rfind("c.json: bad catalogue", 0), 0u) << e;
+  e = error_of([&] { Catalogue::load("/nonexistent/catalogue.json"); });
+  EXPECT_EQ(e.rfind("/nonexistent/catalogue.json: cannot read", 0), 0u) << e;
+}
+
+TEST(Task, LookupsAndActions) {
+  Task t;
+  t.blocks = {1, 2, 3};
+  t.distractors = {3};
+  t.lookalikes.push_back({3, "glass", 0.3});
+  t.markers.push_back({"s21", 0.4, 0, 0});
+  EXPECT_TRUE(t.is_distractor(3));
+  EXPECT_FALSE(t.is_distractor(1));
+  ASSERT_NE(t.lookalike(3), nullptr);
+  EXPECT_EQ(t.lookalike(3)->material, "glass");
+  EXPECT_EQ(t.lookalike(2), nullptr);
+  ASSERT_NE(t.marker("s21"), nullptr);
+  EXPECT_EQ(t.marker("s12"), nullptr);
+  EXPECT_EQ((Action{Action::Kind::pick, "b4", "", ""}).to_string(), "pick(b4)");
+  EXPECT_EQ((Action{Action::Kind::place, "b4", "s22", "z1"}).to_string(), "place(b4,s22,z1)");
+}
+
+TEST(DataDir, NeverEmpty) { EXPECT_FALSE(default_data_dir().empty()); }
