@@ -65,7 +65,8 @@ add_subdirectory(src/logic)
 add_subdirectory(src/world)  # the world vocabulary (catalogue, task, plan types): every layer above logic may use it
 set(STRATA_LAYERS "ilp;prob;perception;domain;plan" CACHE STRING
   "Layers to build besides logic (a subset of ilp;prob;perception;domain;plan)")
-foreach(layer ilp prob perception domain plan)
+# domain after plan and perception: its robustness experiment (strata::robustness) uses both.
+foreach(layer ilp prob perception plan domain)
   set(dir ${layer})
   if(layer STREQUAL "ilp" OR layer STREQUAL "domain" OR layer STREQUAL "plan")
     set(dir src/${layer})

@@ -12,6 +12,9 @@ function(strata_cli target with_perception)
       target_compile_definitions(${target} PRIVATE STRATA_HAVE_${layer})
     endif()
   endforeach()
+  if(with_perception AND TARGET strata_robustness)
+    target_link_libraries(${target} PRIVATE strata::robustness)
+  endif()
   target_compile_definitions(${target} PRIVATE
     STRATA_CLI_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/datasets"
     STRATA_CLI_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/strata")

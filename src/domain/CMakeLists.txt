@@ -1,5 +1,7 @@
-# strata::domain — the block-assembly world: data, generator, planner, simulator, metrics, and
-# (when the ilp layer is built) the staged learner and the paper's experiment.
+# strata::domain — the block-assembly world: data, generator, planner, simulator, metrics, the
+# plots, and (when the ilp layer is built) the staged learner and the paper's experiment;
+# strata::robustness (when perception and plan are built) — the robustness experiment, which
+# renders and perceives scenes and plans on them.
 find_package(nlohmann_json REQUIRED)
 
 # The world's data files, compiled in (embedded_world()).
@@ -25,7 +27,7 @@ const std::vector<EmbeddedFile>& embedded_files() {
 }  // namespace strata::domain
 " @ONLY)
 
-set(STRATA_DOMAIN_SOURCES world.cpp program.cpp planner.cpp demos.cpp metrics.cpp
+set(STRATA_DOMAIN_SOURCES world.cpp program.cpp planner.cpp demos.cpp metrics.cpp plot.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/embedded_data.cpp)
 set(STRATA_DOMAIN_DEPS strata::logic strata::world)
 if(TARGET strata_ilp)
@@ -37,4 +39,11 @@ strata_add_layer(domain SOURCES ${STRATA_DOMAIN_SOURCES} DEPS ${STRATA_DOMAIN_DE
 target_include_directories(strata_domain PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 if(TARGET strata_ilp)
   target_compile_definitions(strata_domain PUBLIC $<BUILD_INTERFACE:STRATA_DOMAIN_HAVE_ILP>)
+endif()
+
+# A library of its own, so that what links strata::domain (the strata executable among them)
+# does not load OpenCV's shared libraries (see tools/CMakeLists.txt).
+if(TARGET strata_perception AND TARGET strata_plan)
+  strata_add_layer(robustness SOURCES robustness.cpp DEPS strata::domain strata::perception strata::plan
+    PRIVATE_DEPS nlohmann_json::nlohmann_json)
 endif()

@@ -1,5 +1,6 @@
 // The paper's experiment.
 #include "strata/domain/experiment.hpp"
+#include "strata/domain/plot.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -153,14 +154,8 @@ TaskOutcome run_task(const World& world, const Repetition& rep, size_t k, const 
   return out;
 }
 
-std::string num(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4f", x);
-  std::string s = buf;
-  while (s.size() > 1 && s.back() == '0') s.pop_back();
-  if (s.back() == '.') s.pop_back();
-  return s;
-}
+// Numbers in results.json/csv/svg: "%.4f" without trailing zeros.
+std::string num(double x) { return plot::fixed(x); }
 
 std::string jstr(const std::string& s) {
   std::string o = "\"";
@@ -339,43 +334,37 @@ std::string ExperimentResult::svg() const {
   double xmax = 1;
   for (const auto& p : sweep)
     for (const auto& key : keys) xmax = std::max(xmax, p.scores.at(key).examples);
-  std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
-    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  plot::Doc d(W, H, plot::fixed);
   const char* titles[] = {"Goal satisfaction (test tasks)", "Logical rule match (test tasks)"};
   for (int panel = 0; panel < 2; ++panel) {
     int x0 = left0 + panel * (pw + gap), y0 = top;
-    o << "<text x=\"" << x0 + pw / 2 << "\" y=\"" << y0 - 15 << "\" text-anchor=\"middle\" font-size=\"14\">"
-      << titles[panel] << "</text>\n";
-    o << "<rect x=\"" << x0 << "\" y=\"" << y0 << "\" width=\"" << pw << "\" height=\"" << ph
-      << "\" fill=\"none\" stroke=\"black\"/>\n";
+    d.text(x0 + pw / 2, y0 - 15, titles[panel], "middle", 14, nullptr);
+    d.frame(x0, y0, pw, ph);
     for (int t = 0; t <= 4; ++t) {
       double v = t / 4.0;
       int y = y0 + ph - int(v * ph);
-      o << "<line x1=\"" << x0 - 4 << "\" y1=\"" << y << "\" x2=\"" << x0 << "\" y2=\"" << y << "\" stroke=\"black\"/>"
-        << "<text x=\"" << x0 - 8 << "\" y=\"" << y + 4 << "\" text-anchor=\"end\">" << int(v * 100) << "%</text>\n";
+      d.element("line", {{"x1", d.n(x0 - 4)}, {"y1", d.n(y)}, {"x2", d.n(x0)}, {"y2", d.n(y)}, {"stroke", "black"}},
+                std::nullopt, false);
+      d.text(x0 - 8, y + 4, std::to_string(int(v * 100)) + "%", "end", 0, nullptr);
       int x = x0 + int(v * pw);
-      o << "<line x1=\"" << x << "\" y1=\"" << y0 + ph << "\" x2=\"" << x << "\" y2=\"" << y0 + ph + 4
-        << "\" stroke=\"black\"/><text x=\"" << x << "\" y=\"" << y0 + ph + 18 << "\" text-anchor=\"middle\">"
-        << num(std::round(v * xmax)) << "</text>\n";
+      d.element("line", {{"x1", d.n(x)}, {"y1", d.n(y0 + ph)}, {"x2", d.n(x)}, {"y2", d.n(y0 + ph + 4)}, {"stroke", "black"}},
+                std::nullopt, false);
+      d.text(x, y0 + ph + 18, num(std::round(v * xmax)), "middle", 0, nullptr);
     }
-    o << "<text x=\"" << x0 + pw / 2 << "\" y=\"" << y0 + ph + 36
-      << "\" text-anchor=\"middle\">demonstrations (pos/neg examples per task)</text>\n";
+    d.text(x0 + pw / 2, y0 + ph + 36, "demonstrations (pos/neg examples per task)", "middle", 0, nullptr);
     for (size_t k = 0; k < keys.size(); ++k) {
-      o << "<polyline fill=\"none\" stroke-width=\"2\" stroke=\"" << colours[k % 6] << "\" points=\"";
+      std::vector<std::pair<double, double>> pts;
       for (const auto& p : sweep) {
         const Scores& s = p.scores.at(keys[k]);
         double v = panel == 0 ? s.goal_test : s.rule_match;
-        o << num(x0 + s.examples / xmax * pw) << "," << num(y0 + ph - v * ph) << " ";
+        pts.emplace_back(x0 + s.examples / xmax * pw, y0 + ph - v * ph);
       }
-      o << "\"/>\n";
+      d.polyline(pts, colours[k % 6]);
       if (panel == 1)
-        o << "<text x=\"" << x0 + pw + 8 << "\" y=\"" << y0 + 14 + int(k) * 16 << "\" fill=\"" << colours[k % 6]
-          << "\">" << keys[k] << "</text>\n";
+        d.element("text", {{"x", d.n(x0 + pw + 8)}, {"y", d.n(y0 + 14 + int(k) * 16)}, {"fill", colours[k % 6]}}, keys[k]);
     }
   }
-  o << "</svg>\n";
-  return o.str();
+  return d.str();
 }
 
 TrainResult train_rules(const World& w, const TrainOptions& o) {
