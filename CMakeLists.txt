@@ -63,18 +63,18 @@ endif()
 
 add_subdirectory(src/logic)
 add_subdirectory(src/world)  # the world vocabulary (catalogue, task, plan types): every layer above logic may use it
-set(STRATA_LAYERS "ilp;prob;perception;domain;plan" CACHE STRING
-  "Layers to build besides logic (a subset of ilp;prob;perception;domain;plan)")
-# domain after plan and perception: its robustness experiment (strata::robustness) uses both.
-foreach(layer ilp prob perception plan domain)
-  set(dir ${layer})
-  if(layer STREQUAL "ilp" OR layer STREQUAL "domain" OR layer STREQUAL "plan")
-    set(dir src/${layer})
-  endif()
-  if(layer IN_LIST STRATA_LAYERS AND EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+# ilp, prob, plan and domain need nothing beyond what logic and the world vocabulary need
+# (Threads, nlohmann-json) and are always built. Perception is the one optional layer: it needs
+# OpenCV, Ceres and apriltag (tools/run setup installs them); without it there is no
+# strata-perception, and the commands that read or draw images say so.
+option(STRATA_WITH_PERCEPTION "Build the perception layer (needs OpenCV, Ceres, apriltag)" ON)
+add_subdirectory(src/ilp)
+add_subdirectory(prob)
+if(STRATA_WITH_PERCEPTION)
+  add_subdirectory(perception)
+endif()
+add_subdirectory(src/plan)
+add_subdirectory(src/domain)  # after plan and perception: its robustness experiment uses both
 add_subdirectory(tools)
 
 if(STRATA_BUILD_TESTS)

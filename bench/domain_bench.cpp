@@ -11,10 +11,8 @@
 #include "strata/domain/demos.hpp"
 #include "strata/domain/planner.hpp"
 #include "strata/domain/world.hpp"
-#ifdef STRATA_DOMAIN_HAVE_ILP
 #include "strata/domain/experiment.hpp"
 #include "strata/domain/staged.hpp"
-#endif
 
 using namespace strata::domain;
 // CPU time of this thread (the figures hold on a loaded machine too).
@@ -46,7 +44,6 @@ int main() {
       auto demos = make_demonstrations(w, t);
       auto pools = extract_examples(w, t, demos, {"target_z", "tower_from", "anchor_neighbour", "tower_site"});
       gen.push_back(ms_since(t0));
-#ifdef STRATA_DOMAIN_HAVE_ILP
       ExperimentOptions defaults;
       std::map<std::string, std::vector<LabelledExample>> exs;
       for (const auto& st : w.stages)
@@ -65,18 +62,13 @@ int main() {
         Simulator sim(w, r.test);
         goals += sim.execute(plan->actions).goal;
       }
-#endif
       ++tasks;
     }
   }
   std::printf("block world, %d training tasks: demonstrations and examples: median %.1f ms per task\n", tasks,
               median(gen));
-#ifdef STRATA_DOMAIN_HAVE_ILP
   std::printf("learning every target and planning the test task: median %.1f ms per task (goal: < 100 ms; "
               "planning alone %.1f ms); test goals satisfied %d/%d\n",
               median(learn_plan), median(plan_only), goals, tasks);
-#else
-  std::printf("(built without the ilp layer: no learning figures)\n");
-#endif
   return 0;
 }

@@ -1,29 +1,32 @@
 file(GLOB STRATA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+# The commands that read or draw images (render, perceive, calibrate, perception-report,
+# robustness; plan --atoms IMAGE and batch in plan.cpp, under STRATA_CLI_PERCEPTION).
+set(STRATA_CLI_PERCEPTION_SOURCES cli/perception.cpp cli/image.cpp cli/robustness.cpp)
+list(TRANSFORM STRATA_CLI_PERCEPTION_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+list(REMOVE_ITEM STRATA_CLI_SOURCES ${STRATA_CLI_PERCEPTION_SOURCES})
+find_package(nlohmann_json REQUIRED)
 # Two executables from the same sources. Debian's OpenCV image codecs pull in some 150 shared
 # libraries (GDAL, GDCM, Poppler, HDF5, ...) whose loading and relocation cost about 0.1 s per
 # process, so `strata` itself links every layer but perception and hands the commands that need
-# images to `strata-perception` (installed beside it), which links everything.
+# images to `strata-perception` (installed beside it), which links everything. Every other layer
+# is always built (CMakeLists.txt), so that is the CLI's one build-time switch:
+# STRATA_CLI_PERCEPTION, 1 in strata-perception, 0 in strata.
 function(strata_cli target with_perception)
-  add_executable(${target} ${STRATA_CLI_SOURCES})
-  target_link_libraries(${target} PRIVATE strata::logic strata::world strata_warnings)
-  foreach(layer ilp prob perception domain plan)
-    if(TARGET strata_${layer} AND (with_perception OR NOT layer STREQUAL "perception"))
-      target_link_libraries(${target} PRIVATE strata::${layer})
-      target_compile_definitions(${target} PRIVATE STRATA_HAVE_${layer})
-    endif()
-  endforeach()
-  if(with_perception AND TARGET strata_robustness)
-    target_link_libraries(${target} PRIVATE strata::robustness)
+  if(with_perception)
+    add_executable(${target} ${STRATA_CLI_SOURCES} ${STRATA_CLI_PERCEPTION_SOURCES})
+    target_link_libraries(${target} PRIVATE strata::perception strata::robustness)
+    target_compile_definitions(${target} PRIVATE STRATA_CLI_PERCEPTION=1)
+  else()
+    add_executable(${target} ${STRATA_CLI_SOURCES})
+    target_compile_definitions(${target} PRIVATE STRATA_CLI_PERCEPTION=0)
   endif()
-  target_compile_definitions(${target} PRIVATE
-    STRATA_CLI_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/datasets"
-    STRATA_CLI_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/strata")
+  target_link_libraries(${target} PRIVATE strata::logic strata::world strata::ilp strata::prob strata::domain
+    strata::plan nlohmann_json::nlohmann_json strata_warnings)
   install(TARGETS ${target} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
 strata_cli(strata OFF)
 if(TARGET strata_perception)
   strata_cli(strata-perception ON)
-  target_compile_definitions(strata PRIVATE STRATA_FORWARD_perception)
   add_dependencies(strata strata-perception)  # building strata builds the pair
 endif()
 

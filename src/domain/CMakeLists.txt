@@ -1,7 +1,6 @@
 # strata::domain — the block-assembly world: data, generator, planner, simulator, metrics, the
-# plots, and (when the ilp layer is built) the staged learner and the paper's experiment;
-# strata::robustness (when perception and plan are built) — the robustness experiment, which
-# renders and perceives scenes and plans on them.
+# staged learner, the paper's experiment and the plots; strata::robustness (when perception is
+# built) — the robustness experiment, which renders and perceives scenes and plans on them.
 find_package(nlohmann_json REQUIRED)
 
 # The world's data files, compiled in (embedded_world()).
@@ -27,23 +26,15 @@ const std::vector<EmbeddedFile>& embedded_files() {
 }  // namespace strata::domain
 " @ONLY)
 
-set(STRATA_DOMAIN_SOURCES world.cpp program.cpp planner.cpp demos.cpp metrics.cpp plot.cpp
-    ${CMAKE_CURRENT_BINARY_DIR}/embedded_data.cpp)
-set(STRATA_DOMAIN_DEPS strata::logic strata::world)
-if(TARGET strata_ilp)
-  list(APPEND STRATA_DOMAIN_SOURCES staged.cpp experiment.cpp)
-  list(APPEND STRATA_DOMAIN_DEPS strata::ilp)
-endif()
-strata_add_layer(domain SOURCES ${STRATA_DOMAIN_SOURCES} DEPS ${STRATA_DOMAIN_DEPS}
+set(STRATA_DOMAIN_SOURCES world.cpp program.cpp planner.cpp demos.cpp metrics.cpp staged.cpp experiment.cpp
+    plot.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_data.cpp)
+strata_add_layer(domain SOURCES ${STRATA_DOMAIN_SOURCES} DEPS strata::logic strata::world strata::ilp
   PRIVATE_DEPS $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_include_directories(strata_domain PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-if(TARGET strata_ilp)
-  target_compile_definitions(strata_domain PUBLIC $<BUILD_INTERFACE:STRATA_DOMAIN_HAVE_ILP>)
-endif()
 
 # A library of its own, so that what links strata::domain (the strata executable among them)
 # does not load OpenCV's shared libraries (see tools/CMakeLists.txt).
-if(TARGET strata_perception AND TARGET strata_plan)
+if(TARGET strata_perception)
   strata_add_layer(robustness SOURCES robustness.cpp DEPS strata::domain strata::perception strata::plan
     PRIVATE_DEPS nlohmann_json::nlohmann_json)
 endif()

@@ -17,9 +17,7 @@
 #include "strata/domain/program.hpp"
 #include "strata/domain/world.hpp"
 #include "strata/logic/engine.hpp"
-#ifdef STRATA_DOMAIN_HAVE_ILP
 #include "strata/domain/staged.hpp"
-#endif
 
 using namespace strata::domain;
 
@@ -262,15 +260,12 @@ TEST(DomainPopper, ExportedTaskDirectory) {
   EXPECT_EQ(read(dir + "/exs.pl"), "pos(tower_site([s22])).\nneg(tower_site([s11,s22])).\n");
   EXPECT_NE(read(dir + "/bk.pl").find("goal_heights([2,3,3])."), std::string::npos);
   EXPECT_NE(read(dir + "/bias.pl").find("head_pred(tower_site,1)."), std::string::npos);
-#ifdef STRATA_DOMAIN_HAVE_ILP
   strata::ilp::Task t = strata::ilp::read_task(dir);
   EXPECT_EQ(t.bias.head.name, "tower_site");
   EXPECT_EQ(t.examples.size(), 2u);
-#endif
   std::filesystem::remove_all(dir);
 }
 
-#ifdef STRATA_DOMAIN_HAVE_ILP
 TEST(DomainStaged, LearnsTheGroundTruthFromOneTrainingTask) {
   Repetition r = generate_repetition(W().catalogue, 1, 0);
   const Task& t = r.train[0];
@@ -295,9 +290,7 @@ TEST(DomainStaged, LearnsTheGroundTruthFromOneTrainingTask) {
   EXPECT_EQ(again.program, s.learned["tower_site"]);
   std::filesystem::remove_all(dir);
 }
-#endif
 
-#ifdef STRATA_DOMAIN_HAVE_ILP
 #include "strata/domain/experiment.hpp"
 
 TEST(DomainExperiment, SameSeedSameBytesWhateverTheJobs) {
@@ -319,9 +312,7 @@ TEST(DomainExperiment, SameSeedSameBytesWhateverTheJobs) {
   EXPECT_NE(a.json().find("\"tower_site\": {\"goal_satisfaction_train\""), std::string::npos);
   EXPECT_FALSE(a.example_rules.empty());
 }
-#endif
 
-#ifdef STRATA_DOMAIN_HAVE_ILP
 TEST(DomainSelection, InformativeExamplesAreFewAndSufficient) {
   Repetition r = generate_repetition(W().catalogue, 1, 0);
   const Task& t = r.train[1];
@@ -353,9 +344,7 @@ TEST(DomainSelection, InformativeExamplesAreFewAndSufficient) {
   auto cov = covered(W(), t, joined, s.learned["tower_site"], pools["tower_site"]);
   for (size_t i = 0; i < cov.size(); ++i) EXPECT_EQ(cov[i], pools["tower_site"][i].positive) << pools["tower_site"][i].atom;
 }
-#endif
 
-#ifdef STRATA_DOMAIN_HAVE_ILP
 TEST(DomainCli, TrainWritesARuleSetTheBlockPlannerUses) {
   std::string dir = (std::filesystem::temp_directory_path() / "strata_domain_test_cli").string();
   std::filesystem::remove_all(dir);
@@ -375,7 +364,6 @@ TEST(DomainCli, TrainWritesARuleSetTheBlockPlannerUses) {
   EXPECT_EQ(WEXITSTATUS(std::system((cli + " train 2>/dev/null").c_str())), 2);
   std::filesystem::remove_all(dir);
 }
-#endif
 
 TEST(DomainGenerator, SparesAddCandidatesLookAlikesAndMarkersDeterministically) {
   for (int rep = 0; rep < 6; ++rep) {

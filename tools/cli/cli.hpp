@@ -69,17 +69,11 @@ int cmd_render(const std::vector<std::string>& args);
 int cmd_perceive(const std::vector<std::string>& args);
 int cmd_calibrate(const std::vector<std::string>& args);
 int cmd_perception_report(const std::vector<std::string>& args);
-#ifdef STRATA_HAVE_domain
 int cmd_block_plan(const std::vector<std::string>& args);
 int cmd_train(const std::vector<std::string>& args);
 int cmd_experiment(const std::vector<std::string>& args);
-#endif
-#ifdef STRATA_HAVE_plan
 int cmd_plan(const std::vector<std::string>& args);
 int cmd_batch(const std::vector<std::string>& args);
-#endif
-#if defined(STRATA_HAVE_plan) && defined(STRATA_HAVE_perception) && defined(STRATA_HAVE_domain)
 int cmd_robustness(const std::vector<std::string>& args);
-#endif
 
 }  // namespace strata::cli

@@ -1,5 +1,4 @@
 // strata train / experiment / block-plan: the block-assembly world (the domain layer).
-#ifdef STRATA_HAVE_domain
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -15,10 +14,8 @@
 #include "strata/domain/metrics.hpp"
 #include "strata/domain/planner.hpp"
 #include "strata/domain/world.hpp"
-#ifdef STRATA_HAVE_ilp
 #include "strata/domain/experiment.hpp"
 #include "strata/domain/staged.hpp"
-#endif
 
 namespace strata::cli {
 
@@ -86,8 +83,6 @@ int cmd_block_plan(const std::vector<std::string>& argv) {
   std::printf("%% goal satisfied under H_GT: %s\n", e.goal ? "yes" : "no");
   return e.goal ? 0 : 1;
 }
-
-#ifdef STRATA_HAVE_ilp
 
 int cmd_train(const std::vector<std::string>& argv) {
   Args a(argv, {});
@@ -183,7 +178,4 @@ int cmd_experiment(const std::vector<std::string>& argv) {
   return 0;
 }
 
-#endif  // STRATA_HAVE_ilp
-
 }  // namespace strata::cli
-#endif  // STRATA_HAVE_domain

@@ -1,5 +1,4 @@
 // The command line's one image-loading path (image.hpp): header check, then decoding.
-#ifdef STRATA_HAVE_perception
 #include "image.hpp"
 
 #include <cstring>
@@ -113,5 +112,3 @@ sp::Population population_option(const std::string& text) {
 }
 
 }  // namespace strata::cli
-
-#endif  // STRATA_HAVE_perception

@@ -1,5 +1,4 @@
 // strata learn: learn a program from a Popper task directory.
-#ifdef STRATA_HAVE_ilp
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -163,5 +162,3 @@ int cmd_learn(const std::vector<std::string>& argv) {
 }
 
 }  // namespace strata::cli
-
-#endif  // STRATA_HAVE_ilp

@@ -25,16 +25,12 @@
 
 namespace strata::cli {
 
-// Commands that need the perception layer: run here when it is linked in, else handed to the
-// strata-perception executable beside this one (see tools/CMakeLists.txt).
-#if defined(STRATA_HAVE_perception)
-#define STRATA_PERCEPTION 1
+// Commands that need the perception layer: run here in strata-perception, handed to it by
+// strata (see tools/CMakeLists.txt).
+#if STRATA_CLI_PERCEPTION
 #define STRATA_PCMD(fn) fn
-#elif defined(STRATA_FORWARD_perception)
-#define STRATA_PERCEPTION 1
-#define STRATA_PCMD(fn) forward_perception
 #else
-#define STRATA_PERCEPTION 0
+#define STRATA_PCMD(fn) forward_perception
 #endif
 
 static std::string g_command;  // the subcommand being run, for forward_perception
@@ -47,6 +43,9 @@ int forward_perception(const std::vector<std::string>& args) {
   std::string dir(self);
   dir = dir.substr(0, dir.rfind('/') + 1);
   std::string helper = dir + "strata-perception";
+  if (access(helper.c_str(), X_OK) != 0)
+    throw std::runtime_error("strata " + g_command + " needs the perception layer's executable " + helper +
+                             ", which is not there (a build configured with -DSTRATA_WITH_PERCEPTION=OFF has none)");
   std::vector<std::string> all{helper, g_command};
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> av;
@@ -74,7 +73,6 @@ static const Command kCommands[] = {
     {"prove", "prove [--max-depth N] [--max-steps N] [--timeout S] [--max-memory MB] [--max-answers N] FILE.pl GOAL",
      "print every answer of GOAL against FILE.pl, as SWI-Prolog's print/1 writes it", cmd_prove},
     {"check", "check [--max-depth N] [--max-steps N] [--timeout S] [--max-memory MB] FILE.pl...", "parse the files and report their errors", cmd_check},
-#ifdef STRATA_HAVE_prob
     {"prob", "prob [--emit ground|circuit.dot] [--evidence 'ATOM[=true|false];...'] [--timeout S] "
              "[--max-steps N] [--max-depth N] [--max-memory MB] [--log] [--approx exact|sample|bounds] [--samples N] [--seed S] "
              "[--depth D] FILE.pl",
@@ -83,13 +81,9 @@ static const Command kCommands[] = {
     {"mpe", "mpe [--timeout S] [--max-steps N] [--max-depth N] [--max-memory MB] FILE.pl", "the most probable world given the evidence, and its probability", cmd_mpe},
     {"explain", "explain [--k N] [--timeout S] [--max-steps N] [--max-depth N] [--max-memory MB] FILE.pl QUERY",
      "the N most probable explanations of QUERY (conjunctions of choices), with probabilities", cmd_explain},
-#endif
-#ifdef STRATA_HAVE_ilp
     {"learn", "learn [--noisy] [--json] [--stats] [--quiet] [--timeout S] [--max-tested N] [--max-steps N] "
               "[--max-depth N] [--max-body N] [--max-vars N] [--max-memory MB] [--ignore-unsupported] [--strict] DIR",
      "learn a program from a Popper task directory (bk.pl, exs.pl, bias.pl)", cmd_learn},
-#endif
-#if STRATA_PERCEPTION
     {"render", "render [--scene workspace|state] [--seed S] [--count N] [--noise KNOB=LEVEL,...] [--spares N] --out DIR",
      "render block-world scenes with AprilTags and their ground-truth JSON", STRATA_PCMD(cmd_render)},
     {"perceive", "perceive [--calibration C.json] [--mode perceived|catalogue] [--max-pixels N] [--camera CAM.json] "
@@ -100,40 +94,29 @@ static const Command kCommands[] = {
      "render calibration sets, fit detection and attribute confidences (Ceres), report NLL and ECE", STRATA_PCMD(cmd_calibrate)},
     {"perception-report", "perception-report [--calibration C.json] [--scenes N] [--levels 0,1,2,3] [--knobs K,...] [--out DIR]",
      "recall, wrong ids, attribute accuracy and calibration per noise knob and level, and timings", STRATA_PCMD(cmd_perception_report)},
-#endif
-#ifdef STRATA_HAVE_domain
     {"block-plan", "block-plan [--rules H.pl] [--seed S] [--rep R] [--task T|test] [--world DIR]",
      "the block world's crisp plan for a generated task under a rule set (default H_GT), as pick/place actions",
      cmd_block_plan},
-#ifdef STRATA_HAVE_ilp
     {"train", "train [--seed S] [--rep R] [--task T] [--export DIR] [--timeout S] [--world DIR] --out H.pl",
      "learn the block world's rule set H (every stage of stages.txt) from generated demonstrations", cmd_train},
     {"experiment", "experiment paper [--reps N] [--seed S] [--out DIR] [--export DIR] [--jobs J] "
                    "[--fractions F,...] [--select random|informative] [--timeout S] [--world DIR] [--quiet]",
      "the paper's experiment: goal satisfaction, rule match and demonstrations needed; results.json/csv/svg",
      cmd_experiment},
-#endif
-#endif
-#ifdef STRATA_HAVE_plan
     {"plan", "plan --rules H.pl --atoms ATOMS.pl|IMAGE [--heights 2,3,4] [--k N] [--min-prob P] [--json] [--stages] "
              "[--bk FILE|none] [--objective FILE|none] [--calibration C.json] [--timeout S] [--max-expansions N] "
              "[--max-candidates N] [--max-steps N] [--lineage-steps N] [--explain N] [--grounding auto|lineage|problog] "
              "[--max-pixels N] [--max-memory MB] [--population spares|plain]",
      "the most probable plan whose towers satisfy the objective, its pick/place actions and why", cmd_plan},
-#if STRATA_PERCEPTION
     {"batch", "batch DIR [--rules H.pl] --out results.jsonl [--calibration C.json] [-j N] [--resume] [--strict] "
               "[--shard I/N] [--heights 2,3,4] [--k N] [--min-prob P] [--timeout S] [--max-candidates N] "
               "[--max-expansions N] [--max-steps N] [--lineage-steps N] [--grounding auto|lineage|problog] [--quiet] "
               "[--retry-errors] [--max-pixels N] [--max-memory MB] [--population spares|plain]",
      "every image of DIR (recursively) through perception and the planner, one JSON line each, in path order", STRATA_PCMD(cmd_batch)},
-#endif
-#endif
-#if defined(STRATA_HAVE_plan) && STRATA_PERCEPTION && defined(STRATA_HAVE_domain)
     {"robustness", "robustness --noise KNOB[+KNOB...]|--knobs K1,K2+K3,...|all --out DIR [--levels 0,1,2,3] [--scenes N] [--seed S] "
                    "[--spares N] [--rules H.pl] [--mode catalogue|perceived] [--calibration C.json] [--heights 2,3,4] [-j N]",
      "goal satisfaction against a noise knob's levels for the probabilistic planner, a crisp baseline and an oracle, "
      "on the same rendered scenes; JSON and plots", STRATA_PCMD(cmd_robustness)},
-#endif
 };
 
 static void usage(std::FILE* f) {

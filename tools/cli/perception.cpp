@@ -1,5 +1,4 @@
 // strata render / perceive / calibrate / perception-report: thin wrappers over strata::perception.
-#ifdef STRATA_HAVE_perception
 
 #include <algorithm>
 #include <chrono>
@@ -421,5 +420,3 @@ int cmd_perception_report(const std::vector<std::string>& argv) {
 }
 
 }  // namespace strata::cli
-
-#endif  // STRATA_HAVE_perception

@@ -1,5 +1,4 @@
 // strata plan: the most probable goal-satisfying plan from weighted atoms (or an image).
-#ifdef STRATA_HAVE_plan
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,12 +11,12 @@
 
 #include "cli.hpp"
 #include "strata/plan/plan.hpp"
-#if defined(STRATA_HAVE_domain) && defined(STRATA_HAVE_ilp)
 #include "strata/domain/experiment.hpp"
 #include "strata/domain/world.hpp"
-#endif
 #include "strata/world/vocabulary.hpp"
-#ifdef STRATA_HAVE_perception
+// The image paths (plan --atoms IMAGE, batch) are compiled into strata-perception alone; strata
+// hands them to it (tools/CMakeLists.txt).
+#if STRATA_CLI_PERCEPTION
 #include <opencv2/imgcodecs.hpp>
 
 #include "image.hpp"
@@ -32,7 +31,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-#ifdef STRATA_HAVE_perception
+#if STRATA_CLI_PERCEPTION
 // --population: the scenes the attribute probabilities are calibrated for (PerceiveOptions).
 perception::PerceiveOptions perceive_options(const Args& a) {
   perception::PerceiveOptions po;
@@ -87,11 +86,11 @@ std::string companion(const Args& a, const std::string& opt, const std::string& 
   throw UsageError("cannot find " + file + " (give --" + opt + " FILE, or --" + opt + " none)");
 }
 
-#if defined(STRATA_HAVE_domain) && defined(STRATA_HAVE_ilp)
+#if STRATA_CLI_PERCEPTION
 // The rules `strata train` learns from the embedded demonstrations, learned on first use and
 // cached in $XDG_CACHE_HOME/strata (or ~/.cache/strata) under a name that changes with the
 // world's data, so that a different world is never served stale rules.
-[[maybe_unused]] std::string learned_rules_cached(bool quiet) {  // (strata batch only)
+std::string learned_rules_cached(bool quiet) {  // (strata batch only)
   const domain::World& w = domain::embedded_world();
   std::string key = w.bk + '\x1f' + w.h_gt + '\x1f' + w.objective;
   for (const auto& st : w.stages) key += '\x1f' + st.target + '\x1f' + st.bias;
@@ -166,7 +165,7 @@ int cmd_plan(const std::vector<std::string>& argv) {
   plan::AtomsText at;
   std::string perceived_json;
   if (is_image_path(atoms_path)) {
-#ifdef STRATA_HAVE_perception
+#if STRATA_CLI_PERCEPTION
     perception::Perceiver perc(a.get_or("data", world::default_data_dir()), a.get_or("calibration", ""),
                                perceive_options(a));
     cv::Mat img = read_image(atoms_path, a.get_u64("max-pixels", kDefaultMaxPixels));
@@ -174,10 +173,8 @@ int cmd_plan(const std::vector<std::string>& argv) {
     at.atoms = sr.grounding.atoms;
     at.groups = sr.grounding.groups;
     perceived_json = perception::to_json(sr.grounding);
-#elif defined(STRATA_FORWARD_perception)
-    return forward_perception(argv);
 #else
-    throw UsageError("this strata was built without the perception layer: give --atoms a .pl file");
+    return forward_perception(argv);
 #endif
   } else {
     at = plan::parse_atoms(read_text(atoms_path), atoms_path);
@@ -233,10 +230,9 @@ int cmd_plan(const std::vector<std::string>& argv) {
 }
 
 }  // namespace strata::cli
-#endif
 
 // strata batch: every image of a folder through perception and the planner, one JSON line each.
-#if defined(STRATA_HAVE_plan) && defined(STRATA_HAVE_perception)
+#if STRATA_CLI_PERCEPTION
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -359,11 +355,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   if (auto r = a.get("rules")) {
     rules_path = *r;
   } else {
-#if defined(STRATA_HAVE_domain) && defined(STRATA_HAVE_ilp)
     rules_path = learned_rules_cached(a.has("quiet"));
-#else
-    throw UsageError("--rules H.pl is required (this strata has no learner to learn them)");
-#endif
   }
   plan::PlanOptions o = plan_options(a, 1);
   size_t jobs = a.get_u64("j", std::max(1u, std::thread::hardware_concurrency()));

@@ -1,5 +1,4 @@
 // strata prob: ProbLog inference.
-#ifdef STRATA_HAVE_prob
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
@@ -129,5 +128,3 @@ int cmd_mpe(const std::vector<std::string>& argv) {
 }
 
 }  // namespace strata::cli
-
-#endif  // STRATA_HAVE_prob

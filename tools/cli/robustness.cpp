@@ -1,7 +1,6 @@
 // strata robustness: how well plans hold up as perception gets worse — argument parsing,
 // progress on stderr, the files and the report; the experiment itself is the library's
 // (strata/domain/robustness.hpp: run_robustness).
-#if defined(STRATA_HAVE_plan) && defined(STRATA_HAVE_perception) && defined(STRATA_HAVE_domain)
 #include <unistd.h>
 
 #include <algorithm>
@@ -164,5 +163,3 @@ int cmd_robustness(const std::vector<std::string>& argv) {
 }
 
 }  // namespace strata::cli
-
-#endif
