@@ -15,6 +15,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "chart.hpp"
+
 namespace strata::perception {
 
 using nlohmann::json;
@@ -580,31 +582,57 @@ double ece_equal_mass(const std::vector<double>& p, const std::vector<int>& y, i
 cv::Mat reliability_diagram(const std::string& title, const std::vector<double>& before, const std::vector<double>& after,
                             const std::vector<int>& y, int bins) {
   const int W = 420, M = 50, P = W - 2 * M;
-  cv::Mat img(W, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  auto pt = [&](double px, double py) { return cv::Point(M + int(px * P), W - M - int(py * P)); };
-  cv::rectangle(img, pt(0, 0), pt(1, 1), cv::Scalar(0, 0, 0), 1);
-  cv::line(img, pt(0, 0), pt(1, 1), cv::Scalar(160, 160, 160), 1, cv::LINE_AA);
+  PngChart c(W, W, M, M, P, P, 1);
+  c.frame(1);
+  cv::line(c.img, c.pt(0, 0), c.pt(1, 1), cv::Scalar(160, 160, 160), 1, cv::LINE_AA);
   for (int k = 1; k < 10; ++k) {
-    cv::line(img, pt(k / 10.0, 0), pt(k / 10.0, 0.015), cv::Scalar(0, 0, 0));
-    cv::line(img, pt(0, k / 10.0), pt(0.015, k / 10.0), cv::Scalar(0, 0, 0));
+    cv::line(c.img, c.pt(k / 10.0, 0), c.pt(k / 10.0, 0.015), cv::Scalar(0, 0, 0));
+    cv::line(c.img, c.pt(0, k / 10.0), c.pt(0.015, k / 10.0), cv::Scalar(0, 0, 0));
   }
   auto series = [&](const std::vector<double>& p, cv::Scalar col, int row, const char* name) {
-    auto bs = equal_mass_bins(p, y, bins);
-    for (size_t i = 0; i < bs.size(); ++i) {
-      cv::circle(img, pt(bs[i][0], bs[i][1]), 4, col, cv::FILLED, cv::LINE_AA);
-      if (i) cv::line(img, pt(bs[i - 1][0], bs[i - 1][1]), pt(bs[i][0], bs[i][1]), col, 1, cv::LINE_AA);
-    }
+    std::vector<std::pair<double, double>> xy;
+    for (const auto& b : equal_mass_bins(p, y, bins)) xy.emplace_back(b[0], b[1]);
+    c.series(xy, 4, col);
     char buf[96];
     std::snprintf(buf, sizeof buf, "%s: ECE %.3f  NLL %.3f", name, ece_equal_mass(p, y, bins), nll(p, y));
-    cv::putText(img, buf, {M + 8, M + 18 + 18 * row}, cv::FONT_HERSHEY_SIMPLEX, 0.45, col, 1, cv::LINE_AA);
+    c.text(buf, {M + 8, M + 18 + 18 * row}, 0.45, col);
   };
   if (!before.empty()) series(before, cv::Scalar(40, 40, 220), 0, "before");
   if (!after.empty()) series(after, cv::Scalar(200, 90, 20), 1, "after");
-  cv::putText(img, title, {M, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, "predicted probability (equal-mass bins)", {M + 40, W - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.42,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, "observed", {4, M + P / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  return img;
+  c.text(title, {M, 30}, 0.55);
+  c.text("predicted probability (equal-mass bins)", {M + 40, W - 15}, 0.42);
+  c.text("observed", {4, M + P / 2}, 0.42);
+  return c.img;
+}
+
+cv::Mat recall_chart(const std::vector<std::string>& knobs, const std::vector<double>& levels,
+                     const std::vector<std::vector<double>>& recall) {
+  // Recall against level, one line per knob.
+  const int W = 560, H = 380, M = 50;
+  const double lmax = levels.empty() ? 0 : *std::max_element(levels.begin(), levels.end());
+  PngChart c(W, H, M, M, W - 2 * M - 90, H - 2 * M, std::max(1e-9, lmax));
+  c.frame(lmax);
+  for (double lv : levels) {
+    cv::line(c.img, c.pt(lv, 0), c.pt(lv, 0) + cv::Point(0, 4), cv::Scalar(0, 0, 0));
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%g", lv);
+    c.text(buf, c.pt(lv, 0) + cv::Point(-4, 18), 0.4);
+  }
+  for (double y : {0.0, 0.5, 1.0}) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%.1f", y);
+    c.text(buf, c.pt(0, y) + cv::Point(-30, 4), 0.4);
+  }
+  c.text("noise level", c.pt(lmax / 2, 0) + cv::Point(-40, 36), 0.45);
+  for (size_t k = 0; k < knobs.size() && k < recall.size(); ++k) {
+    cv::Scalar col((k * 97) % 200, (k * 53 + 80) % 200, (k * 151 + 40) % 220);
+    std::vector<std::pair<double, double>> xy;
+    for (size_t j = 0; j < levels.size() && j < recall[k].size(); ++j) xy.emplace_back(levels[j], recall[k][j]);
+    c.series(xy, 3, col);
+    c.text(knobs[k], {W - M - 80, M + 16 * int(k)}, 0.45, col);
+  }
+  c.text("detection recall vs noise level", {M, 30}, 0.55);
+  return c.img;
 }
 
 std::vector<Reliability> reliability(const Calibration& c, const CalibrationSet& set, bool plain) {

@@ -14,7 +14,6 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "cli.hpp"
 #include "image.hpp"
@@ -382,39 +381,8 @@ int cmd_perception_report(const std::vector<std::string>& argv) {
               "%.1f ms (= %.0f%% of detect; bench/perception_bench has the stages in CPU time)\n",
               1e3 * t_render / timed, 1e3 * t_detect / timed, 1e3 * t_rest / timed, 100 * t_rest / std::max(1e-9, t_detect));
   if (a.has("out")) {
-    // Recall against level, one line per knob.
-    const int W = 560, H = 380, M = 50;
-    cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-    double lmax = *std::max_element(levels.begin(), levels.end());
-    auto pt = [&](double x, double y) {
-      return cv::Point(M + int(x / std::max(1e-9, lmax) * (W - 2 * M - 90)), H - M - int(y * (H - 2 * M)));
-    };
-    cv::rectangle(img, pt(0, 0), pt(lmax, 1), cv::Scalar(0, 0, 0));
-    for (double lv : levels) {
-      cv::line(img, pt(lv, 0), pt(lv, 0) + cv::Point(0, 4), cv::Scalar(0, 0, 0));
-      char buf[16];
-      std::snprintf(buf, sizeof buf, "%g", lv);
-      cv::putText(img, buf, pt(lv, 0) + cv::Point(-4, 18), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    }
-    for (double y : {0.0, 0.5, 1.0}) {
-      char buf[16];
-      std::snprintf(buf, sizeof buf, "%.1f", y);
-      cv::putText(img, buf, pt(0, y) + cv::Point(-30, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    }
-    cv::putText(img, "noise level", pt(lmax / 2, 0) + cv::Point(-40, 36), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    for (size_t k = 0; k < knobs.size(); ++k) {
-      cv::Scalar col((k * 97) % 200, (k * 53 + 80) % 200, (k * 151 + 40) % 220);
-      for (size_t j = 0; j < levels.size(); ++j) {
-        cv::circle(img, pt(levels[j], recall_curve[k][j]), 3, col, cv::FILLED, cv::LINE_AA);
-        if (j) cv::line(img, pt(levels[j - 1], recall_curve[k][j - 1]), pt(levels[j], recall_curve[k][j]), col, 1, cv::LINE_AA);
-      }
-      cv::putText(img, knobs[k], {W - M - 80, M + 16 * int(k)}, cv::FONT_HERSHEY_SIMPLEX, 0.45, col, 1, cv::LINE_AA);
-    }
-    cv::putText(img, "detection recall vs noise level", {M, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1,
-                cv::LINE_AA);
     fs::create_directories(*a.get("out"));
-    write_png(fs::path(*a.get("out")) / "recall.png", img);
+    write_png(fs::path(*a.get("out")) / "recall.png", sp::recall_chart(knobs, levels, recall_curve));
   }
   return 0;
 }

@@ -11,7 +11,8 @@
 //   std::string svg = d.str();
 //
 // Numbers in attributes are written by the document's formatter (num: "%.4g" by default).
-// (PNG figures are drawn by the perception layer with OpenCV: perception::reliability_diagram.)
+// PNG figures are drawn by the perception layer with OpenCV (perception/chart.hpp, behind
+// perception::reliability_diagram and perception::recall_chart).
 #pragma once
 
 #include <optional>

@@ -165,6 +165,10 @@ double ece_equal_mass(const std::vector<double>& p, const std::vector<int>& y, i
 /// after) as a PNG image (BGR). Nothing is written; the caller saves it.
 cv::Mat reliability_diagram(const std::string& title, const std::vector<double>& before,
                             const std::vector<double>& after, const std::vector<int>& y, int bins = 10);
+/// Detection recall against noise level, one line per knob (`recall[k][j]`: knob k at
+/// levels[j]), as a PNG image (BGR) (strata perception-report's recall.png). Nothing is written.
+cv::Mat recall_chart(const std::vector<std::string>& knobs, const std::vector<double>& levels,
+                     const std::vector<std::vector<double>>& recall);
 
 /// Calibration report of a set under `c`: per target ("detection", "color", "material", "shape")
 /// the predicted probabilities of the top label / detection and whether it was right.
