@@ -1,5 +1,6 @@
 // strata learn: learn a program from a Popper task directory.
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -21,8 +22,13 @@ std::string num(double x) {
   return buf;
 }
 
-// A figure at num()'s six significant digits (the JSON's scores and seconds, as the text says them).
-double six_digits(double x) { return std::strtod(num(x).c_str(), nullptr); }
+// A figure at num()'s six significant digits (the JSON's scores and seconds, as the text says
+// them), an integer when it is one (so that readers such as tools/conformance see "5", not "5.0").
+nlohmann::ordered_json six_digits(double x) {
+  const double v = std::strtod(num(x).c_str(), nullptr);
+  if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 9007199254740992.0) return int64_t(v);
+  return v;
+}
 
 // The result as JSON (nlohmann's ordered_json: the keys in this order, two-space indent).
 void print_json(const ilp::LearnResult& r, bool noisy) {
