@@ -7,6 +7,7 @@
 #include "strata/logic/parser.hpp"
 #include "strata/logic/weighted.hpp"
 #include "strata/logic/writer.hpp"
+#include "strata/world/vocabulary.hpp"
 
 #if __has_include("strata/prob/bdd.hpp")
 #include "strata/prob/bdd.hpp"

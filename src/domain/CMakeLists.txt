@@ -36,5 +36,5 @@ target_include_directories(strata_domain PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # does not load OpenCV's shared libraries (see tools/CMakeLists.txt).
 if(TARGET strata_perception)
   strata_add_layer(robustness SOURCES robustness.cpp DEPS strata::domain strata::perception strata::plan
-    PRIVATE_DEPS nlohmann_json::nlohmann_json)
+    PRIVATE_DEPS $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 endif()
