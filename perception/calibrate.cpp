@@ -388,7 +388,7 @@ CalibrationSet make_calibration_set(const Table& world, const Catalogue& cat, co
     size_t next = 0, b = 0;
     if (spec.kind == SceneKind::state) {
       for (int t = 0; t < 3 && b < spec.task.blocks.size(); ++t) {
-        Task::Tower tw{sites[next++], {}};
+        Task::Stack tw{sites[next++], {}};
         int h = rng.uniform(1, int(world.levels.size()) + 1);
         for (int k = 0; k < h && b < spec.task.blocks.size(); ++k) tw.blocks.push_back(spec.task.blocks[b++]);
         spec.task.state.push_back(tw);

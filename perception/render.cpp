@@ -384,7 +384,7 @@ RenderedScene render_scene(const Table& world, const Catalogue& cat, const Scene
   std::vector<int> staged;
   std::vector<bool> in_tower(cat.blocks.size(), false);
   if (spec.kind == SceneKind::state) {
-    for (const Task::Tower& t : task.state) {
+    for (const Task::Stack& t : task.state) {
       const Site* s = world.find_site(t.site);
       if (!s) throw PerceptionError("", "task places a tower on unknown site '" + t.site + "'");
       for (size_t k = 0; k < t.blocks.size(); ++k) {

@@ -77,12 +77,13 @@ struct Task {
   std::vector<int> blocks, distractors;
   std::vector<std::string> blocked;
   std::vector<int> heights;  ///< goal heights, in the objective's order
-  /// A tower standing on a site (state scenes): tag ids, bottom first.
-  struct Tower {
+  /// Blocks standing on a site (state scenes): tag ids, bottom first. (A plan's towers, of
+  /// block constants, are Tower.)
+  struct Stack {
     std::string site;
     std::vector<int> blocks;
   };
-  std::vector<Tower> state;
+  std::vector<Stack> state;
   /// Scenes with spares: a distractor drawn with a faint texture of `material` (`strength` in
   /// (0, 1]: the texture's share over the plain face), so that its face resembles a material it
   /// does not have. It changes what a camera sees, not the task's facts.
