@@ -12,6 +12,7 @@
 #include "strata/logic/parser.hpp"
 #include "strata/logic/weighted.hpp"
 #include "strata/logic/writer.hpp"
+#include "strata/world/vocabulary.hpp"
 
 // ilp: the learner (strata::ilp)
 #include "strata/ilp/bias.hpp"

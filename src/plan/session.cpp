@@ -113,11 +113,6 @@ std::string one_goal(const std::string& conj) { return "'$plan_q'((" + conj + ")
 
 }  // namespace
 
-std::string Action::to_string() const {
-  if (kind == Kind::pick) return "pick(" + block + ")";
-  return "place(" + block + "," + site + "," + level + ")";
-}
-
 std::string Session::Impl::options_key() const {
   std::ostringstream o;
   for (int h : opts.heights) o << h << ",";

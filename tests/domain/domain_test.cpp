@@ -17,9 +17,7 @@
 #include "strata/domain/program.hpp"
 #include "strata/domain/world.hpp"
 #include "strata/logic/engine.hpp"
-#ifdef STRATA_DOMAIN_HAVE_ILP
 #include "strata/domain/staged.hpp"
-#endif
 
 using namespace strata::domain;
 
@@ -27,7 +25,7 @@ namespace {
 
 const World& W() { return embedded_world(); }
 
-int count_material(const BlockTask& t, const std::string& m) {
+int count_material(const Task& t, const std::string& m) {
   int n = 0;
   for (int id : t.blocks)
     if (!t.is_distractor(id) && W().catalogue.at(id).material == m) ++n;
@@ -63,10 +61,10 @@ TEST(DomainGenerator, CountsHeightsBlockedSitesAndDisjointIdentities) {
     Repetition r = generate_repetition(W().catalogue, 7, rep);
     ASSERT_EQ(r.train.size(), 4u);
     std::set<int> all;
-    std::vector<const BlockTask*> tasks;
+    std::vector<const Task*> tasks;
     for (const auto& t : r.train) tasks.push_back(&t);
     tasks.push_back(&r.test);
-    for (const BlockTask* t : tasks) {
+    for (const Task* t : tasks) {
       EXPECT_EQ(t->blocks.size(), 12u) << t->name;
       for (int id : t->blocks) EXPECT_TRUE(all.insert(id).second) << "block " << id << " dealt twice";
       EXPECT_EQ(count_material(*t, "stone"), 3);
@@ -108,21 +106,24 @@ TEST(DomainPlanner, GroundTruthPlanOnTheTestTask) {
   auto plan = p.first();
   ASSERT_TRUE(plan.has_value());
   ASSERT_EQ(plan->towers.size(), 3u);
-  EXPECT_EQ(plan->sites[0], "s22");
-  std::set<std::string> others(plan->sites.begin() + 1, plan->sites.end());
+  std::vector<std::string> sites;
+  for (const auto& t : plan->towers) sites.push_back(t.site);
+  EXPECT_EQ(sites[0], "s22");
+  std::set<std::string> others(sites.begin() + 1, sites.end());
   EXPECT_EQ(others, (std::set<std::string>{r.test.blocked[0] == "s21" || r.test.blocked[1] == "s21" ? "s23" : "s21",
                                            r.test.blocked[0] == "s12" || r.test.blocked[1] == "s12" ? "s32" : "s12"}));
   ASSERT_EQ(plan->actions.size(), 18u);  // 9 blocks, a pick and a place each
   const std::vector<std::string> order = {"stone", "brick", "glass", "wood"};
   size_t i = 0;
   for (size_t t = 0; t < plan->towers.size(); ++t) {
-    EXPECT_EQ(plan->towers[t].size(), size_t(r.test.heights[t]));
-    for (size_t k = 0; k < plan->towers[t].size(); ++k) {
+    const std::vector<std::string>& blocks = plan->towers[t].blocks;
+    EXPECT_EQ(blocks.size(), size_t(r.test.heights[t]));
+    for (size_t k = 0; k < blocks.size(); ++k) {
       const Action& pick = plan->actions[i++];
       const Action& place = plan->actions[i++];
-      EXPECT_EQ(pick.text(), "pick(" + plan->towers[t][k] + ")");
-      EXPECT_EQ(place.text(), "place(" + plan->towers[t][k] + "," + plan->sites[t] + ",z" + std::to_string(k + 1) + ")");
-      int id = std::stoi(plan->towers[t][k].substr(1));
+      EXPECT_EQ(pick.to_string(), "pick(" + blocks[k] + ")");
+      EXPECT_EQ(place.to_string(), "place(" + blocks[k] + "," + sites[t] + ",z" + std::to_string(k + 1) + ")");
+      int id = std::stoi(blocks[k].substr(1));
       EXPECT_EQ(W().catalogue.at(id).material, order[k]);
       EXPECT_FALSE(r.test.is_distractor(id));
     }
@@ -173,7 +174,7 @@ TEST(DomainSimulator, TransitionFunction) {
 
 TEST(DomainDemonstrations, PositivesAreEveryGroundTruthPlanNegativesFail) {
   Repetition r = generate_repetition(W().catalogue, 1, 0);
-  const BlockTask& t = r.train[0];
+  const Task& t = r.train[0];
   auto demos = make_demonstrations(W(), t);
   size_t pos = 0;
   std::set<std::string> kinds;
@@ -259,18 +260,15 @@ TEST(DomainPopper, ExportedTaskDirectory) {
   EXPECT_EQ(read(dir + "/exs.pl"), "pos(tower_site([s22])).\nneg(tower_site([s11,s22])).\n");
   EXPECT_NE(read(dir + "/bk.pl").find("goal_heights([2,3,3])."), std::string::npos);
   EXPECT_NE(read(dir + "/bias.pl").find("head_pred(tower_site,1)."), std::string::npos);
-#ifdef STRATA_DOMAIN_HAVE_ILP
   strata::ilp::Task t = strata::ilp::read_task(dir);
   EXPECT_EQ(t.bias.head.name, "tower_site");
   EXPECT_EQ(t.examples.size(), 2u);
-#endif
   std::filesystem::remove_all(dir);
 }
 
-#ifdef STRATA_DOMAIN_HAVE_ILP
 TEST(DomainStaged, LearnsTheGroundTruthFromOneTrainingTask) {
   Repetition r = generate_repetition(W().catalogue, 1, 0);
-  const BlockTask& t = r.train[0];
+  const Task& t = r.train[0];
   auto demos = make_demonstrations(W(), t);
   auto pools = extract_examples(W(), t, demos, stage_targets(W()));
   std::map<std::string, std::vector<LabelledExample>> exs;
@@ -292,9 +290,7 @@ TEST(DomainStaged, LearnsTheGroundTruthFromOneTrainingTask) {
   EXPECT_EQ(again.program, s.learned["tower_site"]);
   std::filesystem::remove_all(dir);
 }
-#endif
 
-#ifdef STRATA_DOMAIN_HAVE_ILP
 #include "strata/domain/experiment.hpp"
 
 TEST(DomainExperiment, SameSeedSameBytesWhateverTheJobs) {
@@ -316,12 +312,10 @@ TEST(DomainExperiment, SameSeedSameBytesWhateverTheJobs) {
   EXPECT_NE(a.json().find("\"tower_site\": {\"goal_satisfaction_train\""), std::string::npos);
   EXPECT_FALSE(a.example_rules.empty());
 }
-#endif
 
-#ifdef STRATA_DOMAIN_HAVE_ILP
 TEST(DomainSelection, InformativeExamplesAreFewAndSufficient) {
   Repetition r = generate_repetition(W().catalogue, 1, 0);
-  const BlockTask& t = r.train[1];
+  const Task& t = r.train[1];
   auto pools = extract_examples(W(), t, make_demonstrations(W(), t), stage_targets(W()));
   std::map<std::string, std::vector<LabelledExample>> chosen;
   StagedResult s = learn_staged_informative(W(), t, pools, 1, {}, &chosen);
@@ -350,9 +344,7 @@ TEST(DomainSelection, InformativeExamplesAreFewAndSufficient) {
   auto cov = covered(W(), t, joined, s.learned["tower_site"], pools["tower_site"]);
   for (size_t i = 0; i < cov.size(); ++i) EXPECT_EQ(cov[i], pools["tower_site"][i].positive) << pools["tower_site"][i].atom;
 }
-#endif
 
-#ifdef STRATA_DOMAIN_HAVE_ILP
 TEST(DomainCli, TrainWritesARuleSetTheBlockPlannerUses) {
   std::string dir = (std::filesystem::temp_directory_path() / "strata_domain_test_cli").string();
   std::filesystem::remove_all(dir);
@@ -372,7 +364,6 @@ TEST(DomainCli, TrainWritesARuleSetTheBlockPlannerUses) {
   EXPECT_EQ(WEXITSTATUS(std::system((cli + " train 2>/dev/null").c_str())), 2);
   std::filesystem::remove_all(dir);
 }
-#endif
 
 TEST(DomainGenerator, SparesAddCandidatesLookAlikesAndMarkersDeterministically) {
   for (int rep = 0; rep < 6; ++rep) {

@@ -52,8 +52,6 @@ struct Command {
 
 /// Runs the current command in the strata-perception executable (exec; returns only by throwing).
 int forward_perception(const std::vector<std::string>& args);
-/// The data folder: $STRATA_DATA, else the installed datasets, else the source tree's.
-std::string default_data_dir();
 /// A whole file's bytes; throws std::runtime_error naming the path and the reason.
 std::string read_text(const std::string& path);
 /// The engine limits of the options --max-depth, --max-steps, --timeout (seconds, one deadline
@@ -73,17 +71,11 @@ int cmd_render(const std::vector<std::string>& args);
 int cmd_perceive(const std::vector<std::string>& args);
 int cmd_calibrate(const std::vector<std::string>& args);
 int cmd_perception_report(const std::vector<std::string>& args);
-#ifdef STRATA_HAVE_domain
 int cmd_block_plan(const std::vector<std::string>& args);
 int cmd_train(const std::vector<std::string>& args);
 int cmd_experiment(const std::vector<std::string>& args);
-#endif
-#ifdef STRATA_HAVE_plan
 int cmd_plan(const std::vector<std::string>& args);
 int cmd_batch(const std::vector<std::string>& args);
-#endif
-#if defined(STRATA_HAVE_plan) && defined(STRATA_HAVE_perception) && defined(STRATA_HAVE_domain)
 int cmd_robustness(const std::vector<std::string>& args);
-#endif
 
 }  // namespace strata::cli

@@ -1,5 +1,4 @@
 // strata render / perceive / calibrate / perception-report: thin wrappers over strata::perception.
-#ifdef STRATA_HAVE_perception
 
 #include <algorithm>
 #include <chrono>
@@ -15,14 +14,12 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "cli.hpp"
 #include "image.hpp"
 #include "output.hpp"
 #include "strata/domain/world.hpp"
 #include "strata/perception/perception.hpp"
-#include "scene_task.hpp"
 
 namespace strata::cli {
 
@@ -32,7 +29,7 @@ using nlohmann::json;
 
 namespace {
 
-std::string data_dir(const Args& a) { return a.get_or("data", sp::default_data_dir()); }
+std::string data_dir(const Args& a) { return a.get_or("data", world::default_data_dir()); }
 
 void write_file(const fs::path& p, const std::string& text) { write_file_atomic(p.string(), text); }
 
@@ -70,7 +67,7 @@ int cmd_render(const std::vector<std::string>& argv) {
   a.check_known({"scene", "seed", "count", "noise", "out", "data", "spares"});
   if (!a.has("out")) throw UsageError("--out DIR is required");
   const std::string dir = data_dir(a);
-  sp::World world = sp::World::load(dir + "/block_assembly/world.json");
+  sp::Table world = sp::Table::load(dir + "/block_assembly/world.json");
   sp::Catalogue cat = sp::Catalogue::load(dir + "/block_assembly/catalogue.json");
   sp::SceneSpec spec;
   spec.kind = scene_kind(a.get_or("scene", "workspace"));
@@ -84,8 +81,8 @@ int cmd_render(const std::vector<std::string>& argv) {
   if (spares > 0 && spec.kind != sp::SceneKind::workspace) throw UsageError("--spares goes with --scene workspace");
   for (uint64_t i = 0; i < count; ++i) {
     if (spares > 0) {
-      const domain::Catalogue& dcat = domain::embedded_world().catalogue;
-      spec.task = scene_task(domain::generate_repetition(dcat, seed, int(i), spares).test);
+      const world::Catalogue& dcat = domain::embedded_world().catalogue;
+      spec.task = domain::generate_repetition(dcat, seed, int(i), spares).test;
     }
     sp::RenderedScene s = sp::render_scene(world, cat, spec, seed + i);
     std::string stem = a.get_or("scene", "workspace") + "_" + std::to_string(seed + i);
@@ -199,7 +196,7 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   a.check_known({"out", "scenes", "seed", "report", "data", "max-level"});
   if (!a.has("out")) throw UsageError("--out C.json is required");
   const std::string dir = data_dir(a);
-  sp::World world = sp::World::load(dir + "/block_assembly/world.json");
+  sp::Table world = sp::Table::load(dir + "/block_assembly/world.json");
   sp::Catalogue cat = sp::Catalogue::load(dir + "/block_assembly/catalogue.json");
   sp::Detector det(world, cat);
   const int n = int(std::max<uint64_t>(3, a.get_u64("scenes", 900)));
@@ -282,7 +279,7 @@ int cmd_perception_report(const std::vector<std::string>& argv) {
   Args a(argv, {});
   a.check_known({"calibration", "scenes", "levels", "seed", "out", "data", "knobs"});
   sp::Perceiver perc(data_dir(a), a.get_or("calibration", ""));
-  const sp::World& world = perc.world();
+  const sp::Table& world = perc.world();
   const sp::Catalogue& cat = perc.catalogue();
   const int n = int(std::max<uint64_t>(1, a.get_u64("scenes", 6)));
   const uint64_t seed = a.get_u64("seed", 1000);
@@ -384,43 +381,10 @@ int cmd_perception_report(const std::vector<std::string>& argv) {
               "%.1f ms (= %.0f%% of detect; bench/perception_bench has the stages in CPU time)\n",
               1e3 * t_render / timed, 1e3 * t_detect / timed, 1e3 * t_rest / timed, 100 * t_rest / std::max(1e-9, t_detect));
   if (a.has("out")) {
-    // Recall against level, one line per knob.
-    const int W = 560, H = 380, M = 50;
-    cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-    double lmax = *std::max_element(levels.begin(), levels.end());
-    auto pt = [&](double x, double y) {
-      return cv::Point(M + int(x / std::max(1e-9, lmax) * (W - 2 * M - 90)), H - M - int(y * (H - 2 * M)));
-    };
-    cv::rectangle(img, pt(0, 0), pt(lmax, 1), cv::Scalar(0, 0, 0));
-    for (double lv : levels) {
-      cv::line(img, pt(lv, 0), pt(lv, 0) + cv::Point(0, 4), cv::Scalar(0, 0, 0));
-      char buf[16];
-      std::snprintf(buf, sizeof buf, "%g", lv);
-      cv::putText(img, buf, pt(lv, 0) + cv::Point(-4, 18), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    }
-    for (double y : {0.0, 0.5, 1.0}) {
-      char buf[16];
-      std::snprintf(buf, sizeof buf, "%.1f", y);
-      cv::putText(img, buf, pt(0, y) + cv::Point(-30, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    }
-    cv::putText(img, "noise level", pt(lmax / 2, 0) + cv::Point(-40, 36), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    for (size_t k = 0; k < knobs.size(); ++k) {
-      cv::Scalar col((k * 97) % 200, (k * 53 + 80) % 200, (k * 151 + 40) % 220);
-      for (size_t j = 0; j < levels.size(); ++j) {
-        cv::circle(img, pt(levels[j], recall_curve[k][j]), 3, col, cv::FILLED, cv::LINE_AA);
-        if (j) cv::line(img, pt(levels[j - 1], recall_curve[k][j - 1]), pt(levels[j], recall_curve[k][j]), col, 1, cv::LINE_AA);
-      }
-      cv::putText(img, knobs[k], {W - M - 80, M + 16 * int(k)}, cv::FONT_HERSHEY_SIMPLEX, 0.45, col, 1, cv::LINE_AA);
-    }
-    cv::putText(img, "detection recall vs noise level", {M, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1,
-                cv::LINE_AA);
     fs::create_directories(*a.get("out"));
-    write_png(fs::path(*a.get("out")) / "recall.png", img);
+    write_png(fs::path(*a.get("out")) / "recall.png", sp::recall_chart(knobs, levels, recall_curve));
   }
   return 0;
 }
 
 }  // namespace strata::cli
-
-#endif  // STRATA_HAVE_perception
