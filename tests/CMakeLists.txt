@@ -50,10 +50,11 @@ add_test(NAME cli.help_limits COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/help_
 
 # The umbrella header names every public header, and compiles and links as a whole.
 add_test(NAME umbrella.complete COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/umbrella/complete.sh ${PROJECT_SOURCE_DIR})
-if(TARGET strata_ilp AND TARGET strata_prob AND TARGET strata_plan AND TARGET strata_domain AND TARGET strata_perception)
+if(TARGET strata_ilp AND TARGET strata_prob AND TARGET strata_plan AND TARGET strata_domain AND TARGET strata_perception
+   AND TARGET strata_robustness)
   add_executable(umbrella_all_layers umbrella/all_layers.cpp)
-  target_link_libraries(umbrella_all_layers PRIVATE strata::logic strata::ilp strata::prob strata::plan strata::domain
-                        strata::perception strata_warnings)
+  target_link_libraries(umbrella_all_layers PRIVATE strata::logic strata::world strata::ilp strata::prob strata::plan
+                        strata::domain strata::robustness strata::perception strata_warnings)
   add_test(NAME umbrella.all_layers COMMAND umbrella_all_layers)
 endif()
 

@@ -1,6 +1,7 @@
 // strata — learn interpretable task rules from demonstrations, use them under uncertainty.
 // The umbrella header: includes every public header of every layer (tests/umbrella checks that
-// none is missing). Link the layers you use: strata::logic, ilp, prob, plan, domain, perception.
+// none is missing). Link the layers you use: strata::logic, world, ilp, prob, plan, domain,
+// robustness, perception.
 #pragma once
 
 // logic: terms, parser, writer, proof engine, errors (strata::logic)
@@ -33,12 +34,15 @@
 // plan: the probabilistic planner (strata::plan)
 #include "strata/plan/plan.hpp"
 
-// domain: the block-assembly world (strata::domain; staged.hpp and experiment.hpp need strata::ilp)
+// domain: the block-assembly world (strata::domain; staged.hpp and experiment.hpp need strata::ilp;
+// robustness.hpp is strata::robustness, which links perception)
 #include "strata/domain/demos.hpp"
 #include "strata/domain/experiment.hpp"
 #include "strata/domain/metrics.hpp"
 #include "strata/domain/planner.hpp"
+#include "strata/domain/plot.hpp"
 #include "strata/domain/program.hpp"
+#include "strata/domain/robustness.hpp"
 #include "strata/domain/staged.hpp"
 #include "strata/domain/world.hpp"
 

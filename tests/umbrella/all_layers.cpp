@@ -1,6 +1,6 @@
 // The umbrella header compiles as a whole (every layer's headers in one translation unit, with
-// OpenCV's on the include path) and every layer links: one call into each of logic, ilp, prob,
-// plan, domain and perception. Built in the tree (test umbrella.all_layers) and, by
+// OpenCV's on the include path) and every layer links: one call into each of logic, world, ilp,
+// prob, plan, domain, robustness and perception. Built in the tree (test umbrella.all_layers) and, by
 // tests/install/run_install_test.sh, against the installed package (test install.find_package).
 #include "strata/strata.hpp"
 
@@ -19,8 +19,11 @@ int main() {
   auto atoms = strata::plan::parse_atoms("0.5::block(b1).");
   const auto& world = strata::domain::embedded_world();
   auto population = strata::perception::parse_population("plain");
+  strata::world::Action place{strata::world::Action::Kind::place, "b17", "s22", "z2"};
+  const std::string method = strata::domain::robustness_method(0);
   bool ok = logic_ok && bias.head.name == "f" && std::abs(p - 0.25) < 1e-12 && atoms.atoms.size() == 1 &&
-            world.catalogue.blocks.size() == 60 && population == strata::perception::Population::plain;
+            world.catalogue.blocks.size() == 60 && population == strata::perception::Population::plain &&
+            place.to_string() == "place(b17,s22,z2)" && !method.empty();
   std::printf("umbrella: %s\n", ok ? "ok" : "FAILED");
   return ok ? 0 : 1;
 }

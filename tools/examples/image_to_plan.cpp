@@ -9,7 +9,7 @@
 //
 //   image_to_plan IMAGE [DATA_DIR]
 //
-// DATA_DIR (default: perception::default_data_dir(), i.e. $STRATA_DATA or the installed or
+// DATA_DIR (default: world::default_data_dir(), i.e. $STRATA_DATA or the installed or
 // source-tree datasets/) holds block_assembly/ with catalogue.json, world.json and
 // calibration.json; when it is given, the rules are read from DATA_DIR/block_assembly too.
 // Exit 0 with a plan, 1 when no plan exists, 2 on an error. `strata plan --rules h_gt.pl
@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   const std::string image_path = argv[1];
   try {
     // 1. Perception: image -> detections -> calibrated, grounded weighted atoms.
-    const std::string data = argc > 2 ? argv[2] : sp::default_data_dir();
+    const std::string data = argc > 2 ? argv[2] : strata::world::default_data_dir();
     sp::Perceiver perceiver(data);  // catalogue, world and camera, the shipped calibration
     cv::Mat image = cv::imread(image_path, cv::IMREAD_COLOR);
     if (image.empty()) {

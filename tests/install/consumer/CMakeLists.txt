@@ -7,5 +7,5 @@ add_executable(consumer ${EXAMPLE})
 target_link_libraries(consumer PRIVATE strata::logic)
 # Every installed layer, through the umbrella header.
 add_executable(all_layers ${ALL_LAYERS})
-target_link_libraries(all_layers PRIVATE strata::logic strata::ilp strata::prob strata::plan strata::domain
-                      strata::perception)
+target_link_libraries(all_layers PRIVATE strata::logic strata::world strata::ilp strata::prob strata::plan
+                      strata::domain strata::robustness strata::perception)
