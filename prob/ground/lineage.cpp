@@ -13,14 +13,7 @@ namespace strata::prob {
 
 namespace {
 
-logic::Ast parse_ast(const std::string& text, const std::string& what) {
-  logic::OpTable ops;
-  try {
-    return logic::parse_term(text, what, ops).term;
-  } catch (const logic::ParseError& e) {
-    throw ProbLogError(what + ": " + e.what(), e.location());
-  }
-}
+logic::Ast parse_ast(const std::string& text, const std::string& what) { return read_term(text, what); }
 
 // '$li'(Goal, L0, L): a proof of Goal in the union world, L the probabilistic choices it uses
 // (choice ids, and n(Proofs) for a negated ground goal: none of its proofs' choice lists).

@@ -5,7 +5,6 @@
 
 namespace strata::prob {
 
-namespace {
 logic::Ast read_term(const std::string& text, const std::string& what) {
   logic::OpTable ops;
   try {
@@ -15,6 +14,7 @@ logic::Ast read_term(const std::string& text, const std::string& what) {
   }
 }
 
+namespace {
 WeightedTerms::Term read_atom(const logic::WeightedAtom& a, const char* what) {
   static const logic::OpTable ops;
   WeightedTerms::Term t{read_term(a.atom, std::string(what) + " " + a.atom), "", a.p};

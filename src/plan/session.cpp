@@ -64,12 +64,7 @@ const logic::OpTable& default_ops() {
 }
 
 logic::Ast parse_ast(const std::string& text, const std::string& what) {
-  logic::OpTable ops;
-  try {
-    return logic::parse_term(text, what, ops).term;
-  } catch (const logic::ParseError& e) {
-    throw PlanError(what + ": " + e.what(), e.location());
-  }
+  return as_plan_error([&] { return prob::read_term(text, what); });
 }
 
 }  // namespace

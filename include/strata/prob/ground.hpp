@@ -92,6 +92,10 @@ struct WeightedTerms {
                             const std::vector<logic::CategoricalGroup>& groups = {});
 };
 
+/// One term read on its own (standard operators), `what` naming it in errors: a ProbLogError
+/// "WHAT: file:line:col: error: ..." with the location, for text that is not one term.
+logic::Ast read_term(const std::string& text, const std::string& what);
+
 /// A proof found by the lineage grounder (lineage.hpp): the choices it uses, as choice ids; a
 /// proof that goes through a negated goal carries the term form instead: a list whose items are
 /// choice ids and n(Proofs) for a negated goal (none of whose proofs may hold).
