@@ -75,6 +75,33 @@ foreach(layer ilp prob perception domain plan)
 endforeach()
 add_subdirectory(tools)
 
+# The Python package (python/, pybind11): built when pybind11 is installed (tools/run setup
+# installs it; Debian python3-pybind11).
+option(STRATA_BUILD_PYTHON "Build the Python module strata (needs pybind11)" ON)
+if(STRATA_BUILD_PYTHON)
+  # The interpreter: the system's (Debian's python3-numpy and python3-pytest are installed for
+  # it), not whatever python3 comes first on PATH (a pyenv shim, a virtualenv); set
+  # -DPYTHON_EXECUTABLE=... to build for another.
+  if(PYTHON_EXECUTABLE)
+    execute_process(COMMAND ${PYTHON_EXECUTABLE} -c "" RESULT_VARIABLE _py_rc OUTPUT_QUIET ERROR_QUIET)
+    if(NOT _py_rc EQUAL 0)  # a stale entry (e.g. a pyenv shim of a Python not installed)
+      unset(PYTHON_EXECUTABLE CACHE)
+    endif()
+  endif()
+  if(NOT PYTHON_EXECUTABLE)
+    find_program(PYTHON_EXECUTABLE NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+    if(NOT PYTHON_EXECUTABLE)
+      find_program(PYTHON_EXECUTABLE NAMES python3)
+    endif()
+  endif()
+  find_package(pybind11 2.6 CONFIG QUIET)
+  if(pybind11_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "strata: pybind11 not found: the Python module is not built")
+  endif()
+endif()
+
 if(STRATA_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -1,0 +1,64 @@
+// python/src/bindings.hpp — what the binding sources of the Python module strata share.
+//
+// One source per layer (logic.cpp, prob.cpp, ilp.cpp, perception.cpp, plan.cpp) defines
+// bind_<layer>(m); errors.cpp registers the exception classes and the translator; module.cpp is
+// the module's entry point.
+#pragma once
+
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include <pybind11/pybind11.h>
+
+#include "strata/logic/weighted.hpp"
+
+namespace strata::python {
+
+namespace py = pybind11;
+
+void bind_errors(py::module_& m);
+void bind_logic(py::module_& m);
+void bind_prob(py::module_& m);
+void bind_ilp(py::module_& m);
+void bind_perception(py::module_& m);
+void bind_plan(py::module_& m);
+
+/// A str or an os.PathLike as a path string (TypeError otherwise).
+std::string path_arg(const py::handle& p, const char* what);
+
+/// perception::default_data_dir() ($STRATA_DATA, the installed or the source tree's datasets/);
+/// defined in perception.cpp.
+std::string default_data_dir_text();
+
+/// Weighted atoms from a dict {atom: p} or an iterable of (atom, p) pairs; categorical groups
+/// from an iterable of dicts {"name": str, "atoms": {atom: p} or [(atom, p)], "condition": str}.
+/// TypeError/ValueError with the offending item named.
+std::vector<logic::WeightedAtom> weighted_atoms_arg(const py::handle& atoms);
+std::vector<logic::CategoricalGroup> groups_arg(const py::handle& groups);
+
+/// The C++ objects the module wraps (Engine, ProbLog, Session) are not thread-safe; their Python
+/// wrappers hold one of these so that a second thread calling the same object while the first
+/// runs without the GIL gets a RuntimeError instead of a data race.
+class Busy {
+ public:
+  class Hold {
+   public:
+    Hold(Busy& b, const char* what) : b_(b) {
+      if (!b_.mu_.try_lock())
+        throw std::runtime_error(std::string(what) +
+                                 " is in use by another thread (use one object per thread)");
+    }
+    ~Hold() { b_.mu_.unlock(); }
+    Hold(const Hold&) = delete;
+    Hold& operator=(const Hold&) = delete;
+
+   private:
+    Busy& b_;
+  };
+
+ private:
+  std::mutex mu_;
+};
+
+}  // namespace strata::python

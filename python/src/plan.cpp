@@ -1,0 +1,329 @@
+// python/src/plan.cpp — strata.Session: the most probable plans under perceived uncertainty
+// (strata/plan/plan.hpp). The program is put together as `strata plan` does it: bk.pl + the
+// rules + objective.pl.
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "perceived.hpp"
+#include "strata/plan/plan.hpp"
+
+namespace strata::python {
+
+namespace {
+
+namespace fs = std::filesystem;
+using plan::PlanOptions;
+
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw py::value_error(path + ": cannot read the file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A rules argument: an os.PathLike, or a str naming an existing file, is a file; any other str is text.
+bool is_file_arg(const py::handle& h, std::string& path) {
+  if (!py::isinstance<py::str>(h)) {
+    path = path_arg(h, "rules");
+    return true;
+  }
+  std::string s = h.cast<std::string>();
+  std::error_code ec;
+  if (s.find('\n') == std::string::npos && s.size() < 4096 && fs::is_regular_file(s, ec)) {
+    path = s;
+    return true;
+  }
+  return false;
+}
+
+// bk.pl / objective.pl: False or '' -> none; a path -> it; None -> next to the rules file, else the
+// data folder's block_assembly/.
+std::string companion(const py::handle& arg, const char* file, const std::string& rules_path, const std::string& data_dir) {
+  if (py::isinstance<py::bool_>(arg)) {
+    if (!arg.cast<bool>()) return "";
+    throw py::type_error(std::string(file) + ": give a path, None (found next to the rules or in the data folder) or False");
+  }
+  if (!arg.is_none()) {
+    std::string p = path_arg(arg, file);
+    return p.empty() ? "" : read_text_file(p);
+  }
+  std::error_code ec;
+  if (!rules_path.empty()) {
+    fs::path next = fs::path(rules_path).parent_path() / file;
+    if (fs::exists(next, ec)) return read_text_file(next.string());
+  }
+  fs::path d = fs::path(data_dir) / "block_assembly" / file;
+  if (fs::exists(d, ec)) return read_text_file(d.string());
+  throw py::value_error(std::string("cannot find ") + file + " (give " + (std::string(file) == "bk.pl" ? "bk" : "objective") +
+                        "=PATH, or False for none)");
+}
+
+// The options a keyword argument may set (None: keep).
+struct OptionArgs {
+  std::optional<std::vector<int>> heights;
+  std::optional<size_t> k, explain_atoms, max_expansions, max_candidates;
+  std::optional<double> min_prob, timeout;
+  std::optional<uint64_t> max_steps, max_memory_mb;
+  std::optional<std::string> grounding;
+  void apply(PlanOptions& o) const {
+    if (heights) {
+      if (heights->empty()) throw py::value_error("heights must name at least one tower height");
+      for (int h : *heights)
+        if (h <= 0 || h > 64) throw py::value_error("heights must be positive integers (at most 64)");
+      o.heights = *heights;
+    }
+    if (k) o.k = *k;
+    if (explain_atoms) o.explain_atoms = *explain_atoms;
+    if (max_expansions) o.max_expansions = *max_expansions;
+    if (max_candidates) o.max_candidates = *max_candidates;
+    if (min_prob) {
+      if (!(*min_prob >= 0 && *min_prob <= 1)) throw py::value_error("min_prob must be a probability in [0, 1]");
+      o.min_prob = *min_prob;
+    }
+    if (timeout) {
+      if (!(*timeout >= 0)) throw py::value_error("timeout must be >= 0 seconds");
+      o.timeout = *timeout;
+    }
+    if (max_steps) o.max_steps = *max_steps;
+    if (max_memory_mb) o.max_memory_mb = *max_memory_mb;
+    if (grounding) {
+      if (*grounding != "auto" && *grounding != "lineage" && *grounding != "problog")
+        throw py::value_error("grounding must be 'auto', 'lineage' or 'problog'");
+      o.grounding = *grounding;
+    }
+  }
+};
+
+struct PySession {
+  std::unique_ptr<plan::Session> session;
+  std::string name;
+  Busy busy;
+};
+
+py::list towers_list(const std::vector<plan::Tower>& ts) {
+  py::list out;
+  for (const auto& t : ts) {
+    py::dict d;
+    d["site"] = t.site;
+    d["blocks"] = t.blocks;
+    out.append(d);
+  }
+  return out;
+}
+
+py::dict influence_dict(const plan::Influence& in) {
+  py::dict d;
+  d["atom"] = in.atom;
+  d["p"] = in.p;
+  d["p_goal_if_true"] = in.p_goal_if_true;
+  d["p_goal_if_false"] = in.p_goal_if_false;
+  d["gain"] = in.gain;
+  d["if_true"] = in.if_true;
+  return d;
+}
+
+py::dict stage_dict(const std::vector<plan::StageProbability>& v) {
+  py::dict d;
+  for (const auto& s : v) d[py::str(s.atom)] = s.p;
+  return d;
+}
+
+std::string plan_repr(const plan::Plan& p) {
+  std::ostringstream o;
+  o.precision(6);
+  o << "<strata.Plan P=" << p.probability;
+  for (const auto& t : p.towers) {
+    o << " " << t.site << ":[";
+    for (size_t i = 0; i < t.blocks.size(); ++i) o << (i ? "," : "") << t.blocks[i];
+    o << "]";
+  }
+  o << ">";
+  return o.str();
+}
+
+}  // namespace
+
+void bind_plan(py::module_& m) {
+  py::class_<plan::Plan>(m, "Plan", "A plan: towers on sites that satisfy the objective, and its probability.")
+      .def_readonly("probability", &plan::Plan::probability, "P(the objective holds for these towers | evidence), exact.")
+      .def_property_readonly("towers", [](const plan::Plan& p) { return towers_list(p.towers); },
+                             "The towers in the order of the heights: dicts {site, blocks (bottom first)}.")
+      .def_property_readonly("actions", [](const plan::Plan& p) {
+        std::vector<std::string> out;
+        for (const auto& a : p.actions) out.push_back(a.to_string());
+        return out;
+      }, "pick/place actions, tower by tower, bottom up: 'pick(b4)', 'place(b4,s22,z1)'.")
+      .def_property_readonly("explanation", [](const plan::Plan& p) {
+        py::list out;
+        for (const auto& in : p.explanation) out.append(influence_dict(in));
+        return out;
+      }, "The atoms whose uncertainty matters most, largest gain first: dicts {atom, p, p_goal_if_true, "
+         "p_goal_if_false, gain, if_true}.")
+      .def("to_json", [](const plan::Plan& p) { return plan::to_json(p); }, "The plan as JSON text (as strata plan --json).")
+      .def("__repr__", &plan_repr);
+
+  py::class_<plan::Result, std::shared_ptr<plan::Result>>(m, "PlanResult",
+      "Session.plan's answer: the best plan, the alternatives, the stage probabilities and statistics.")
+      .def_property_readonly("best", [](const plan::Result& r) -> py::object {
+        return r.best ? py::cast(*r.best) : py::none();
+      }, "The most probable plan (a Plan), or None (see reason).")
+      .def_readonly("alternatives", &plan::Result::alternatives, "The next most probable plans, decreasing.")
+      .def_readonly("reason", &plan::Result::reason, "Why there is no plan, when there is none.")
+      .def_readonly("exact", &plan::Result::exact, "False when a limit stopped the search early.")
+      .def_property_readonly("avoided", [](const plan::Result& r) {
+        py::list out;
+        for (const auto& a : r.avoided) {
+          py::dict d;
+          d["block"] = a.block;
+          d["best_tower"] = a.best_tower;
+          d["height"] = a.height;
+          d["tower_probability"] = a.tower_probability;
+          d["limiting"] = influence_dict(a.limiting);
+          d["text"] = a.text;
+          out.append(d);
+        }
+        return out;
+      }, "Blocks in candidate towers but not in the best plan, and why: dicts {block, best_tower, height, "
+         "tower_probability, limiting, text}.")
+      .def_property_readonly("stages", [](const plan::Result& r) {
+        py::dict d;
+        d["atoms"] = stage_dict(r.stages.atoms);
+        d["towers"] = stage_dict(r.stages.towers);
+        d["sites"] = stage_dict(r.stages.sites);
+        return d;
+      }, "Confidence through the rules' stages: {'atoms': {target_z(B,Z): p}, 'towers': {tower_from(T,z1): p}, "
+         "'sites': {tower_site(R): p}}.")
+      .def_property_readonly("stats", [](const plan::Result& r) {
+        const auto& s = r.stats;
+        py::dict d;
+        d["candidates"] = s.candidates;
+        d["site_lists"] = s.site_lists;
+        d["expansions"] = s.expansions;
+        d["evaluations"] = s.evaluations;
+        d["ground_atoms"] = s.ground_atoms;
+        d["choices"] = s.choices;
+        d["reused"] = s.reused;
+        d["independent"] = s.independent;
+        d["grounding"] = s.grounding;
+        d["fallback"] = s.fallback;
+        d["limit_hit"] = s.limit_hit;
+        for (auto [k, v] : {std::pair{"generate_ms", s.generate_ms}, {"ground_ms", s.ground_ms}, {"compile_ms", s.compile_ms},
+                            {"search_ms", s.search_ms}, {"explain_ms", s.explain_ms}, {"total_ms", s.total_ms},
+                            {"cpu_ms", s.cpu_ms}})
+          d[k] = v;
+        return d;
+      }, "Search statistics (candidates per height, expansions, timings in ms, ...).")
+      .def("to_json", [](const plan::Result& r) { return plan::to_json(r); }, "The whole result as JSON text.")
+      .def("__repr__", [](const plan::Result& r) {
+        return "<strata.PlanResult " + (r.best ? plan_repr(*r.best) : "no plan: " + r.reason) + ", " +
+               std::to_string(r.alternatives.size()) + " alternatives>";
+      });
+
+  py::class_<PySession>(m, "Session",
+      "A planning session: a rule set, then one plan() per frame (re-using the compiled program when only\n"
+      "probabilities change).\n\n"
+      "Session(rules, *, bk=None, objective=None, data_dir=None, heights=(2, 3, 4), k=3, min_prob=0.0,\n"
+      "        explain_atoms=5, timeout=60.0, max_expansions=None, max_candidates=None, max_steps=None,\n"
+      "        max_memory_mb=None, grounding='auto')\n\n"
+      "rules: a path (str naming a file, or os.PathLike) or Prolog text of the rules H. The program is\n"
+      "bk.pl + rules + objective.pl as in `strata plan`: bk and objective default to the files next to the\n"
+      "rules file, else to data_dir's block_assembly/ (default: strata.default_data_dir()); give a path, or\n"
+      "False to leave one out (e.g. when `rules` is the whole program). Raises PlanError for a bad program.\n"
+      "One Session per thread (plan() releases the GIL).")
+      .def(py::init([](py::object rules, py::object bk, py::object objective, py::object data_dir,
+                       std::optional<std::vector<int>> heights, std::optional<size_t> k, std::optional<double> min_prob,
+                       std::optional<size_t> explain_atoms, std::optional<double> timeout,
+                       std::optional<size_t> max_expansions, std::optional<size_t> max_candidates,
+                       std::optional<uint64_t> max_steps, std::optional<uint64_t> max_memory_mb,
+                       std::optional<std::string> grounding) {
+             std::string rules_path, rules_text;
+             if (is_file_arg(rules, rules_path)) rules_text = read_text_file(rules_path);
+             else rules_text = rules.cast<std::string>();
+             std::string data = data_dir.is_none() ? default_data_dir_text() : path_arg(data_dir, "data_dir");
+             std::string program;
+             for (const std::string& part : {companion(bk, "bk.pl", rules_path, data), rules_text,
+                                             companion(objective, "objective.pl", rules_path, data)})
+               if (!part.empty()) program += part + "\n";
+             PlanOptions o;
+             OptionArgs{heights, k, explain_atoms, max_expansions, max_candidates, min_prob, timeout, max_steps,
+                        max_memory_mb, grounding}.apply(o);
+             auto s = std::make_unique<PySession>();
+             s->name = rules_path.empty() ? "rules.pl" : rules_path;
+             py::gil_scoped_release nogil;
+             s->session = std::make_unique<plan::Session>(program, o, s->name);
+             return s;
+           }),
+           py::arg("rules"), py::kw_only(), py::arg("bk") = py::none(), py::arg("objective") = py::none(),
+           py::arg("data_dir") = py::none(), py::arg("heights") = py::none(), py::arg("k") = py::none(),
+           py::arg("min_prob") = py::none(), py::arg("explain_atoms") = py::none(), py::arg("timeout") = py::none(),
+           py::arg("max_expansions") = py::none(), py::arg("max_candidates") = py::none(),
+           py::arg("max_steps") = py::none(), py::arg("max_memory_mb") = py::none(), py::arg("grounding") = py::none())
+      .def("plan",
+           [](PySession& self, py::object atoms, py::object groups, std::optional<std::vector<int>> heights,
+              std::optional<size_t> k, std::optional<double> min_prob, std::optional<size_t> explain_atoms,
+              std::optional<double> timeout, std::optional<size_t> max_expansions) {
+             std::vector<logic::WeightedAtom> wa;
+             std::vector<logic::CategoricalGroup> wg;
+             if (py::isinstance<Perceived>(atoms)) {
+               if (!groups.is_none()) throw py::type_error("groups: a Perceived brings its own groups");
+               const auto& g = atoms.cast<const Perceived&>().scene.grounding;
+               wa = g.atoms;
+               wg = g.groups;
+             } else if (py::isinstance<py::str>(atoms)) {
+               if (!groups.is_none()) throw py::type_error("groups: ProbLog text brings its own annotated disjunctions");
+               plan::AtomsText at = plan::parse_atoms(atoms.cast<std::string>(), "atoms.pl");
+               if (at.rest.find_first_not_of(" \t\r\n") != std::string::npos)
+                 throw py::value_error("the atoms text has clauses besides weighted atoms and annotated disjunctions; "
+                                       "put them in the Session's rules");
+               wa = std::move(at.atoms);
+               wg = std::move(at.groups);
+             } else {
+               wa = weighted_atoms_arg(atoms);
+               wg = groups_arg(groups);
+             }
+             Busy::Hold hold(self.busy, "this Session");
+             PlanOptions saved = self.session->options();
+             OptionArgs{heights, k, explain_atoms, max_expansions, std::nullopt, min_prob, timeout, std::nullopt,
+                        std::nullopt, std::nullopt}.apply(self.session->options());
+             auto r = std::make_shared<plan::Result>();
+             try {
+               py::gil_scoped_release nogil;
+               *r = self.session->plan(wa, wg);
+             } catch (...) {
+               self.session->options() = saved;
+               throw;
+             }
+             self.session->options() = saved;
+             return r;
+           },
+           py::arg("atoms"), py::arg("groups") = py::none(), py::kw_only(), py::arg("heights") = py::none(),
+           py::arg("k") = py::none(), py::arg("min_prob") = py::none(), py::arg("explain_atoms") = py::none(),
+           py::arg("timeout") = py::none(), py::arg("max_expansions") = py::none(),
+           "Plans one frame. `atoms`: a Perceived (Perceiver.perceive's result), ProbLog text of weighted atoms "
+           "(Perceived.to_problog()'s form), or {atom: p} / [(atom, p)] with `groups` (dicts {name, atoms, "
+           "condition}). Keyword options hold for this call only. Returns a PlanResult; raises PlanError.")
+      .def_property_readonly("options", [](PySession& self) {
+        const PlanOptions& o = self.session->options();
+        py::dict d;
+        d["heights"] = o.heights;
+        d["k"] = o.k;
+        d["min_prob"] = o.min_prob;
+        d["explain_atoms"] = o.explain_atoms;
+        d["timeout"] = o.timeout;
+        d["max_expansions"] = o.max_expansions;
+        d["max_candidates"] = o.max_candidates;
+        d["max_steps"] = o.max_steps;
+        d["max_memory_mb"] = o.max_memory_mb;
+        d["grounding"] = o.grounding;
+        return d;
+      }, "The session's options (a copy).")
+      .def("__repr__", [](const PySession& self) { return "<strata.Session " + self.name + ">"; });
+}
+
+}  // namespace strata::python
