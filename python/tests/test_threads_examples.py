@@ -1,0 +1,84 @@
+import concurrent.futures
+import json
+import os
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+import strata
+
+
+def frames(rendered):
+    cv2 = pytest.importorskip("cv2")
+    return [cv2.imread(str(p), cv2.IMREAD_COLOR) for p in sorted(rendered.glob("*.png"))]
+
+
+def test_threads_share_a_perceiver_and_get_the_same_results(perceiver, rendered, h_gt):
+    imgs = frames(rendered) * 3
+    seq = [perceiver.perceive(i).atoms for i in imgs]
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        par = list(pool.map(lambda i: perceiver.perceive(i).atoms, imgs))
+    assert par == seq
+    local = threading.local()
+
+    def plan(img):
+        if not hasattr(local, "s"):
+            local.s = strata.Session(h_gt, k=0)
+        return local.s.plan(perceiver.perceive(img)).best.probability
+
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        probs = list(pool.map(plan, imgs))
+    ref = strata.Session(h_gt, k=0)
+    assert probs == [ref.plan(perceiver.perceive(i)).best.probability for i in imgs]
+
+
+def test_an_object_used_by_two_threads_at_once_refuses_the_second():
+    e = strata.Engine()
+    errors = []
+
+    def long_query():
+        try:
+            list(e.query("between(1, inf, _), fail", timeout=1.0))
+        except strata.LimitExceeded as x:
+            errors.append(x.limit)
+
+    t = threading.Thread(target=long_query)
+    t.start()
+    time.sleep(0.2)
+    with pytest.raises(RuntimeError, match="another thread"):
+        e.consult_string("p.")
+    t.join()
+    assert errors == ["time"]
+    e.consult_string("p.")  # free again
+    assert e.prove("p")
+
+
+def run_example(source_dir, *args):
+    env = dict(os.environ)
+    return subprocess.run([sys.executable, str(source_dir / "examples" / "python" / "capture_loop.py"), *map(str, args)],
+                          capture_output=True, text=True, env=env, timeout=600)
+
+
+def test_capture_loop_example(source_dir, rendered, h_gt, perceiver, tmp_path):
+    pytest.importorskip("cv2")
+    out = tmp_path / "drawn"
+    r = run_example(source_dir, rendered, "--rules", h_gt, "--out", out, "-j", "2")
+    assert r.returncode == 0, r.stderr
+    lines = [json.loads(x) for x in r.stdout.splitlines()]
+    assert [x["frame"] for x in lines] == sorted(p.stem for p in rendered.glob("*.png"))
+    s = strata.Session(h_gt, k=1)
+    for line, img in zip(lines, frames(rendered)):
+        best = s.plan(perceiver.perceive(img)).best
+        assert line["probability"] == best.probability and line["towers"] == best.towers
+        assert line["blocks"]
+    import cv2
+    for x in lines:
+        drawn = cv2.imread(str(out / (x["frame"] + ".png")))
+        assert drawn is not None and drawn.shape == frames(rendered)[0].shape
+    t = run_example(source_dir, rendered, "--rules", h_gt, "--out", tmp_path / "text", "--text")
+    assert t.returncode == 0, t.stderr
+    report = (tmp_path / "text" / (lines[0]["frame"] + ".txt")).read_text()
+    assert "plan P = " in report and "actions: pick(" in report
