@@ -77,8 +77,9 @@ add_subdirectory(tools)
 
 # The Python package (python/, pybind11): built when pybind11 is installed (tools/run setup
 # installs it; Debian python3-pybind11).
+# Not with the sanitizers: an instrumented module cannot be loaded by an uninstrumented python3.
 option(STRATA_BUILD_PYTHON "Build the Python module strata (needs pybind11)" ON)
-if(STRATA_BUILD_PYTHON)
+if(STRATA_BUILD_PYTHON AND NOT STRATA_SANITIZE AND NOT STRATA_BUILD_FUZZ)
   # The interpreter: the system's (Debian's python3-numpy and python3-pytest are installed for
   # it), not whatever python3 comes first on PATH (a pyenv shim, a virtualenv); set
   # -DPYTHON_EXECUTABLE=... to build for another.
