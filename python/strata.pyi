@@ -146,6 +146,12 @@ class PlanResult:
     stats: dict[str, Any]
     def to_json(self) -> str: ...
 
+def batch(images: Union[_Path, Iterable[_Path]], rules: _Path, *, jobs: Optional[int] = None,
+          perceiver: Optional[Perceiver] = None, bk: Union[None, bool, _Path] = None,
+          objective: Union[None, bool, _Path] = None, data_dir: Optional[_Path] = None,
+          calibration: Optional[_Path] = None, heights: Optional[Sequence[int]] = None, k: int = 1,
+          min_prob: Optional[float] = None, timeout: Optional[float] = None) -> list[dict[str, Any]]: ...
+
 class Session:
     def __init__(self, rules: _Path, *, bk: Union[None, bool, _Path] = None, objective: Union[None, bool, _Path] = None,
                  data_dir: Optional[_Path] = None, heights: Optional[Sequence[int]] = None, k: Optional[int] = None,

@@ -23,9 +23,15 @@ void bind_prob(py::module_& m);
 void bind_ilp(py::module_& m);
 void bind_perception(py::module_& m);
 void bind_plan(py::module_& m);
+void bind_batch(py::module_& m);
 
 /// A str or an os.PathLike as a path string (TypeError otherwise).
 std::string path_arg(const py::handle& p, const char* what);
+
+/// The program of a Session: bk.pl + rules + objective.pl, as `strata plan` puts it together
+/// (plan.cpp; see strata.Session's docstring). `name` is set to the rules' file name for diagnostics.
+std::string session_program(const py::handle& rules, const py::handle& bk, const py::handle& objective,
+                            const py::handle& data_dir, std::string& name);
 
 /// perception::default_data_dir() ($STRATA_DATA, the installed or the source tree's datasets/);
 /// defined in perception.cpp.

@@ -23,4 +23,5 @@ PYBIND11_MODULE(strata, m) {
   sp::bind_ilp(m);
   sp::bind_perception(m);
   sp::bind_plan(m);
+  sp::bind_batch(m);
 }

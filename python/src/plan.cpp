@@ -3,8 +3,13 @@
 // rules + objective.pl.
 #include <filesystem>
 #include <fstream>
+#include <atomic>
+#include <chrono>
 #include <memory>
 #include <sstream>
+#include <thread>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include <pybind11/stl.h>
 
@@ -149,6 +154,20 @@ std::string plan_repr(const plan::Plan& p) {
 
 }  // namespace
 
+std::string session_program(const py::handle& rules, const py::handle& bk, const py::handle& objective,
+                            const py::handle& data_dir, std::string& name) {
+  std::string rules_path, rules_text;
+  if (is_file_arg(rules, rules_path)) rules_text = read_text_file(rules_path);
+  else rules_text = rules.cast<std::string>();
+  std::string data = data_dir.is_none() ? default_data_dir_text() : path_arg(data_dir, "data_dir");
+  std::string program;
+  for (const std::string& part : {companion(bk, "bk.pl", rules_path, data), rules_text,
+                                  companion(objective, "objective.pl", rules_path, data)})
+    if (!part.empty()) program += part + "\n";
+  name = rules_path.empty() ? "rules.pl" : rules_path;
+  return program;
+}
+
 void bind_plan(py::module_& m) {
   py::class_<plan::Plan>(m, "Plan", "A plan: towers on sites that satisfy the objective, and its probability.")
       .def_readonly("probability", &plan::Plan::probability, "P(the objective holds for these towers | evidence), exact.")
@@ -242,19 +261,11 @@ void bind_plan(py::module_& m) {
                        std::optional<size_t> max_expansions, std::optional<size_t> max_candidates,
                        std::optional<uint64_t> max_steps, std::optional<uint64_t> max_memory_mb,
                        std::optional<std::string> grounding) {
-             std::string rules_path, rules_text;
-             if (is_file_arg(rules, rules_path)) rules_text = read_text_file(rules_path);
-             else rules_text = rules.cast<std::string>();
-             std::string data = data_dir.is_none() ? default_data_dir_text() : path_arg(data_dir, "data_dir");
-             std::string program;
-             for (const std::string& part : {companion(bk, "bk.pl", rules_path, data), rules_text,
-                                             companion(objective, "objective.pl", rules_path, data)})
-               if (!part.empty()) program += part + "\n";
+             auto s = std::make_unique<PySession>();
+             std::string program = session_program(rules, bk, objective, data_dir, s->name);
              PlanOptions o;
              OptionArgs{heights, k, explain_atoms, max_expansions, max_candidates, min_prob, timeout, max_steps,
                         max_memory_mb, grounding}.apply(o);
-             auto s = std::make_unique<PySession>();
-             s->name = rules_path.empty() ? "rules.pl" : rules_path;
              py::gil_scoped_release nogil;
              s->session = std::make_unique<plan::Session>(program, o, s->name);
              return s;
@@ -324,6 +335,133 @@ void bind_plan(py::module_& m) {
         return d;
       }, "The session's options (a copy).")
       .def("__repr__", [](const PySession& self) { return "<strata.Session " + self.name + ">"; });
+}
+
+namespace {
+
+// One image of a batch: what the workers produce without the GIL.
+struct BatchItem {
+  std::string path, error;
+  std::shared_ptr<Perceived> seen;
+  std::shared_ptr<plan::Result> result;
+  double read_ms = 0, perceive_ms = 0, plan_ms = 0;
+};
+
+bool batch_image(const fs::path& p) {
+  std::string e = p.extension().string();
+  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".pgm";
+}
+
+}  // namespace
+
+void bind_batch(py::module_& m) {
+  m.def("batch",
+        [](py::object images, py::object rules, std::optional<size_t> jobs, py::object perceiver, py::object bk,
+           py::object objective, py::object data_dir, py::object calibration, std::optional<std::vector<int>> heights,
+           size_t k, std::optional<double> min_prob, std::optional<double> timeout) {
+          std::vector<std::string> paths;
+          std::string folder;
+          if (!py::isinstance<py::str>(images) && py::hasattr(images, "__iter__") && !py::hasattr(images, "__fspath__")) {
+            for (const py::handle& p : images) paths.push_back(path_arg(p, "an image path"));
+          } else {
+            folder = path_arg(images, "images (a folder or a list of image paths)");
+            std::error_code ec;
+            if (!fs::is_directory(folder, ec)) throw py::value_error(folder + ": not a folder");
+            for (auto it = fs::recursive_directory_iterator(folder, fs::directory_options::skip_permission_denied, ec);
+                 it != fs::recursive_directory_iterator(); it.increment(ec)) {
+              if (ec) break;
+              std::error_code fe;
+              if (it->is_regular_file(fe) && batch_image(it->path())) paths.push_back(it->path().string());
+            }
+            std::sort(paths.begin(), paths.end());
+          }
+          std::string name;
+          std::string program = session_program(rules, bk, objective, data_dir, name);
+          PlanOptions o;
+          o.k = k;
+          OptionArgs{heights, std::nullopt, std::nullopt, std::nullopt, std::nullopt, min_prob, timeout, std::nullopt,
+                     std::nullopt, std::nullopt}.apply(o);
+          std::shared_ptr<perception::Perceiver> perc;
+          if (!perceiver.is_none()) {
+            perc = perceiver.cast<std::shared_ptr<perception::Perceiver>>();
+          } else {
+            std::string d = data_dir.is_none() ? default_data_dir_text() : path_arg(data_dir, "data_dir");
+            std::string c = calibration.is_none() ? "" : path_arg(calibration, "calibration");
+            py::gil_scoped_release nogil;
+            perc = std::make_shared<perception::Perceiver>(d, c);
+          }
+          size_t n_jobs = jobs.value_or(std::max(1u, std::thread::hardware_concurrency()));
+          if (n_jobs == 0) throw py::value_error("jobs must be at least 1");
+          std::vector<BatchItem> items(paths.size());
+          {
+            py::gil_scoped_release nogil;
+            plan::Session check(program, o, name);  // the rules load: an error now, not per image
+            std::atomic<size_t> next{0};
+            auto worker = [&] {
+              std::optional<plan::Session> session;
+              using Clock = std::chrono::steady_clock;
+              auto ms = [](Clock::time_point a, Clock::time_point b) {
+                return std::chrono::duration<double, std::milli>(b - a).count();
+              };
+              for (size_t i; (i = next.fetch_add(1)) < items.size();) {
+                BatchItem& it = items[i];
+                it.path = paths[i];
+                try {
+                  if (!session) session.emplace(program, o, name);
+                  auto t0 = Clock::now();
+                  cv::Mat img = cv::imread(it.path, cv::IMREAD_COLOR);
+                  if (img.empty()) throw std::runtime_error(it.path + ": cannot read the image");
+                  auto t1 = Clock::now();
+                  it.seen = std::make_shared<Perceived>();
+                  it.seen->scene = perc->perceive(img, perc->world().camera.scaled_to(img.cols, img.rows));
+                  auto t2 = Clock::now();
+                  it.result = std::make_shared<plan::Result>(session->plan(it.seen->scene.grounding.atoms,
+                                                                           it.seen->scene.grounding.groups));
+                  auto t3 = Clock::now();
+                  it.read_ms = ms(t0, t1), it.perceive_ms = ms(t1, t2), it.plan_ms = ms(t2, t3);
+                } catch (const std::exception& e) {
+                  it.error = e.what();
+                  it.seen.reset();
+                  it.result.reset();
+                }
+              }
+            };
+            std::vector<std::thread> pool;
+            for (size_t t = 1; t < std::min(n_jobs, std::max<size_t>(items.size(), 1)); ++t) pool.emplace_back(worker);
+            worker();
+            for (auto& t : pool) t.join();
+          }
+          py::list out;
+          for (auto& it : items) {
+            py::dict d;
+            d["image"] = it.path;
+            if (!it.error.empty()) {
+              d["error"] = it.error;
+            } else {
+              d["perceived"] = py::cast(it.seen);
+              d["result"] = py::cast(it.result);
+              py::dict t;
+              t["read_ms"] = it.read_ms;
+              t["perceive_ms"] = it.perceive_ms;
+              t["plan_ms"] = it.plan_ms;
+              d["timings"] = t;
+            }
+            out.append(d);
+          }
+          return out;
+        },
+        py::arg("images"), py::arg("rules"), py::kw_only(), py::arg("jobs") = py::none(), py::arg("perceiver") = py::none(),
+        py::arg("bk") = py::none(), py::arg("objective") = py::none(), py::arg("data_dir") = py::none(),
+        py::arg("calibration") = py::none(), py::arg("heights") = py::none(), py::arg("k") = 1,
+        py::arg("min_prob") = py::none(), py::arg("timeout") = py::none(),
+        "Every image of a folder (recursively: .png, .jpg, .jpeg, .pgm, in path order) or of a list of paths through "
+        "perception and the planner, as `strata batch` does, on `jobs` threads (default: the cores; the GIL is "
+        "released throughout), one Perceiver shared and a Session per thread. `rules`, `bk`, `objective`, "
+        "`data_dir` as for Session; `perceiver`: a Perceiver to use (else one from data_dir and calibration). "
+        "Returns one dict per image, in order: {'image', 'perceived': Perceived, 'result': PlanResult, 'timings': "
+        "{read_ms, perceive_ms, plan_ms}}, or {'image', 'error': message} for an image that failed. Raises "
+        "PlanError when the rules do not load.");
 }
 
 }  // namespace strata::python
