@@ -82,3 +82,29 @@ def test_capture_loop_example(source_dir, rendered, h_gt, perceiver, tmp_path):
     assert t.returncode == 0, t.stderr
     report = (tmp_path / "text" / (lines[0]["frame"] + ".txt")).read_text()
     assert "plan P = " in report and "actions: pick(" in report
+
+
+def test_robustness_sweep_example(source_dir, cli, h_gt, tmp_path):
+    pytest.importorskip("matplotlib")
+    script = source_dir / "examples" / "python" / "robustness_sweep.py"
+    r = subprocess.run([sys.executable, str(script), "--cli", cli, "--rules", str(h_gt), "--out", str(tmp_path),
+                        "--levels", "0,3", "--scenes", "2"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    sweep = json.loads((tmp_path / "sweep.json").read_text())
+    assert [x["level"] for x in sweep["levels"]] == [0, 3]
+    clean, noisy = sweep["levels"]
+    assert clean["success_rate"] == 1.0 and clean["mean_probability"] > 0.9
+    assert noisy["mean_probability"] < clean["mean_probability"]
+    assert (tmp_path / "sweep.png").stat().st_size > 1000
+    # The judge refuses a plan in a world without its blocks.
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("robustness_sweep", script)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    perceiver = strata.Perceiver()
+    img = mod.read_bgr(sorted((tmp_path / "pixel_0").glob("*.png"))[0])
+    best = strata.Session(h_gt, k=0).plan(perceiver.perceive(img)).best
+    program = "".join((h_gt.parent / f).read_text() + "\n" for f in ("bk.pl", "h_gt.pl", "objective.pl"))
+    truth = json.loads(sorted((tmp_path / "pixel_0").glob("*.json"))[0].read_text())
+    assert mod.judge(program, truth, best, [2, 3, 4])
+    assert not mod.judge(program, {"true_atoms": []}, best, [2, 3, 4])
