@@ -25,6 +25,31 @@ void bind_perception(py::module_& m);
 void bind_plan(py::module_& m);
 void bind_batch(py::module_& m);
 
+/// A dict of keyword-value pairs, each value cast to Python:
+/// fields("atom", a.atom, "p", a.p) is {'atom': ..., 'p': ...}. (The TU includes pybind11/stl.h
+/// for values that are containers.)
+inline void add_fields(py::dict&) {}
+template <class V, class... Rest>
+void add_fields(py::dict& d, const char* key, V&& value, Rest&&... rest) {
+  d[key] = std::forward<V>(value);  // (accessor assignment casts C++ values, keeps Python objects)
+  add_fields(d, std::forward<Rest>(rest)...);
+}
+template <class... KV>
+py::dict fields(KV&&... kv) {
+  py::dict d;
+  add_fields(d, std::forward<KV>(kv)...);
+  return d;
+}
+
+/// {x.atom: x.p} for a sequence of atoms with probabilities (weighted atoms, query results,
+/// stage probabilities), in their order.
+template <class Seq>
+py::dict by_atom(const Seq& items) {
+  py::dict d;
+  for (const auto& x : items) d[py::str(x.atom)] = x.p;
+  return d;
+}
+
 /// A str or an os.PathLike as a path string (TypeError otherwise).
 std::string path_arg(const py::handle& p, const char* what);
 

@@ -17,36 +17,17 @@ struct PyTask {
 };
 
 py::dict stats_dict(const ilp::LearnStats& s) {
-  py::dict d;
-  d["generated"] = s.generated;
-  d["tested"] = s.tested;
-  d["example_tests"] = s.example_tests;
-  d["limit_hits"] = s.limit_hits;
-  d["errors"] = s.errors;
-  d["first_error"] = s.first_error;
-  d["pruned_spec"] = s.pruned_spec;
-  d["pruned_subsumed"] = s.pruned_subsumed;
-  d["constraints"] = s.constraints;
-  d["candidates"] = s.candidates;
-  d["combine_calls"] = s.combine_calls;
-  d["combine_nodes"] = s.combine_nodes;
-  d["combine_budget_hits"] = s.combine_budget_hits;
-  d["max_clause_size"] = s.max_clause_size;
   py::list levels;
-  for (const auto& l : s.levels) {
-    py::dict x;
-    x["size"] = l.size;
-    x["generated"] = l.generated;
-    x["tested"] = l.tested;
-    x["open"] = l.open;
-    x["candidates"] = l.candidates;
-    levels.append(x);
-  }
-  d["levels"] = levels;
-  for (auto [k, v] : {std::pair{"t_load", s.t_load}, {"t_generate", s.t_generate}, {"t_test", s.t_test},
-                      {"t_combine", s.t_combine}, {"t_recursion", s.t_recursion}, {"t_total", s.t_total}})
-    d[k] = v;
-  return d;
+  for (const auto& l : s.levels)
+    levels.append(fields("size", l.size, "generated", l.generated, "tested", l.tested, "open", l.open, "candidates",
+                         l.candidates));
+  return fields("generated", s.generated, "tested", s.tested, "example_tests", s.example_tests, "limit_hits",
+                s.limit_hits, "errors", s.errors, "first_error", s.first_error, "pruned_spec", s.pruned_spec,
+                "pruned_subsumed", s.pruned_subsumed, "constraints", s.constraints, "candidates", s.candidates,
+                "combine_calls", s.combine_calls, "combine_nodes", s.combine_nodes, "combine_budget_hits",
+                s.combine_budget_hits, "max_clause_size", s.max_clause_size, "levels", levels, "t_load", s.t_load,
+                "t_generate", s.t_generate, "t_test", s.t_test, "t_combine", s.t_combine, "t_recursion",
+                s.t_recursion, "t_total", s.t_total);
 }
 
 }  // namespace
@@ -115,12 +96,7 @@ void bind_ilp(py::module_& m) {
       .def_readonly("program", &ilp::LearnResult::program, "The clauses, one str each, ending in '.'.")
       .def_readonly("size", &ilp::LearnResult::size, "Sum over clauses of 1 + body literals.")
       .def_property_readonly("train", [](const ilp::LearnResult& r) {
-        py::dict d;
-        d["tp"] = r.train.tp;
-        d["fn"] = r.train.fn;
-        d["fp"] = r.train.fp;
-        d["tn"] = r.train.tn;
-        return d;
+        return fields("tp", r.train.tp, "fn", r.train.fn, "fp", r.train.fp, "tn", r.train.tn);
       }, "The confusion counts on the training examples: {tp, fn, fp, tn}.")
       .def_readonly("weighted_fn", &ilp::LearnResult::weighted_fn)
       .def_readonly("weighted_fp", &ilp::LearnResult::weighted_fp)

@@ -247,21 +247,13 @@ void bind_logic(py::module_& m) {
                              "Warnings produced while loading (failed directives and the like).")
       .def_property_readonly("limits", [](PyEngine& self) {
         const logic::Limits& l = self.engine.options().limits;
-        py::dict d;
-        d["max_depth"] = l.max_depth;
-        d["max_steps"] = l.max_steps;
-        d["timeout"] = l.timeout;
-        d["max_memory_mb"] = l.max_memory_mb;
-        return d;
+        return fields("max_depth", l.max_depth, "max_steps", l.max_steps, "timeout", l.timeout, "max_memory_mb",
+                      l.max_memory_mb);
       }, "The engine's limits (a copy: give them to the constructor or to query()).")
       .def_property_readonly("stats", [](const PyEngine& self) {
         logic::EngineStats s = self.engine.stats();
-        py::dict d;
-        d["inferences"] = s.inferences;
-        d["choicepoints"] = s.choicepoints;
-        d["clauses"] = s.clauses;
-        d["ground_terms"] = s.ground_terms;
-        return d;
+        return fields("inferences", s.inferences, "choicepoints", s.choicepoints, "clauses", s.clauses,
+                      "ground_terms", s.ground_terms);
       }, "Counters of the engine's work: inferences, choicepoints, clauses, ground_terms.")
       .def("__repr__", [](const PyEngine& self) {
         return "<strata.Engine " + std::to_string(self.engine.stats().clauses) + " clauses>";

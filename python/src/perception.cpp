@@ -185,18 +185,8 @@ py::list Perceived::detections() const {
   py::list out;
   for (const auto& b : scene.blocks) {
     const auto& d = b.det;
-    py::dict x;
-    x["id"] = d.id;
-    x["block"] = "b" + std::to_string(d.id);
-    x["hamming"] = d.hamming;
-    x["margin"] = d.margin;
-    x["p_correct"] = b.p_correct;
-    x["site"] = d.site.empty() ? py::object(py::none()) : py::object(py::str(d.site));
-    x["level"] = d.level ? py::object(py::str("z" + std::to_string(d.level))) : py::object(py::none());
     py::list corners;
     for (const auto& c : d.corners) corners.append(py::make_tuple(c[0], c[1]));
-    x["corners"] = corners;
-    x["center"] = py::make_tuple(d.center[0], d.center[1]);
     py::dict attrs;
     for (int a = 0; a < perception::kAttributes; ++a) {
       const auto& dist = b.attrs[size_t(a)];
@@ -205,40 +195,26 @@ py::list Perceived::detections() const {
       for (size_t i = 0; i < dist.labels.size() && i < dist.p.size(); ++i) lp[py::str(dist.labels[i])] = dist.p[i];
       attrs[perception::attribute_name(perception::Attribute(a))] = lp;
     }
-    x["attributes"] = attrs;
-    out.append(x);
+    out.append(fields("id", d.id, "block", "b" + std::to_string(d.id), "hamming", d.hamming, "margin", d.margin,
+                      "p_correct", b.p_correct, "site", d.site.empty() ? py::object(py::none()) : py::str(d.site),
+                      "level", d.level ? py::object(py::str("z" + std::to_string(d.level))) : py::none(), "corners",
+                      corners, "center", py::make_tuple(d.center[0], d.center[1]), "attributes", attrs));
   }
   return out;
 }
 
 py::list Perceived::sites() const {
   py::list out;
-  for (const auto& s : scene.sites) {
-    py::dict x;
-    x["site"] = s.site;
-    x["seen"] = s.seen;
-    x["p_blocked"] = s.p_blocked;
-    out.append(x);
-  }
+  for (const auto& s : scene.sites) out.append(fields("site", s.site, "seen", s.seen, "p_blocked", s.p_blocked));
   return out;
 }
 
-py::dict Perceived::atoms() const {
-  py::dict d;
-  for (const auto& a : scene.grounding.atoms) d[py::str(a.atom)] = a.p;
-  return d;
-}
+py::dict Perceived::atoms() const { return by_atom(scene.grounding.atoms); }
 
 py::list Perceived::groups() const {
   py::list out;
-  for (const auto& g : scene.grounding.groups) {
-    py::dict x, as;
-    x["name"] = g.name;
-    for (const auto& a : g.atoms) as[py::str(a.atom)] = a.p;
-    x["atoms"] = as;
-    x["condition"] = g.condition;
-    out.append(x);
-  }
+  for (const auto& g : scene.grounding.groups)
+    out.append(fields("name", g.name, "atoms", by_atom(g.atoms), "condition", g.condition));
   return out;
 }
 

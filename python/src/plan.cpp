@@ -113,30 +113,13 @@ struct PySession {
 
 py::list towers_list(const std::vector<plan::Tower>& ts) {
   py::list out;
-  for (const auto& t : ts) {
-    py::dict d;
-    d["site"] = t.site;
-    d["blocks"] = t.blocks;
-    out.append(d);
-  }
+  for (const auto& t : ts) out.append(fields("site", t.site, "blocks", t.blocks));
   return out;
 }
 
 py::dict influence_dict(const plan::Influence& in) {
-  py::dict d;
-  d["atom"] = in.atom;
-  d["p"] = in.p;
-  d["p_goal_if_true"] = in.p_goal_if_true;
-  d["p_goal_if_false"] = in.p_goal_if_false;
-  d["gain"] = in.gain;
-  d["if_true"] = in.if_true;
-  return d;
-}
-
-py::dict stage_dict(const std::vector<plan::StageProbability>& v) {
-  py::dict d;
-  for (const auto& s : v) d[py::str(s.atom)] = s.p;
-  return d;
+  return fields("atom", in.atom, "p", in.p, "p_goal_if_true", in.p_goal_if_true, "p_goal_if_false", in.p_goal_if_false,
+                "gain", in.gain, "if_true", in.if_true);
 }
 
 std::string plan_repr(const plan::Plan& p) {
@@ -197,46 +180,25 @@ void bind_plan(py::module_& m) {
       .def_readonly("exact", &plan::Result::exact, "False when a limit stopped the search early.")
       .def_property_readonly("avoided", [](const plan::Result& r) {
         py::list out;
-        for (const auto& a : r.avoided) {
-          py::dict d;
-          d["block"] = a.block;
-          d["best_tower"] = a.best_tower;
-          d["height"] = a.height;
-          d["tower_probability"] = a.tower_probability;
-          d["limiting"] = influence_dict(a.limiting);
-          d["text"] = a.text;
-          out.append(d);
-        }
+        for (const auto& a : r.avoided)
+          out.append(fields("block", a.block, "best_tower", a.best_tower, "height", a.height, "tower_probability",
+                            a.tower_probability, "limiting", influence_dict(a.limiting), "text", a.text));
         return out;
       }, "Blocks in candidate towers but not in the best plan, and why: dicts {block, best_tower, height, "
          "tower_probability, limiting, text}.")
       .def_property_readonly("stages", [](const plan::Result& r) {
-        py::dict d;
-        d["atoms"] = stage_dict(r.stages.atoms);
-        d["towers"] = stage_dict(r.stages.towers);
-        d["sites"] = stage_dict(r.stages.sites);
-        return d;
+        return fields("atoms", by_atom(r.stages.atoms), "towers", by_atom(r.stages.towers), "sites",
+                      by_atom(r.stages.sites));
       }, "Confidence through the rules' stages: {'atoms': {target_z(B,Z): p}, 'towers': {tower_from(T,z1): p}, "
          "'sites': {tower_site(R): p}}.")
       .def_property_readonly("stats", [](const plan::Result& r) {
         const auto& s = r.stats;
-        py::dict d;
-        d["candidates"] = s.candidates;
-        d["site_lists"] = s.site_lists;
-        d["expansions"] = s.expansions;
-        d["evaluations"] = s.evaluations;
-        d["ground_atoms"] = s.ground_atoms;
-        d["choices"] = s.choices;
-        d["reused"] = s.reused;
-        d["independent"] = s.independent;
-        d["grounding"] = s.grounding;
-        d["fallback"] = s.fallback;
-        d["limit_hit"] = s.limit_hit;
-        for (auto [k, v] : {std::pair{"generate_ms", s.generate_ms}, {"ground_ms", s.ground_ms}, {"compile_ms", s.compile_ms},
-                            {"search_ms", s.search_ms}, {"explain_ms", s.explain_ms}, {"total_ms", s.total_ms},
-                            {"cpu_ms", s.cpu_ms}})
-          d[k] = v;
-        return d;
+        return fields("candidates", s.candidates, "site_lists", s.site_lists, "expansions", s.expansions,
+                      "evaluations", s.evaluations, "ground_atoms", s.ground_atoms, "choices", s.choices, "reused",
+                      s.reused, "independent", s.independent, "grounding", s.grounding, "fallback", s.fallback,
+                      "limit_hit", s.limit_hit, "generate_ms", s.generate_ms, "ground_ms", s.ground_ms, "compile_ms",
+                      s.compile_ms, "search_ms", s.search_ms, "explain_ms", s.explain_ms, "total_ms", s.total_ms,
+                      "cpu_ms", s.cpu_ms);
       }, "Search statistics (candidates per height, expansions, timings in ms, ...).")
       .def("to_json", [](const plan::Result& r) { return plan::to_json(r); }, "The whole result as JSON text.")
       .def("__repr__", [](const plan::Result& r) {
@@ -321,18 +283,9 @@ void bind_plan(py::module_& m) {
            "condition}). Keyword options hold for this call only. Returns a PlanResult; raises PlanError.")
       .def_property_readonly("options", [](PySession& self) {
         const PlanOptions& o = self.session->options();
-        py::dict d;
-        d["heights"] = o.heights;
-        d["k"] = o.k;
-        d["min_prob"] = o.min_prob;
-        d["explain_atoms"] = o.explain_atoms;
-        d["timeout"] = o.timeout;
-        d["max_expansions"] = o.max_expansions;
-        d["max_candidates"] = o.max_candidates;
-        d["max_steps"] = o.max_steps;
-        d["max_memory_mb"] = o.max_memory_mb;
-        d["grounding"] = o.grounding;
-        return d;
+        return fields("heights", o.heights, "k", o.k, "min_prob", o.min_prob, "explain_atoms", o.explain_atoms,
+                      "timeout", o.timeout, "max_expansions", o.max_expansions, "max_candidates", o.max_candidates,
+                      "max_steps", o.max_steps, "max_memory_mb", o.max_memory_mb, "grounding", o.grounding);
       }, "The session's options (a copy).")
       .def("__repr__", [](const PySession& self) { return "<strata.Session " + self.name + ">"; });
 }
@@ -433,22 +386,11 @@ void bind_batch(py::module_& m) {
             for (auto& t : pool) t.join();
           }
           py::list out;
-          for (auto& it : items) {
-            py::dict d;
-            d["image"] = it.path;
-            if (!it.error.empty()) {
-              d["error"] = it.error;
-            } else {
-              d["perceived"] = py::cast(it.seen);
-              d["result"] = py::cast(it.result);
-              py::dict t;
-              t["read_ms"] = it.read_ms;
-              t["perceive_ms"] = it.perceive_ms;
-              t["plan_ms"] = it.plan_ms;
-              d["timings"] = t;
-            }
-            out.append(d);
-          }
+          for (auto& it : items)
+            out.append(!it.error.empty()
+                           ? fields("image", it.path, "error", it.error)
+                           : fields("image", it.path, "perceived", it.seen, "result", it.result, "timings",
+                                    fields("read_ms", it.read_ms, "perceive_ms", it.perceive_ms, "plan_ms", it.plan_ms)));
           return out;
         },
         py::arg("images"), py::arg("rules"), py::kw_only(), py::arg("jobs") = py::none(), py::arg("perceiver") = py::none(),

@@ -119,10 +119,7 @@ void bind_prob(py::module_& m) {
            "condition) as probabilistic facts and annotated disjunctions, before grounding.")
       .def("probabilities",
            [](PyProbLog& self) {
-             auto rs = run(self, [](ProbLog& p) { return p.evaluate(); });
-             py::dict d;
-             for (const auto& r : rs) d[py::str(r.atom)] = r.p;
-             return d;
+             return by_atom(run(self, [](ProbLog& p) { return p.evaluate(); }));
            },
            "P(query | evidence) for every query, as a dict from the query atom's text to its probability "
            "(in the program's query order).")
@@ -146,13 +143,7 @@ void bind_prob(py::module_& m) {
              size_t i = query_index(self, query);
              auto gs = run(self, [&](ProbLog& p) { return p.gradient(i); });
              py::list out;
-             for (const auto& g : gs) {
-               py::dict d;
-               d["atom"] = g.atom;
-               d["p"] = g.p;
-               d["d"] = g.d;
-               out.append(d);
-             }
+             for (const auto& g : gs) out.append(fields("atom", g.atom, "p", g.p, "d", g.d));
              return out;
            },
            py::arg("query") = 0,
@@ -163,10 +154,7 @@ void bind_prob(py::module_& m) {
              auto r = run(self, [](ProbLog& p) { return p.mpe(); });
              py::dict facts;
              for (const auto& [a, v] : r.facts) facts[py::str(a)] = v;
-             py::dict d;
-             d["p"] = r.p;
-             d["facts"] = facts;
-             return d;
+             return fields("p", r.p, "facts", facts);
            },
            "The most probable world given the evidence: {'p': probability, 'facts': {atom: truth value}}.")
       .def("explain",
@@ -174,13 +162,7 @@ void bind_prob(py::module_& m) {
              if (k == 0) throw py::value_error("k must be at least 1");
              auto es = run(self, [&](ProbLog& p) { return p.explain(query, k); });
              py::list out;
-             for (const auto& e : es) {
-               py::dict d;
-               d["query"] = e.query;
-               d["p"] = e.p;
-               d["literals"] = e.literals;
-               out.append(d);
-             }
+             for (const auto& e : es) out.append(fields("query", e.query, "p", e.p, "literals", e.literals));
              return out;
            },
            py::arg("query"), py::arg("k") = 3,
