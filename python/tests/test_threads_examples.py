@@ -38,19 +38,29 @@ def test_threads_share_a_perceiver_and_get_the_same_results(perceiver, rendered,
 def test_an_object_used_by_two_threads_at_once_refuses_the_second():
     e = strata.Engine()
     errors = []
+    started = threading.Event()
 
     def long_query():
+        q = e.query("between(1, inf, _), fail", timeout=1.0)
+        started.set()
         try:
-            list(e.query("between(1, inf, _), fail", timeout=1.0))
+            list(q)  # one answer step of a second, without the GIL
         except strata.LimitExceeded as x:
             errors.append(x.limit)
 
     t = threading.Thread(target=long_query)
     t.start()
-    time.sleep(0.2)
-    with pytest.raises(RuntimeError, match="another thread"):
-        e.consult_string("p.")
+    started.wait()
+    refused = None
+    deadline = time.monotonic() + 0.9
+    while refused is None and time.monotonic() < deadline:
+        try:
+            e.consult_string("p.")  # until the other thread is inside its answer step
+        except RuntimeError as x:
+            refused = str(x)
+        time.sleep(0.01)
     t.join()
+    assert refused is not None and "in use by another thread" in refused
     assert errors == ["time"]
     e.consult_string("p.")  # free again
     assert e.prove("p")
