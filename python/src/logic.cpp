@@ -151,11 +151,17 @@ void bind_logic(py::module_& m) {
       "Opening another query on the same Engine closes this one; close() ends it early.")
       .def("__iter__", [](std::shared_ptr<PyQuery> self) { return self; })
       .def("__next__", &PyQuery::next)
-      .def("close", &PyQuery::close, "Ends the query and undoes its bindings.")
+      .def("close", [](PyQuery& q) {
+        Busy::Hold hold(q.owner->busy, "this Engine");
+        q.close();
+      }, "Ends the query and undoes its bindings.")
       .def_property_readonly("goal", [](const PyQuery& q) { return q.goal; })
       .def_property_readonly("is_open", [](const PyQuery& q) { return q.q.has_value(); })
       .def("__enter__", [](std::shared_ptr<PyQuery> self) { return self; })
-      .def("__exit__", [](PyQuery& q, py::args) { q.close(); })
+      .def("__exit__", [](PyQuery& q, py::args) {
+        Busy::Hold hold(q.owner->busy, "this Engine");
+        q.close();
+      })
       .def("__repr__", [](const PyQuery& q) {
         return "<strata.Query " + q.goal + (q.q ? " open, " : " closed, ") + std::to_string(q.answers) +
                " answers so far>";
