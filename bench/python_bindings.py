@@ -82,12 +82,17 @@ def main():
     session = strata.Session(args.rules, k=1)
     session.plan(perceiver.perceive(images[0]))
 
-    def py_frames():
-        for img in images:
+    # Per frame, the best of --reps: Python's perceive + plan calls, and the C++ perceive_ms +
+    # plan_ms of strata batch -j 1 (its first frame, which also builds its Session, is left out
+    # of both sums, as Python's Session was built before the runs).
+    py_ms = [float("inf")] * len(images)
+    for _ in range(args.reps):
+        for i, img in enumerate(images):
+            t0 = time.perf_counter()
             session.plan(perceiver.perceive(img))
-
-    t_py = best_of(args.reps, py_frames)
-    cpp = []
+            py_ms[i] = min(py_ms[i], 1000 * (time.perf_counter() - t0))
+    t_py = sum(py_ms) / 1000
+    cpp_ms = [float("inf")] * len(images)
     for _ in range(args.reps):
         out = tmp / "batch.jsonl"
         if out.exists():
@@ -95,8 +100,8 @@ def main():
         subprocess.run([args.cli, "batch", str(frames_dir), "--rules", args.rules, "--out", str(out), "-j", "1",
                         "--quiet"], check=True, capture_output=True)
         lines = [json.loads(x) for x in out.read_text().splitlines()]
-        cpp.append(sum(x["timings"]["perceive_ms"] + x["timings"]["plan_ms"] for x in lines) / 1000)
-    t_cpp = min(cpp)
+        for i, x in enumerate(lines):
+            cpp_ms[i] = min(cpp_ms[i], x["timings"]["perceive_ms"] + x["timings"]["plan_ms"])
     # What the machine gives two threads now: the C++ batch's own speed-up, -j 2 against -j 1.
     walls = {}
     for j in (1, 2):
@@ -125,8 +130,11 @@ def main():
     t_py2 = best_of(args.reps, py_two)
     print("perceive + plan, 2 threads against 1: Python %.2fx; C++ strata batch -j 2 against -j 1 (whole process) %.2fx"
           % (t_py / t_py2, walls[1] / walls[2]))
-    print("perceive + plan per frame: Python %.2f ms, C++ (strata batch -j 1) %.2f ms: overhead %+.1f%% (goal <= 5%%)"
-          % (1000 * t_py / len(images), 1000 * t_cpp / len(images), 100 * (t_py - t_cpp) / t_cpp))
+    n = len(images) - 1
+    py_sum, cpp_sum = sum(py_ms[1:]), sum(cpp_ms[1:])
+    print("perceive + plan per frame (frames 2..%d, best of %d each): Python %.2f ms, C++ (strata batch -j 1) %.2f ms: "
+          "overhead %+.1f%% (goal <= 5%%)" % (len(images), args.reps, py_sum / n, cpp_sum / n,
+                                            100 * (py_sum - cpp_sum) / cpp_sum))
 
     # The binding's own cost, directly: Session.plan's wall time in Python against the C++ plan's
     # own clock (stats total_ms), and a whole perceive call on a 1 x 1 image (an upper bound on
