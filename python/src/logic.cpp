@@ -29,6 +29,39 @@ struct LimitArgs {
   }
 };
 
+// A binding as a Python value (Engine.query(..., terms=True)): integers, floats, atoms and strings
+// as int, float, str; proper lists as list; compounds as Term; unbound variables as Var.
+struct Term {
+  std::string name;
+  py::tuple args;
+};
+struct Var {
+  std::string name;
+};
+
+py::object to_python(const logic::Ast& t) {
+  using K = logic::Ast::Kind;
+  switch (t.kind) {
+    case K::Var: return py::cast(Var{t.name});
+    case K::Atom: return t.is_nil() ? py::object(py::list()) : py::object(py::str(t.name));
+    case K::Int: return py::int_(t.ival);
+    case K::Float: return py::float_(t.fval);
+    case K::String: return py::str(t.name);
+    case K::Compound: {
+      py::tuple args(t.args.size());
+      for (size_t i = 0; i < t.args.size(); ++i) args[i] = to_python(t.args[i]);
+      return py::cast(Term{t.name, args});
+    }
+    case K::List: {
+      py::list items;
+      for (const auto& x : t.args) items.append(to_python(x));
+      if (!t.tail || t.tail->is_nil()) return std::move(items);
+      return py::cast(Term{"[|]", py::make_tuple(items, to_python(*t.tail))});  // a partial list [a,b|T]
+    }
+  }
+  return py::none();
+}
+
 struct PyQuery;
 
 // The engine and the query open on it (one at a time: opening another closes it).
@@ -47,6 +80,7 @@ struct PyQuery {
   logic::Limits saved;  // the engine's limits before this query's own (restored on close)
   bool restore = false;
   size_t answers = 0;
+  bool terms = false;  // bindings as Python values instead of text
 
   void close() {
     if (q) {
@@ -84,7 +118,9 @@ struct PyQuery {
     py::dict d;
     for (const std::string& v : q->var_names()) {
       if (v.empty() || v[0] == '_') continue;
-      d[py::str(v)] = logic::format_term(q->binding(v), owner->engine.ops());
+      logic::Ast b = q->binding(v);
+      if (terms) d[py::str(v)] = to_python(b);
+      else d[py::str(v)] = logic::format_term(b, owner->engine.ops());
     }
     return d;
   }
@@ -145,6 +181,24 @@ std::vector<logic::CategoricalGroup> groups_arg(const py::handle& groups) {
 }
 
 void bind_logic(py::module_& m) {
+  py::class_<Term>(m, "Term", "A compound term of an answer (Engine.query(..., terms=True)): name and args (a tuple).")
+      .def(py::init([](std::string name, py::iterable args) { return Term{std::move(name), py::tuple(args)}; }),
+           py::arg("name"), py::arg("args"))
+      .def_readonly("name", &Term::name)
+      .def_readonly("args", &Term::args)
+      .def("__eq__", [](const Term& a, py::object b) {
+        return py::isinstance<Term>(b) && a.name == b.cast<const Term&>().name && a.args.equal(b.cast<const Term&>().args);
+      })
+      .def("__hash__", [](const Term& t) { return py::hash(py::make_tuple(t.name, t.args)); })
+      .def("__repr__", [](const Term& t) {
+        return "Term(" + py::repr(py::str(t.name)).cast<std::string>() + ", " + py::repr(t.args).cast<std::string>() + ")";
+      });
+  py::class_<Var>(m, "Var", "An unbound variable of an answer (Engine.query(..., terms=True)).")
+      .def_readonly("name", &Var::name)
+      .def("__eq__", [](const Var& a, py::object b) { return py::isinstance<Var>(b) && a.name == b.cast<const Var&>().name; })
+      .def("__hash__", [](const Var& v) { return py::hash(py::str(v.name)); })
+      .def("__repr__", [](const Var& v) { return "Var(" + py::repr(py::str(v.name)).cast<std::string>() + ")"; });
+
   py::class_<PyQuery, std::shared_ptr<PyQuery>>(m, "Query",
       "An open query: iterate it for its answers, each a dict from the goal's variable names to the "
       "binding's text (variables starting with _ are left out; an unbound variable's text is _N).\n"
@@ -205,13 +259,14 @@ void bind_logic(py::module_& m) {
            py::arg("text"), py::arg("name") = "<string>",
            "Loads program text; `name` is the file name in diagnostics. Raises ParseError.")
       .def("query",
-           [](PyEngine& self, const std::string& goal, std::optional<uint64_t> max_depth,
+           [](PyEngine& self, const std::string& goal, bool terms, std::optional<uint64_t> max_depth,
               std::optional<uint64_t> max_steps, std::optional<double> timeout, std::optional<uint64_t> max_memory_mb) {
              Busy::Hold hold(self.busy, "this Engine");
              if (auto prev = self.open.lock()) prev->close();
              auto q = std::make_shared<PyQuery>();
              q->owner = &self;
              q->goal = goal;
+             q->terms = terms;
              LimitArgs la{max_depth, max_steps, max_memory_mb, timeout};
              if (max_depth || max_steps || max_memory_mb || timeout) {
                q->saved = self.engine.options().limits;
@@ -227,10 +282,11 @@ void bind_logic(py::module_& m) {
              self.open = q;
              return q;
            },
-           py::arg("goal"), py::kw_only(), py::arg("max_depth") = py::none(), py::arg("max_steps") = py::none(),
+           py::arg("goal"), py::kw_only(), py::arg("terms") = false, py::arg("max_depth") = py::none(), py::arg("max_steps") = py::none(),
            py::arg("timeout") = py::none(), py::arg("max_memory_mb") = py::none(), py::keep_alive<0, 1>(),
            "Opens a query of `goal` (Prolog text); iterate the result for answers (dicts from variable name "
-           "to the binding's text). Keyword limits hold for this query only. Raises ParseError for bad goal "
+           "to the binding's text; with terms=True to its value: int, float, str for atoms and strings, list, "
+           "Term for compounds, Var for unbound variables). Keyword limits hold for this query only. Raises ParseError for bad goal "
            "text; iterating raises LimitExceeded or PrologError.")
       .def("prove",
            [](PyEngine& self, const std::string& goal) {

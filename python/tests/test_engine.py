@@ -28,6 +28,18 @@ def test_terms_are_written_as_print_writes_them():
     assert a["X"].startswith("f('A b',[1,2|_") and a["X"].endswith("],1+2*3,[115])")
 
 
+def test_answers_as_python_values():
+    e = strata.Engine()
+    (a,) = list(e.query("X = f(1, 2.5, abc, \"s\", [x, [], g(y)]), Y = [1|T]", terms=True))
+    assert a["X"] == strata.Term("f", (1, 2.5, "abc", [115], ["x", [], strata.Term("g", ("y",))]))
+    assert repr(a["X"]).startswith("Term('f', (1, 2.5, 'abc'")
+    y = a["Y"]
+    assert y.name == "[|]" and y.args[0] == [1] and isinstance(y.args[1], strata.Var)
+    assert a["T"] == y.args[1] and hash(a["T"]) == hash(y.args[1])
+    (b,) = list(e.query("X is 2 ** 40", terms=True))
+    assert b == {"X": 1099511627776}
+
+
 def test_consult_file_and_parse_error(tmp_path):
     good = tmp_path / "good.pl"
     good.write_text("p(1). p(2).\n")
