@@ -11,11 +11,16 @@ foreach(layer IN LISTS STRATA_PY_LAYERS)
 endforeach()
 
 # One binding source per layer (the largest, plan.cpp, compiles in about 8 s and 0.5 GB with
-# GCC 12 at -O3; the whole module in about 45 s on one core, LTO link included).
-pybind11_add_module(strata_python MODULE
+# GCC 12 at -O3; the whole module in about 50 s on one core).
+pybind11_add_module(strata_python MODULE NO_EXTRAS
   src/module.cpp src/errors.cpp src/logic.cpp src/prob.cpp src/ilp.cpp src/perception.cpp src/plan.cpp)
 target_link_libraries(strata_python PRIVATE strata::logic strata::ilp strata::prob strata::perception
                       strata::plan strata_warnings)
+# NO_EXTRAS: no LTO (the C++ layers are linked in as they are built, without it; GCC's LTO of
+# the binding code alone saved nothing measurable and warned on every link), stripped in Release.
+if(CMAKE_BUILD_TYPE MATCHES "^(Release|MinSizeRel)$")
+  pybind11_strip(strata_python)
+endif()
 set(STRATA_PYTHON_DIR ${CMAKE_BINARY_DIR}/python)
 set_target_properties(strata_python PROPERTIES OUTPUT_NAME strata
   LIBRARY_OUTPUT_DIRECTORY ${STRATA_PYTHON_DIR})

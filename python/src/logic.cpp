@@ -55,7 +55,7 @@ py::object to_python(const logic::Ast& t) {
     case K::List: {
       py::list items;
       for (const auto& x : t.args) items.append(to_python(x));
-      if (!t.tail || t.tail->is_nil()) return std::move(items);
+      if (!t.tail || t.tail->is_nil()) return items;
       return py::cast(Term{"[|]", py::make_tuple(items, to_python(*t.tail))});  // a partial list [a,b|T]
     }
   }
