@@ -76,7 +76,7 @@ def main():
           "the 2 threads kept %.2f cores busy" % (len(images), images[0].shape[1], images[0].shape[0],
                                                   1000 * t1 / len(images), 1000 * t2 / len(images), t1 / t2, cores))
     with open("/proc/loadavg") as f:
-        print("load average before the run: %s (another process on the cores caps the speed-up)" % f.read().split()[0])
+        print("load average before the run: %s (other work on the cores caps the speed-up)" % f.read().split()[0])
 
     # 2. Overhead against the C++ calls of strata batch -j 1 (k = 1, heights 2,3,4: batch's defaults).
     session = strata.Session(args.rules, k=1)
