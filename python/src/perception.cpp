@@ -166,7 +166,8 @@ void bind_perception(py::module_& m) {
            },
            py::arg("detections"), py::arg("image") = py::none(),
            "From detections made by another detector: dicts {id, corners (4 (x, y) in apriltag's order), hamming, "
-           "margin}. They are located with the world's camera; attributes and obstacle markers are read from "
+           "margin} (hamming 0 and margin 100, a clear detection, when not given: the calibrated p_correct depends "
+           "on them). They are located with the world's camera; attributes and obstacle markers are read from "
            "`image` when given (without an image no attributes are classified and every site gets the prior).")
       .def_property_readonly("camera_size", [](const Perceiver& self) {
         return py::make_tuple(self.world().camera.width, self.world().camera.height);
