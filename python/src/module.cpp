@@ -14,6 +14,7 @@ PYBIND11_MODULE(strata, m) {
       "learn, Task -- learning a predicate from examples (Popper-style ILP)\n"
       "Perceiver   -- image (numpy uint8 array) -> detections -> weighted atoms\n"
       "Session     -- the most probable plans under perceived uncertainty\n"
+      "batch       -- a folder of images through perception and the planner, on threads\n"
       "Error       -- the base of every error strata raises\n\n"
       "Long calls release the GIL: a ThreadPoolExecutor over frames uses every core.";
   m.attr("__version__") = "0.1.0";
