@@ -26,7 +26,7 @@ cv::Mat image_arg(const py::handle& obj) {
     throw py::type_error("image must be a numpy.ndarray (H x W x 3 BGR or H x W grey, dtype uint8), not " +
                          type_name(obj));
   py::array a = py::reinterpret_borrow<py::array>(obj);
-  if (!a.dtype().is(py::dtype::of<uint8_t>()))
+  if (!a.dtype().equal(py::dtype::of<uint8_t>()))  // (equal, not the same object: dtypes need not be singletons)
     throw py::type_error("image must have dtype uint8, not " + py::str(a.dtype()).cast<std::string>() +
                          " (convert with image.astype(numpy.uint8) after scaling to 0..255)");
   const py::ssize_t nd = a.ndim();

@@ -37,6 +37,7 @@ def test_perceive_reads_the_array_in_place(perceiver, bgr):
     view = big[10:10 + bgr.shape[0], 5:5 + bgr.shape[1]]
     assert not view.flags["C_CONTIGUOUS"]
     assert perceiver.perceive(view).atoms == perceiver.perceive(bgr).atoms
+    assert perceiver.perceive(np.asarray(bgr, dtype=np.dtype("B"))).atoms == perceiver.perceive(bgr).atoms
     ro = bgr.copy()
     ro.setflags(write=False)
     assert perceiver.perceive(ro).atoms == perceiver.perceive(bgr).atoms
@@ -45,6 +46,8 @@ def test_perceive_reads_the_array_in_place(perceiver, bgr):
 @pytest.mark.parametrize("bad, exc, words", [
     (np.zeros((48, 64, 3), np.float32), TypeError, "uint8"),
     (np.zeros((48, 64, 3), np.uint16), TypeError, "uint8"),
+    (np.zeros((48, 64, 3), np.int8), TypeError, "uint8"),
+    (np.zeros((48, 64, 3), bool), TypeError, "uint8"),
     (np.zeros((48, 64, 4), np.uint8), ValueError, "BGRA"),
     (np.zeros((48, 64, 2), np.uint8), ValueError, "channels"),
     (np.zeros((2, 48, 64, 3), np.uint8), ValueError, "dimensions"),
