@@ -118,3 +118,56 @@ def test_robustness_sweep_example(source_dir, cli, h_gt, tmp_path):
     truth = json.loads(sorted((tmp_path / "pixel_0").glob("*.json"))[0].read_text())
     assert mod.judge(program, truth, best, [2, 3, 4])
     assert not mod.judge(program, {"true_atoms": []}, best, [2, 3, 4])
+
+
+def loop_rate(seconds=0.05):
+    n, end = 0, time.perf_counter() + seconds
+    while time.perf_counter() < end:
+        n += 1
+    return n / seconds
+
+
+def python_progress_during(call):
+    """The share of its own speed at which a Python loop in this thread runs while `call` runs in
+    another thread: near 0 if the call holds the GIL (the loop gets a switch interval or two
+    before the call starts, then waits), a good part of 1 if the call releases it."""
+    base = loop_rate()
+    done = threading.Event()
+    started = threading.Event()
+
+    def run():
+        started.set()
+        try:
+            call()
+        finally:
+            done.set()
+
+    t = threading.Thread(target=run)
+    t0 = time.perf_counter()  # (a call holding the GIL blocks this thread from here to its end)
+    t.start()
+    started.wait()
+    n = 0
+    while not done.is_set():
+        n += 1
+        time.perf_counter()  # (the same loop body as loop_rate's)
+    elapsed = time.perf_counter() - t0
+    t.join()
+    return n / elapsed / base
+
+
+def test_long_calls_release_the_gil(perceiver, rendered, h_gt):
+    # Not a speed test: a call holding the GIL for its 0.3 s or more leaves the loop under 2% of
+    # its speed (measured: 0.5%), one releasing it leaves it most of it even on a busy machine.
+    import re
+    assert python_progress_during(lambda: re.match("(a*)*b", "a" * 23)) < 0.05  # holds the GIL
+    e = strata.Engine()
+    assert python_progress_during(lambda: pytest.raises(strata.LimitExceeded, lambda: list(
+        e.query("between(1, inf, _), fail", timeout=0.5)))) > 0.2
+    imgs = frames(rendered)
+    assert python_progress_during(lambda: [perceiver.perceive(imgs[0]) for _ in range(20)]) > 0.2
+    s = strata.Session(h_gt, k=0)
+    seen = perceiver.perceive(imgs[0])
+    assert python_progress_during(lambda: [s.plan(seen, heights=[2, 3, 4][: 1 + i % 3]) for i in range(30)]) > 0.2
+    assert python_progress_during(lambda: strata.batch([sorted(rendered.glob("*.png"))[0]] * 12, h_gt, jobs=1)) > 0.2
+    pl = strata.ProbLog("p(N) :- between(1, 40000, N). q :- p(_). query(q).")
+    assert python_progress_during(pl.probabilities) > 0.2
