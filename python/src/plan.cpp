@@ -337,6 +337,7 @@ void bind_batch(py::module_& m) {
                      std::nullopt, std::nullopt}.apply(o);
           std::shared_ptr<perception::Perceiver> perc;
           if (!perceiver.is_none()) {
+            if (!py::isinstance<perception::Perceiver>(perceiver)) throw py::type_error("perceiver must be a strata.Perceiver");
             perc = perceiver.cast<std::shared_ptr<perception::Perceiver>>();
           } else {
             std::string d = data_dir.is_none() ? default_data_dir_text() : path_arg(data_dir, "data_dir");

@@ -36,5 +36,7 @@ def test_batch_of_paths_with_a_bad_image(rendered, h_gt, perceiver, tmp_path):
         strata.batch(tmp_path / "nosuch", h_gt)
     with pytest.raises(ValueError):
         strata.batch([], h_gt, jobs=0)
+    with pytest.raises(TypeError):
+        strata.batch([], h_gt, perceiver="not a perceiver")
     with pytest.raises(strata.PlanError):
         strata.batch([], "p :- q(.", bk=False, objective=False)
