@@ -58,7 +58,7 @@ std::string path_arg(const py::handle& p, const char* what);
 std::string session_program(const py::handle& rules, const py::handle& bk, const py::handle& objective,
                             const py::handle& data_dir, std::string& name);
 
-/// perception::default_data_dir() ($STRATA_DATA, the installed or the source tree's datasets/);
+/// world::default_data_dir() ($STRATA_DATA, the installed or the source tree's datasets/);
 /// defined in perception.cpp.
 std::string default_data_dir_text();
 

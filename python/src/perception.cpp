@@ -89,7 +89,7 @@ Detection detection_arg(const py::handle& h) {
 
 }  // namespace
 
-std::string default_data_dir_text() { return default_data_dir(); }
+std::string default_data_dir_text() { return strata::world::default_data_dir(); }
 
 void bind_perception(py::module_& m) {
   m.def("default_data_dir", &default_data_dir_text,
@@ -124,7 +124,7 @@ void bind_perception(py::module_& m) {
       "'spares' or 'plain', the scenes the calibration is for. A Perceiver is thread-safe: perceive releases\n"
       "the GIL, so threads perceiving frames run in parallel.")
       .def(py::init([](py::object data_dir, py::object calibration, const std::string& population) {
-             std::string d = data_dir.is_none() ? default_data_dir() : path_arg(data_dir, "data_dir");
+             std::string d = data_dir.is_none() ? strata::world::default_data_dir() : path_arg(data_dir, "data_dir");
              std::string c = calibration.is_none() ? "" : path_arg(calibration, "calibration");
              PerceiveOptions o;
              try {
