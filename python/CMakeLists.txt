@@ -13,9 +13,10 @@ endforeach()
 # One binding source per layer (the largest, plan.cpp, compiles in about 8 s and 0.5 GB with
 # GCC 12 at -O3; the whole module in about 50 s on one core).
 pybind11_add_module(strata_python MODULE NO_EXTRAS
-  src/module.cpp src/errors.cpp src/logic.cpp src/prob.cpp src/ilp.cpp src/perception.cpp src/plan.cpp)
+  src/module.cpp src/errors.cpp src/logic.cpp src/prob.cpp src/ilp.cpp src/perception.cpp src/plan.cpp
+  src/robustness.cpp)
 target_link_libraries(strata_python PRIVATE strata::logic strata::ilp strata::prob strata::perception
-                      strata::plan strata_warnings)
+                      strata::plan strata::domain strata::robustness strata_warnings)
 # NO_EXTRAS: no LTO (the C++ layers are linked in as they are built, without it; GCC's LTO of
 # the binding code alone saved nothing measurable and warned on every link), stripped in Release.
 if(CMAKE_BUILD_TYPE MATCHES "^(Release|MinSizeRel)$")

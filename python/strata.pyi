@@ -1,6 +1,6 @@
 # Type stubs of the Python module strata (python/src/*.cpp). See docs/python.md.
 import os
-from typing import Any, Iterable, Iterator, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Iterable, Iterator, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy
 
@@ -34,6 +34,9 @@ class ProbLogError(Error): ...
 class PlanError(Error): ...
 
 class PerceptionError(Error):
+    path: str
+
+class WorldError(Error):
     path: str
 
 class TaskError(Error): ...
@@ -159,6 +162,12 @@ def batch(images: Union[_Path, Iterable[_Path]], rules: _Path, *, jobs: Optional
           objective: Union[None, bool, _Path] = None, data_dir: Optional[_Path] = None,
           calibration: Optional[_Path] = None, heights: Optional[Sequence[int]] = None, k: int = 1,
           min_prob: Optional[float] = None, timeout: Optional[float] = None) -> list[dict[str, Any]]: ...
+
+def robustness(knobs: Sequence[str], *, levels: Sequence[float] = [0, 1, 2, 3], scenes: int = 20, spares: int = 0,
+               seed: int = 1, mode: str = "catalogue", rules: Optional[Union[_Path, str]] = None,
+               heights: Sequence[int] = [2, 3, 4], data_dir: Optional[_Path] = None,
+               calibration: Optional[_Path] = None, jobs: int = 1,
+               progress: Optional[Callable[[int, int], None]] = None) -> dict[str, Any]: ...
 
 class Session:
     def __init__(self, rules: _Path, *, bk: Union[None, bool, _Path] = None, objective: Union[None, bool, _Path] = None,

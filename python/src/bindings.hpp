@@ -24,6 +24,7 @@ void bind_ilp(py::module_& m);
 void bind_perception(py::module_& m);
 void bind_plan(py::module_& m);
 void bind_batch(py::module_& m);
+void bind_robustness(py::module_& m);
 
 /// A dict of keyword-value pairs, each value cast to Python:
 /// fields("atom", a.atom, "p", a.p) is {'atom': ..., 'p': ...}. (The TU includes pybind11/stl.h

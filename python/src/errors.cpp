@@ -13,6 +13,7 @@
 #include "strata/logic/error.hpp"
 #include "strata/logic/writer.hpp"
 #include "strata/perception/world.hpp"  // PerceptionError only
+#include "strata/world/vocabulary.hpp"  // WorldError
 #include "strata/plan/plan.hpp"
 #include "strata/prob/ground.hpp"
 
@@ -22,7 +23,7 @@ namespace {
 
 // The exception classes, created once and kept for the life of the process.
 struct Classes {
-  PyObject *error, *parse, *limit, *prolog, *io, *halt, *problog, *plan, *perception, *task, *bias;
+  PyObject *error, *parse, *limit, *prolog, *io, *halt, *problog, *plan, *perception, *world, *task, *bias;
 };
 Classes classes{};
 
@@ -89,6 +90,9 @@ void bind_errors(py::module_& m) {
   c.plan = make_class(m, "PlanError", c.error, "An error of the planner: a bad program, a limit hit, ...");
   c.perception = make_class(m, "PerceptionError", c.error,
                             "An error of the perception layer; `path` is the file concerned (may be '').");
+  c.world = make_class(m, "WorldError", c.error,
+                       "A world data file (catalogue.json, world.json) that cannot be used, or a request the world "
+                       "cannot meet; `path` is the file concerned (may be '').");
   c.task = make_class(m, "TaskError", c.error, "An ILP task or its files are unusable.");
   c.bias = make_class(m, "BiasError", c.error, "A bias (bias.pl) is malformed or uses an unsupported construct.");
 
@@ -112,6 +116,8 @@ void bind_errors(py::module_& m) {
       raise(k.plan, e.what(), e.location());
     } catch (const perception::PerceptionError& e) {
       raise(k.perception, e.what(), e.location(), {{"path", text(e.path)}});
+    } catch (const world::WorldError& e) {
+      raise(k.world, e.what(), e.location(), {{"path", text(e.path)}});
     } catch (const ilp::TaskError& e) {
       raise(k.task, e.what(), e.location());
     } catch (const ilp::BiasError& e) {

@@ -15,6 +15,7 @@ PYBIND11_MODULE(strata, m) {
       "Perceiver   -- image (numpy uint8 array) -> detections -> weighted atoms\n"
       "Session     -- the most probable plans under perceived uncertainty\n"
       "batch       -- a folder of images through perception and the planner, on threads\n"
+      "robustness  -- the robustness experiment: plans against noise levels, three methods\n"
       "Error       -- the base of every error strata raises\n\n"
       "Long calls release the GIL: a ThreadPoolExecutor over frames uses every core.";
   m.attr("__version__") = "0.1.0";
@@ -25,4 +26,5 @@ PYBIND11_MODULE(strata, m) {
   sp::bind_perception(m);
   sp::bind_plan(m);
   sp::bind_batch(m);
+  sp::bind_robustness(m);
 }

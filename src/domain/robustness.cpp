@@ -448,8 +448,42 @@ RobustnessSweep run_sweep(const Setup& st, const std::string& knob) {
 const char* robustness_method(int m) { return kMethods[m]; }
 const char* atom_kind(int k) { return kAtomKindNames[k]; }
 
+void check_robustness_options(const RobustnessOptions& opts) {
+  const auto& known = perception::noise_knobs();
+  for (const std::string& k : opts.knobs) {
+    size_t n = 0;
+    for (size_t b = 0, e; b <= k.size(); b = e + 1) {
+      e = k.find('+', b);
+      if (e == std::string::npos) e = k.size();
+      const std::string part = k.substr(b, e - b);
+      if (part.empty()) throw WorldError("empty knob in '" + k + "'");
+      ++n;
+      if (std::find(known.begin(), known.end(), part) == known.end()) {
+        std::string all;
+        for (const auto& x : known) all += (all.empty() ? "" : ", ") + x;
+        throw WorldError("unknown knob '" + part + "' in '" + k + "' (knobs: " + all + "; a mixture: K1+K2)");
+      }
+    }
+    if (n == 0) throw WorldError("empty knob in '" + k + "'");
+  }
+  if (opts.knobs.empty()) throw WorldError("no noise knob given");
+  if (opts.levels.empty()) throw WorldError("no noise level given");
+  for (size_t i = 0; i < opts.levels.size(); ++i) {
+    const double l = opts.levels[i];
+    if (!(l >= 0 && l <= 3)) throw WorldError("noise level " + std::to_string(l) + " is outside [0, 3]");
+    if (i > 0 && !(l > opts.levels[i - 1])) throw WorldError("noise levels must be ascending, without repeats");
+  }
+  if (opts.scenes <= 0) throw WorldError("the number of scenes must be positive");
+  if (opts.spares < 0 || opts.spares > 4) throw WorldError("spares takes 0 to 4");
+  if (opts.mode != "catalogue" && opts.mode != "perceived") throw WorldError("mode takes catalogue or perceived");
+  if (opts.heights.empty()) throw WorldError("no tower heights");
+  for (int h : opts.heights)
+    if (h <= 0) throw WorldError("tower height " + std::to_string(h) + " is not positive");
+}
+
 RobustnessResult run_robustness(const World& world, const RobustnessOptions& opts,
                                 const std::function<void(const RobustnessSweep&)>& sweep_done) {
+  check_robustness_options(opts);
   Setup st;
   st.levels = opts.levels;
   st.scenes = opts.scenes;

@@ -90,26 +90,12 @@ int cmd_robustness(const std::vector<std::string>& argv) {
         if (std::find(knobs.begin(), knobs.end(), item) == knobs.end()) knobs.push_back(item);
     }
   }
-  // A knob is one of noise_knobs() or a mixture K1+K2+... whose knobs all take the level.
-  for (const std::string& k : knobs) {
-    std::stringstream parts(k);
-    std::string part;
-    size_t n = 0;
-    while (std::getline(parts, part, '+')) {
-      ++n;
-      if (std::find(known.begin(), known.end(), part) == known.end()) {
-        std::string all;
-        for (const auto& x : known) all += (all.empty() ? "" : ", ") + x;
-        throw UsageError("unknown knob '" + part + "' in '" + k + "' (knobs: " + all + "; a mixture: K1+K2)");
-      }
-    }
-    if (n == 0 || k.back() == '+') throw UsageError("empty knob in '" + k + "'");
-  }
   if (knobs.empty()) throw UsageError("--knobs names no knob");
   domain::RobustnessOptions o;
   o.knobs = knobs;
   o.levels = parse_levels(a.get_or("levels", "0,1,2,3"));
   std::sort(o.levels.begin(), o.levels.end());
+  o.levels.erase(std::unique(o.levels.begin(), o.levels.end()), o.levels.end());
   o.scenes = int(a.get_u64("scenes", 20));
   if (o.scenes <= 0) throw UsageError("--scenes must be positive");
   uint64_t spares = a.get_u64("spares", 0);
@@ -133,6 +119,11 @@ int cmd_robustness(const std::vector<std::string>& argv) {
   o.data_dir = a.get_or("data", world::default_data_dir());
   o.calibration = a.get_or("calibration", "");
   o.summary = a.has("knobs");
+  try {  // the knobs (one of noise_knobs() or a mixture K1+K2+...), levels, heights, ...
+    domain::check_robustness_options(o);
+  } catch (const world::WorldError& e) {
+    throw UsageError(e.what());
+  }
   o.progress = Progress();
 
   const fs::path dir(*out_dir);

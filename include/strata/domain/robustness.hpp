@@ -123,6 +123,12 @@ struct RobustnessResult {
   std::vector<RobustnessSweep> sweeps;  ///< one per knob, in the options' order
 };
 
+/// Checks the options before anything runs: every knob (or each part of a mixture K1+K2) is one of
+/// perception::noise_knobs(), at least one knob, levels in [0, 3] and ascending, scenes > 0,
+/// spares 0 to 4, mode "catalogue" or "perceived", heights positive. Throws world::WorldError
+/// saying which (run_robustness calls it first).
+void check_robustness_options(const RobustnessOptions& opts);
+
 /// Runs every knob's sweep. `sweep_done`, when given, is called after each sweep (before the
 /// next starts), e.g. to write its files.
 RobustnessResult run_robustness(const World& world, const RobustnessOptions& opts,
