@@ -118,13 +118,14 @@ void bind_perception(py::module_& m) {
 
   py::class_<Perceiver, std::shared_ptr<Perceiver>>(m, "Perceiver",
       "The perception chain: AprilTag detection, attribute classification, calibration, grounding.\n\n"
-      "Perceiver(data_dir=None, calibration=None, *, population='spares')\n\n"
+      "Perceiver(data_dir=None, calibration=None, *, population='spares', task=None)\n\n"
       "data_dir holds block_assembly/{catalogue,world,calibration}.json (default: $STRATA_DATA, the installed\n"
       "or the source tree's datasets/); calibration replaces the default calibration file; population:\n"
-      "'spares' or 'plain', the scenes the calibration is for. A Perceiver is thread-safe: perceive releases\n"
+      "'spares' or 'plain', the scenes the calibration is for; task: a task folder (such as\n"
+      "datasets/block_assembly) holding world.json, catalogue.json and calibration.json, instead of data_dir.\n"
+      "A Perceiver is thread-safe: perceive releases\n"
       "the GIL, so threads perceiving frames run in parallel.")
-      .def(py::init([](py::object data_dir, py::object calibration, const std::string& population) {
-             std::string d = data_dir.is_none() ? strata::world::default_data_dir() : path_arg(data_dir, "data_dir");
+      .def(py::init([](py::object data_dir, py::object calibration, const std::string& population, py::object task) {
              std::string c = calibration.is_none() ? "" : path_arg(calibration, "calibration");
              PerceiveOptions o;
              try {
@@ -132,11 +133,19 @@ void bind_perception(py::module_& m) {
              } catch (const std::invalid_argument& e) {
                throw py::value_error(e.what());
              }
+             if (!task.is_none()) {
+               if (!data_dir.is_none()) throw py::value_error("give task or data_dir, not both");
+               const std::string t = path_arg(task, "task");
+               py::gil_scoped_release nogil;
+               return std::make_shared<Perceiver>(Table::load(t + "/world.json"), Catalogue::load(t + "/catalogue.json"),
+                                                  Calibration::load(c.empty() ? t + "/calibration.json" : c), o);
+             }
+             std::string d = data_dir.is_none() ? strata::world::default_data_dir() : path_arg(data_dir, "data_dir");
              py::gil_scoped_release nogil;
              return std::make_shared<Perceiver>(d, c, o);
            }),
            py::arg("data_dir") = py::none(), py::arg("calibration") = py::none(), py::kw_only(),
-           py::arg("population") = "spares")
+           py::arg("population") = "spares", py::arg("task") = py::none())
       .def("perceive",
            [](const Perceiver& self, py::object image) {
              cv::Mat img = image_arg(image);  // a view of the array's buffer; `image` keeps it alive

@@ -49,7 +49,8 @@ bool is_file_arg(const py::handle& h, std::string& path) {
 
 // bk.pl / objective.pl: False or '' -> none; a path -> it; None -> next to the rules file, else the
 // data folder's block_assembly/.
-std::string companion(const py::handle& arg, const char* file, const std::string& rules_path, const std::string& data_dir) {
+std::string companion(const py::handle& arg, const char* file, const std::string& rules_path, const std::string& data_dir,
+                      const std::string& task_dir = "") {
   if (py::isinstance<py::bool_>(arg)) {
     if (!arg.cast<bool>()) return "";
     throw py::type_error(std::string(file) + ": give a path, None (found next to the rules or in the data folder) or False");
@@ -59,6 +60,11 @@ std::string companion(const py::handle& arg, const char* file, const std::string
     return p.empty() ? "" : read_text_file(p);
   }
   std::error_code ec;
+  if (!task_dir.empty()) {  // the task folder's file, when the task is given
+    fs::path t = fs::path(task_dir) / file;
+    if (!fs::exists(t, ec)) throw py::value_error(task_dir + ": the task folder has no " + file);
+    return read_text_file(t.string());
+  }
   if (!rules_path.empty()) {
     fs::path next = fs::path(rules_path).parent_path() / file;
     if (fs::exists(next, ec)) return read_text_file(next.string());
@@ -138,14 +144,22 @@ std::string plan_repr(const plan::Plan& p) {
 }  // namespace
 
 std::string session_program(const py::handle& rules, const py::handle& bk, const py::handle& objective,
-                            const py::handle& data_dir, std::string& name) {
+                            const py::handle& data_dir, std::string& name, const py::handle& task) {
   std::string rules_path, rules_text;
   if (is_file_arg(rules, rules_path)) rules_text = read_text_file(rules_path);
   else rules_text = rules.cast<std::string>();
   std::string data = data_dir.is_none() ? default_data_dir_text() : path_arg(data_dir, "data_dir");
+  std::string task_dir;
+  if (!task.is_none()) {
+    if (!data_dir.is_none()) throw py::value_error("give task or data_dir, not both");
+    task_dir = path_arg(task, "task");
+    std::error_code ec;
+    if (!fs::is_directory(task_dir, ec)) throw py::value_error(task_dir + ": not a folder (task: a task folder such as "
+                                                                          "datasets/block_assembly)");
+  }
   std::string program;
-  for (const std::string& part : {companion(bk, "bk.pl", rules_path, data), rules_text,
-                                  companion(objective, "objective.pl", rules_path, data)})
+  for (const std::string& part : {companion(bk, "bk.pl", rules_path, data, task_dir), rules_text,
+                                  companion(objective, "objective.pl", rules_path, data, task_dir)})
     if (!part.empty()) program += part + "\n";
   name = rules_path.empty() ? "rules.pl" : rules_path;
   return program;
@@ -215,16 +229,17 @@ void bind_plan(py::module_& m) {
       "rules: a path (str naming a file, or os.PathLike) or Prolog text of the rules H. The program is\n"
       "bk.pl + rules + objective.pl as in `strata plan`: bk and objective default to the files next to the\n"
       "rules file, else to data_dir's block_assembly/ (default: strata.default_data_dir()); give a path, or\n"
-      "False to leave one out (e.g. when `rules` is the whole program). Raises PlanError for a bad program.\n"
+      "False to leave one out (e.g. when `rules` is the whole program). task: a task folder (such as\n"
+      "datasets/block_assembly) whose bk.pl and objective.pl are used instead. Raises PlanError for a bad program.\n"
       "One Session per thread (plan() releases the GIL).")
       .def(py::init([](py::object rules, py::object bk, py::object objective, py::object data_dir,
                        std::optional<std::vector<int>> heights, std::optional<size_t> k, std::optional<double> min_prob,
                        std::optional<size_t> explain_atoms, std::optional<double> timeout,
                        std::optional<size_t> max_expansions, std::optional<size_t> max_candidates,
                        std::optional<uint64_t> max_steps, std::optional<uint64_t> max_memory_mb,
-                       std::optional<std::string> grounding) {
+                       std::optional<std::string> grounding, py::object task) {
              auto s = std::make_unique<PySession>();
-             std::string program = session_program(rules, bk, objective, data_dir, s->name);
+             std::string program = session_program(rules, bk, objective, data_dir, s->name, task);
              PlanOptions o;
              OptionArgs{heights, k, explain_atoms, max_expansions, max_candidates, min_prob, timeout, max_steps,
                         max_memory_mb, grounding}.apply(o);
@@ -236,7 +251,8 @@ void bind_plan(py::module_& m) {
            py::arg("data_dir") = py::none(), py::arg("heights") = py::none(), py::arg("k") = py::none(),
            py::arg("min_prob") = py::none(), py::arg("explain_atoms") = py::none(), py::arg("timeout") = py::none(),
            py::arg("max_expansions") = py::none(), py::arg("max_candidates") = py::none(),
-           py::arg("max_steps") = py::none(), py::arg("max_memory_mb") = py::none(), py::arg("grounding") = py::none())
+           py::arg("max_steps") = py::none(), py::arg("max_memory_mb") = py::none(), py::arg("grounding") = py::none(),
+           py::arg("task") = py::none())
       .def("plan",
            [](PySession& self, py::object atoms, py::object groups, std::optional<std::vector<int>> heights,
               std::optional<size_t> k, std::optional<double> min_prob, std::optional<size_t> explain_atoms,

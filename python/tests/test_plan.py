@@ -83,3 +83,25 @@ def test_rules_as_text_and_errors(source_dir, h_gt, tmp_path):
         s2.plan(12)
     with pytest.raises(strata.PlanError):
         s2.plan("0.5::block(b1")
+
+
+def test_task_folder(perceiver, bgr, h_gt, tmp_path):
+    # A task folder (datasets/block_assembly is one) gives the Perceiver its world, catalogue and
+    # calibration and the Session its bk.pl and objective.pl: the same plan as the defaults.
+    task = h_gt.parent
+    via_task = strata.Perceiver(task=task).perceive(bgr)
+    default = perceiver.perceive(bgr)
+    assert via_task.atoms == default.atoms
+    a = strata.Session(str(h_gt), task=task).plan(via_task).best
+    b = strata.Session(str(h_gt)).plan(default).best
+    assert a.probability == b.probability and a.towers == b.towers
+    with pytest.raises(ValueError, match="not both"):
+        strata.Perceiver(h_gt.parent.parent, task=task)
+    with pytest.raises(ValueError, match="not both"):
+        strata.Session(str(h_gt), task=task, data_dir=h_gt.parent.parent)
+    empty = tmp_path / "empty-task"
+    empty.mkdir()
+    with pytest.raises(ValueError, match="has no bk.pl"):
+        strata.Session(str(h_gt), task=empty)
+    with pytest.raises(strata.Error, match="empty-task.*cannot open"):
+        strata.Perceiver(task=empty)
