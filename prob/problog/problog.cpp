@@ -449,10 +449,12 @@ void ProbLog::Impl::run_grounding() {
     if (!e.prove("'$ground_all'")) throw ProbLogError(name + ": error: grounding failed");
   } catch (const logic::PrologError& err) {
     throw ProbLogError(name + ": error: " + err.what());
-  } catch (const logic::LimitExceeded& err) {
-    throw ProbLogError(name + ": error: grounding stopped: " + err.what() +
-                       "; the relevant ground program may be infinite (a non-ground query or a recursion "
-                       "over an unbounded domain, such as nat(s(X)) :- nat(X)), or it needs a larger limit");
+  } catch (const LimitExceeded& err) {  // the same limit, its message saying where and what to try
+    throw LimitExceeded(err.limit(),
+                        name + ": error: grounding stopped: " + err.what() +
+                            "; the relevant ground program may be infinite (a non-ground query or a recursion "
+                            "over an unbounded domain, such as nat(s(X)) :- nat(X)), or it needs a larger limit",
+                        err.value());
   }
   GroundProgram g;
   open_answers.clear();
@@ -601,16 +603,18 @@ std::string GroundProgram::to_string() const {
 
 // Compilation and evaluation ---------------------------------------------------------------
 
-// Compiles every ground atom into a BDD over the probabilistic choices (see encode.hpp for the
-// encodings of annotated disjunctions): components bottom-up, a positive cycle iterated from
+// Compiles every ground atom into a BDD over the probabilistic choices (prob::compile; see
+// weigh.hpp for the encodings of annotated disjunctions): components bottom-up, a positive cycle iterated from
 // false to its least fixpoint.
 ProbLog::Impl::Compiled ProbLog::Impl::compile(bool one_hot, bool simplify) {
   try {
     return compile_unchecked(one_hot, simplify);
   } catch (const LimitExceeded& e) {
-    throw ProbLogError(name + ": error: BDD compilation stopped: " + e.what() +
-                       (e.limit() == "time" ? " (the time limit)" : "") +
-                       "; approximate inference (sample, bounds) does not need the whole circuit");
+    throw LimitExceeded(e.limit(),
+                        name + ": error: BDD compilation stopped: " + e.what() +
+                            (e.limit() == "time" ? " (the time limit)" : "") +
+                            "; approximate inference (sample, bounds) does not need the whole circuit",
+                        e.value());
   }
 }
 

@@ -87,7 +87,8 @@ def test_errors_are_located():
     assert ei.value.file == "syn.pl" and ei.value.line == 2
     with pytest.raises(strata.ProbLogError):
         strata.ProbLog.from_file("/nonexistent/x.pl")
-    # A grounding limit is reported as the ProbLog layer reports it (ProbLogError naming the limit).
-    with pytest.raises(strata.ProbLogError) as ei:
+    # A grounding limit is strata.LimitExceeded naming the limit, its message saying what to try.
+    with pytest.raises(strata.LimitExceeded) as ei:
         strata.ProbLog("p(N) :- p(M), N is M + 1. p(0). query(p(1)).", max_steps=10000).probabilities()
-    assert "step limit (10000)" in str(ei.value)
+    assert ei.value.limit == "steps" and "step limit (10000)" in str(ei.value)
+    assert "may be infinite" in str(ei.value)

@@ -80,7 +80,8 @@ TEST(ProbLog, Errors) {
   try {
     ProbLog::from_string("nat(0).\nnat(s(X)) :- nat(X).\n0.5::a.\nquery(nat(X)).\n", "inf.pl", o).evaluate();
     ADD_FAILURE() << "no error for an infinite domain";
-  } catch (const ProbLogError& e) {
+  } catch (const strata::LimitExceeded& e) {  // the one LimitExceeded, whichever layer's limit
+    EXPECT_EQ(e.limit(), "time");
     EXPECT_NE(std::string(e.what()).find("may be infinite"), std::string::npos) << e.what();
   }
 }

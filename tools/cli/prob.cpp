@@ -11,6 +11,15 @@ namespace strata::cli {
 namespace {
 // The limits of prob, mpe and explain: --timeout, --max-steps, --max-depth and --max-memory
 // (MB: the grounding's term heap and resident growth, and the BDDs' nodes at ~64 bytes each).
+// A ProbLog error or a hit limit: its message as it is when it names its file ("x.pl: error: ..."),
+// else after "strata VERB: error: "; exit code 2.
+int report(const strata::Error& e, const char* verb) {
+  std::string m = e.what();
+  if (m.find(": error: ") == std::string::npos) m = std::string("strata ") + verb + ": error: " + m;
+  std::cerr << m << (m.empty() || m.back() != '\n' ? "\n" : "");
+  return 2;
+}
+
 prob::ProbLogOptions problog_options(const Args& a) {
   prob::ProbLogOptions o;
   o.limits = limit_options(a, kInference.timeout);
@@ -71,13 +80,8 @@ int cmd_prob(const std::vector<std::string>& argv) {
       throw UsageError("--approx takes: exact, sample, bounds");
     }
 
-  } catch (const prob::ProbLogError& e) {
-    std::string m = e.what();
-    std::cerr << m << (m.empty() || m.back() != '\n' ? "\n" : "");
-    return 2;
-  } catch (const logic::LimitExceeded& e) {
-    std::cerr << "strata prob: error: " << e.what() << "\n";
-    return 2;
+  } catch (const strata::Error& e) {  // ProbLogError, LimitExceeded: the message says where
+    return report(e, "prob");
   }
   return 0;
 }
@@ -101,10 +105,8 @@ int cmd_explain(const std::vector<std::string>& argv) {
       for (size_t i = 0; i < e.literals.size(); ++i) std::printf("%s%s", i ? ", " : "", e.literals[i].c_str());
       std::printf("%s.\n", e.literals.empty() ? "true" : "");
     }
-  } catch (const prob::ProbLogError& e) {
-    std::string m = e.what();
-    std::cerr << m << (m.empty() || m.back() != '\n' ? "\n" : "");
-    return 2;
+  } catch (const strata::Error& e) {
+    return report(e, "explain");
   }
   return 0;
 }
@@ -119,10 +121,8 @@ int cmd_mpe(const std::vector<std::string>& argv) {
     prob::MpeResult r = pl.mpe();
     for (const auto& [atom, on] : r.facts) std::printf("%s%s\n", on ? "" : "\\+", atom.c_str());
     std::printf("%% probability: %.10g\n", r.p);
-  } catch (const prob::ProbLogError& e) {
-    std::string m = e.what();
-    std::cerr << m << (m.empty() || m.back() != '\n' ? "\n" : "");
-    return 2;
+  } catch (const strata::Error& e) {
+    return report(e, "mpe");
   }
   return 0;
 }
