@@ -432,6 +432,8 @@ std::vector<QueryResult> ProbLog::evaluate() {
 void ProbLog::Impl::run_grounding() {
   logic::EngineOptions eo;
   eo.limits = opts.limits;
+  if (eo.limits.max_resident_bytes == 0 && eo.limits.max_memory_mb > 0)  // see ProbLogOptions::limits
+    eo.limits.max_resident_bytes = logic::resident_ceiling(logic::mb_bytes(eo.limits.max_memory_mb));
   logic::Engine e(eo);
   std::string src = program.str();
   std::string decls = ":- op(900, fy, not).\n:- op(1200, xfx, <-).\n"

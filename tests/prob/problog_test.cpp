@@ -86,6 +86,26 @@ TEST(ProbLog, Errors) {
   }
 }
 
+// A ground program that explodes (each of 39 disjunctions doubles the rule instances): the memory
+// limit stops grounding even when the caller set no resident ceiling (the library's default).
+TEST(ProbLog, ExplodingGroundingHitsTheMemoryLimit) {
+  std::string p;
+  const int n = 40;
+  for (int i = 0; i < n; ++i) p += "0.5::a" + std::to_string(i) + ".\n";
+  p += "q :- ";
+  for (int i = 0; i + 1 < n; ++i) p += std::string(i ? ", " : "") + "(a" + std::to_string(i) + ";a" + std::to_string(i + 1) + ")";
+  p += ".\nquery(q).\n";
+  strata::prob::ProbLogOptions o;
+  o.limits.max_memory_mb = 150;
+  o.limits.timeout = 120;
+  try {
+    ProbLog::from_string(p, "chain.pl", o).evaluate();
+    ADD_FAILURE() << "no limit hit";
+  } catch (const strata::LimitExceeded& e) {
+    EXPECT_EQ(e.limit(), "memory") << e.what();
+  }
+}
+
 // Random programs: n probabilistic facts f0..f(n-1), derived atoms a0..a(m-1) each with a few
 // rules over facts and earlier atoms (negation allowed), and reachability over random
 // probabilistic edges (cyclic). Every query is checked against enumeration of the 2^n worlds.

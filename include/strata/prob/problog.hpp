@@ -43,7 +43,11 @@
 namespace strata::prob {
 
 struct ProbLogOptions {
-  logic::Limits limits;        ///< limits of the grounding proof
+  /// Limits of the grounding proof. When limits.max_resident_bytes is 0, grounding may grow the
+  /// process's resident memory by at most limits.max_memory_mb (the copies the grounder keeps,
+  /// which the term heap does not count), so that a program whose ground program explodes ends
+  /// with LimitExceeded("memory") rather than the kernel's OOM killer.
+  logic::Limits limits;
   size_t bdd_node_limit = 50'000'000;  ///< live BDD nodes before compilation gives up
 };
 
