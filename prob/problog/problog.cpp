@@ -141,6 +141,9 @@ struct ProbLog::Impl {
   std::vector<std::pair<logic::Location, std::string>> clause_info;  ///< per probabilistic clause: where, its head
   std::vector<ChoiceOrigin> clause_origin;  ///< per probabilistic clause: the hand-over item it was made from
   ChoiceOrigin origin;                      ///< of the clauses being added (add_weighted)
+  /// set_probability's changes, in order: applied again when the program is ground anew (a query
+  /// added by explain() grounds again; the new probabilities must not fall back to the text's).
+  std::vector<std::pair<std::string, double>> overrides;
   logic::OpTable ops;
   bool grounded = false;
   GroundProgram gp;
@@ -570,6 +573,9 @@ void ProbLog::Impl::run_grounding() {
     }
     g.evidence.emplace_back(atom(a), val);
   }
+  for (const auto& [atom, p] : overrides)
+    for (auto& c : g.choices)
+      if (c.atom == atom) c.p = p;
   gp = std::move(g);
   grounded = true;
 }
@@ -720,6 +726,7 @@ void ProbLog::set_probability(const std::string& atom, double p) {
     if (sum > 1 + 1e-9) throw ProbLogError("set_probability: the annotated disjunction of " + atom + " would sum to " +
                                            std::to_string(sum) + " > 1");
     ch[i].p = p;
+    impl_->overrides.emplace_back(atom, p);
     // a variable of this disjunction compiled as a constant: the circuits must be rebuilt
     if (impl_->compiled)
       for (size_t j = i - ch[i].head; j < ch.size() && ch[j].group == ch[i].group; ++j)

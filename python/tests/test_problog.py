@@ -51,6 +51,11 @@ def test_mpe_explain_sample_ground():
     assert "burglary" in ex[0]["literals"]
     with pytest.raises(ValueError):
         pl.explain("alarm", k=0)
+    # explain() after set_probability() uses the new probability.
+    q = strata.ProbLog("0.3::a. 0.6::b. c :- a, b. query(c).")
+    q.set_probability("a", 0.5)
+    assert q.explain("c", k=1)[0]["p"] == pytest.approx(0.3)
+    assert q.probabilities()["c"] == pytest.approx(0.3)
     s = strata.ProbLog(ALARM).sample(samples=2000, seed=1)
     p, lo, hi = s["alarm"]
     assert lo <= 0.44 <= hi and lo <= p <= hi

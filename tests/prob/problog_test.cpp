@@ -229,6 +229,11 @@ TEST(ProbLog, ChangingWeightsReevaluatesWithoutRecompiling) {
   EXPECT_NEAR(pl.evaluate()[0].p, 0.1, 1e-12);
   EXPECT_THROW(pl.set_probability("m(b,brick)", 0.9), ProbLogError);  // 0.2 + 0.9 > 1
   EXPECT_THROW(pl.set_probability("nothing", 0.5), ProbLogError);
+  // explain() adds a query and grounds again: the new probabilities hold there too, and after.
+  auto ex = pl.explain("ok", 1);
+  ASSERT_EQ(ex.size(), 1u);
+  EXPECT_NEAR(ex[0].p, 0.5 * 0.2, 1e-12);
+  EXPECT_NEAR(pl.evaluate()[0].p, 0.1, 1e-12);
 }
 
 TEST(ProbLog, ExplanationsAreTheMostProbableProofs) {
