@@ -283,13 +283,9 @@ struct ProbLog::Impl {
   void run_grounding();
   struct Compiled {
     std::unique_ptr<BddManager> mgr;  // declared first: destroyed after the handles below
-    std::vector<Bdd> value;           // per atom
-    Bdd evidence, constraint;
-    std::vector<double> pos, neg;     // literal weights per BDD variable
-    std::vector<Var> choice_var;      // per choice
-    std::vector<bool> eliminated;     // per choice: replaced by a constant (see encode.hpp)
+    CompiledProgram program;          // prob::compile's: the choices' encoding, atoms, evidence
   };
-  Compiled compile(bool one_hot, bool simplify = false);  // ProbLogError when a limit stops it
+  Compiled compile(bool one_hot, bool simplify = false);  // LimitExceeded when a limit stops it
   Compiled compile_unchecked(bool one_hot, bool simplify);
   void sequential_weights(std::vector<double>& pos, std::vector<double>& neg) const;
   std::vector<QueryResult> evaluate();
@@ -642,14 +638,7 @@ ProbLog::Impl::Compiled ProbLog::Impl::compile_unchecked(bool one_hot, bool simp
     if (opts.limits.deadline != std::chrono::steady_clock::time_point{} && opts.limits.deadline < d) d = opts.limits.deadline;
     if (d != std::chrono::steady_clock::time_point::max()) mgr.set_deadline(d);
   }
-  CompiledProgram cp = prob::compile(g, mgr, {one_hot, simplify}, name);
-  c.constraint = cp.encoding.constraint;
-  c.eliminated = std::move(cp.encoding.eliminated);
-  c.pos = std::move(cp.encoding.pos);
-  c.neg = std::move(cp.encoding.neg);
-  c.choice_var = std::move(cp.encoding.choice_var);
-  c.value = std::move(cp.atom);
-  c.evidence = cp.evidence;
+  c.program = prob::compile(g, mgr, {one_hot, simplify}, name);
   return c;
 }
 
@@ -665,15 +654,15 @@ void ProbLog::Impl::sequential_weights(std::vector<double>& pos, std::vector<dou
 std::vector<std::pair<std::string, WmcCircuit>> ProbLog::Impl::build_circuits(const Compiled& c) const {
   const GroundProgram& g = gp;
   std::vector<std::pair<std::string, WmcCircuit>> out;
-  out.emplace_back("", WmcCircuit(c.evidence));
+  out.emplace_back("", WmcCircuit(c.program.evidence));
   for (uint32_t qa : g.queries) {
     // an answer of a non-ground query that holds in no world is not an answer (as in ProbLog,
     // whose grounding drops it): findall/3 over probabilistic goals enumerates such lists
     bool open = std::find(open_answers.begin(), open_answers.end(), qa) != open_answers.end();
-    if (open && c.value[qa].is_false()) continue;
-    out.emplace_back(g.atoms[qa], WmcCircuit(c.value[qa] & c.evidence));
+    if (open && c.program.atom[qa].is_false()) continue;
+    out.emplace_back(g.atoms[qa], WmcCircuit(c.program.atom[qa] & c.program.evidence));
   }
-  for (uint32_t qa : g.negated_queries) out.emplace_back("\\+" + g.atoms[qa], WmcCircuit(~c.value[qa] & c.evidence));
+  for (uint32_t qa : g.negated_queries) out.emplace_back("\\+" + g.atoms[qa], WmcCircuit(~c.program.atom[qa] & c.program.evidence));
   return out;
 }
 
@@ -683,7 +672,7 @@ std::vector<QueryResult> ProbLog::Impl::evaluate() {
     auto c = std::make_unique<Compiled>();
     *c = compile(false, /*simplify=*/true);
     for (uint32_t qa : g.nonground_answers)
-      if (!c->value[qa].is_constant())
+      if (!c->program.atom[qa].is_constant())
         throw ProbLogError(name + ": error: the query answer " + g.atoms[qa] +
                            " is not ground and its probability depends on probabilistic choices");
     circuits = build_circuits(*c);
@@ -730,7 +719,7 @@ void ProbLog::set_probability(const std::string& atom, double p) {
     // a variable of this disjunction compiled as a constant: the circuits must be rebuilt
     if (impl_->compiled)
       for (size_t j = i - ch[i].head; j < ch.size() && ch[j].group == ch[i].group; ++j)
-        if (impl_->compiled->eliminated[j]) {
+        if (impl_->compiled->program.encoding.eliminated[j]) {
           impl_->compiled.reset();
           impl_->circuits.clear();
           break;
@@ -766,7 +755,7 @@ std::vector<Explanation> ProbLog::explain(const std::string& query, size_t k) {
     const std::string& at = g.atoms[qa];
     bool match = qvars.empty() ? at == qtext : at.substr(0, at.find('(')) == functor;
     if (!match) continue;
-    Bdd f = c.value[qa];  // proofs of the query itself
+    Bdd f = c.program.atom[qa];  // proofs of the query itself
     // k best paths to true: each node keeps its best k (probability, literals) by dynamic programming.
     struct Path {
       double p;
@@ -818,8 +807,8 @@ MpeResult ProbLog::mpe() {
   Impl& m = *impl_;
   const GroundProgram& g = m.gp;
   Impl::Compiled c = m.compile(true);
-  LiteralWeights<MaxProductSemiring> w(c.pos, c.neg);
-  WmcCircuit circuit(c.evidence & c.constraint);
+  LiteralWeights<MaxProductSemiring> w(c.program.encoding.pos, c.program.encoding.neg);
+  WmcCircuit circuit(c.program.evidence & c.program.encoding.constraint);
   auto best = circuit.mpe(w, 0);
   if (!best.satisfiable) throw ProbLogError(m.name + ": error: the evidence is inconsistent (no world satisfies it)");
   MpeResult r;
@@ -827,7 +816,7 @@ MpeResult ProbLog::mpe() {
   for (size_t i = 0; i < g.choices.size(); ++i) {
     const auto& ch = g.choices[i];
     if (ch.atom.empty()) continue;
-    bool on = best.assignment[c.choice_var[i]];
+    bool on = best.assignment[c.program.encoding.choice_var[i]];
     r.facts.push_back({ch.atom, on});
   }
   return r;
@@ -845,18 +834,18 @@ std::string ProbLog::circuit_dot() {
   evaluate();  // compiles once
   const Impl::Compiled& c = *impl_->compiled;
   const GroundProgram& g = impl_->gp;
-  std::vector<std::string> var_name(c.pos.size());
+  std::vector<std::string> var_name(c.program.encoding.pos.size());
   for (size_t i = 0; i < g.choices.size(); ++i) {
     const auto& ch = g.choices[i];
     bool ad = ch.head > 0 || (i + 1 < g.choices.size() && g.choices[i + 1].group == ch.group);
     std::string label = ch.atom.empty() ? ch.group : ch.atom;
     // sequential encoding: head h of an annotated disjunction holds when its variable does and
     // no earlier head's does
-    var_name[c.choice_var[i]] = ad ? label + " [AD head " + std::to_string(ch.head + 1) + "]" : label;
+    var_name[c.program.encoding.choice_var[i]] = ad ? label + " [AD head " + std::to_string(ch.head + 1) + "]" : label;
   }
   std::vector<Bdd> roots;
-  for (uint32_t q : g.queries) roots.push_back(c.value[q] & c.evidence);
-  for (uint32_t q : g.negated_queries) roots.push_back(~c.value[q] & c.evidence);
+  for (uint32_t q : g.queries) roots.push_back(c.program.atom[q] & c.program.evidence);
+  for (uint32_t q : g.negated_queries) roots.push_back(~c.program.atom[q] & c.program.evidence);
   return c.mgr->to_dot(roots, [&](Var v) { return v < var_name.size() ? var_name[v] : "x" + std::to_string(v); });
 }
 
@@ -876,7 +865,7 @@ std::vector<AtomGradient> ProbLog::gradient(size_t index) {
   Impl::Compiled full;
   const std::vector<std::pair<std::string, WmcCircuit>>* circuits = &m.circuits;
   std::vector<std::pair<std::string, WmcCircuit>> full_circuits;
-  if (std::find(cp->eliminated.begin(), cp->eliminated.end(), true) != cp->eliminated.end()) {
+  if (std::find(cp->program.encoding.eliminated.begin(), cp->program.encoding.eliminated.end(), true) != cp->program.encoding.eliminated.end()) {
     full = m.compile(false, false);
     full_circuits = m.build_circuits(full);
     cp = &full;
@@ -886,10 +875,10 @@ std::vector<AtomGradient> ProbLog::gradient(size_t index) {
   std::vector<double> pos, neg;
   m.sequential_weights(pos, neg);
   // The circuits' variables are the choices' (sequential encoding, one variable per choice).
-  std::vector<double> vpos(c.pos.size(), 0), vneg(c.pos.size(), 1);
+  std::vector<double> vpos(c.program.encoding.pos.size(), 0), vneg(c.program.encoding.pos.size(), 1);
   for (size_t i = 0; i < g.choices.size(); ++i) {
-    vpos[c.choice_var[i]] = pos[i];
-    vneg[c.choice_var[i]] = neg[i];
+    vpos[c.program.encoding.choice_var[i]] = pos[i];
+    vneg[c.program.encoding.choice_var[i]] = neg[i];
   }
   LiteralWeights<ProbabilitySemiring> w(vpos, vneg);
   WmcGradient gq = (*circuits)[index + 1].second.gradient(w);
@@ -907,8 +896,8 @@ std::vector<AtomGradient> ProbLog::gradient(size_t index) {
     for (size_t j = b; j < e; ++j) {
       double rest = 1 - before;
       if (rest > 1e-15) {
-        if (j == i) d += dq_of(gr, c.choice_var[j]) / rest;
-        else if (j > i) d += dq_of(gr, c.choice_var[j]) * g.choices[j].p / (rest * rest);
+        if (j == i) d += dq_of(gr, c.program.encoding.choice_var[j]) / rest;
+        else if (j > i) d += dq_of(gr, c.program.encoding.choice_var[j]) * g.choices[j].p / (rest * rest);
       }
       before += g.choices[j].p;
     }
