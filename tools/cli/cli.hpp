@@ -76,6 +76,11 @@ int cmd_train(const std::vector<std::string>& args);
 int cmd_experiment(const std::vector<std::string>& args);
 int cmd_plan(const std::vector<std::string>& args);
 int cmd_batch(const std::vector<std::string>& args);
+int cmd_merge(const std::vector<std::string>& args);
+/// The rules learned from the embedded demonstrations, from the cache (learned and cached on
+/// first use); returns the cached file's path. Only in strata-perception.
+std::string learned_rules_cached(bool quiet);
+int cmd_submit(const std::vector<std::string>& args);
 int cmd_robustness(const std::vector<std::string>& args);
 
 }  // namespace strata::cli

@@ -113,6 +113,13 @@ static const Command kCommands[] = {
               "[--max-expansions N] [--max-steps N] [--lineage-steps N] [--grounding auto|lineage|problog] [--quiet] "
               "[--retry-errors] [--max-pixels N] [--max-memory MB] [--population spares|plain]",
      "every image of DIR (recursively) through perception and the planner, one JSON line each, in path order", STRATA_PCMD(cmd_batch)},
+    {"merge", "merge --out OUT [--quiet] SHARD...",
+     "combine the shard outputs of batch --shard (or robustness/experiment --shard) into the output of one run",
+     cmd_merge},
+    {"submit", "submit slurm batch|robustness|experiment ... --out OUT [--shards N] [--partition P] [--time T] "
+               "[--cpus-per-task C] [--mem M] [--account A] [--qos Q] [--work DIR] [--strata PATH] [--dry-run]",
+     "run a batch, a robustness sweep or the paper's experiment as a Slurm array job and a dependent merge job",
+     STRATA_PCMD(cmd_submit)},
     {"robustness", "robustness --noise KNOB[+KNOB...]|--knobs K1,K2+K3,...|all --out DIR [--levels 0,1,2,3] [--scenes N] [--seed S] "
                    "[--spares N] [--rules H.pl] [--mode catalogue|perceived] [--calibration C.json] [--heights 2,3,4] [-j N]",
      "goal satisfaction against a noise knob's levels for the probabilistic planner, a crisp baseline and an oracle, "

@@ -22,6 +22,7 @@
 #include "image.hpp"
 #include "strata/perception/perception.hpp"
 #endif
+#include "batch_shard.hpp"
 #include "output.hpp"
 #include "strata/logic/io.hpp"
 
@@ -86,11 +87,13 @@ std::string companion(const Args& a, const std::string& opt, const std::string& 
   throw UsageError("cannot find " + file + " (give --" + opt + " FILE, or --" + opt + " none)");
 }
 
+}  // namespace
+
 #if STRATA_CLI_PERCEPTION
 // The rules `strata train` learns from the embedded demonstrations, learned on first use and
 // cached in $XDG_CACHE_HOME/strata (or ~/.cache/strata) under a name that changes with the
 // world's data, so that a different world is never served stale rules.
-std::string learned_rules_cached(bool quiet) {  // (strata batch only)
+std::string learned_rules_cached(bool quiet) {  // (strata batch and submit)
   const domain::World& w = domain::embedded_world();
   std::string key = w.bk + '\x1f' + w.h_gt + '\x1f' + w.objective;
   for (const auto& st : w.stages) key += '\x1f' + st.target + '\x1f' + st.bias;
@@ -133,6 +136,9 @@ std::string learned_rules_cached(bool quiet) {  // (strata batch only)
   return path.string();
 }
 #endif
+
+namespace {
+
 
 void print_towers(const plan::Plan& p) {
   for (size_t i = 0; i < p.towers.size(); ++i) {
@@ -407,12 +413,53 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   std::sort(all.begin(), all.end());
   inputs.insert(inputs.end(), all.begin(), all.end());
   refuse_output_over_input(out_path, inputs);
+  refuse_output_over_input(manifest_path(out_path), inputs);
   std::vector<std::string> files;
   for (size_t i = 0; i < all.size(); ++i)
     if (i % shards == shard) files.push_back(all[i]);
+  // What this run is (batch_shard.hpp): --resume and `strata merge` check it.
+  BatchManifest manifest;
+  manifest.shard = shard;
+  manifest.shards = shards;
+  manifest.images = files.size();
+  manifest.folder = dir.string();
+  manifest.folder_images = all.size();
+  {
+    const std::string data = a.get_or("data", world::default_data_dir());
+    const std::string calibration = a.get_or("calibration", data + "/block_assembly/calibration.json");
+    std::string task;
+    for (const char* f : {"catalogue.json", "world.json"}) task += read_text(data + "/block_assembly/" + f) + '\x1f';
+    for (int h : o.heights) task += std::to_string(h) + ",";
+    task += '\x1f' + a.get_or("population", "spares");
+    char opts[512];
+    std::snprintf(opts, sizeof opts, "k=%zu min_prob=%.17g explain=%zu expansions=%zu timeout=%.17g candidates=%zu "
+                  "steps=%llu memory=%llu grounding=%s lineage_steps=%llu max_pixels=%llu",
+                  o.k, o.min_prob, o.explain_atoms, o.max_expansions, o.timeout, o.max_candidates,
+                  (unsigned long long)o.max_steps, (unsigned long long)o.max_memory_mb, o.grounding.c_str(),
+                  (unsigned long long)o.lineage_steps, (unsigned long long)max_pixels);
+    std::string folder;
+    for (const auto& f : all) folder += f + '\n';
+    manifest.digest = {{"rules", hex_digest(program)},
+                       {"calibration", hex_digest(read_text(calibration))},
+                       {"task", hex_digest(task)},
+                       {"options", hex_digest(opts)},
+                       {"folder", hex_digest(folder)}};
+  }
   size_t skipped = 0;
   // Locked before it is read or truncated: a second run on the same --out refuses.
   LockedOutput out(out_path, a.has("resume"));
+  if (a.has("resume") && fs::exists(manifest_path(out_path), ec)) {
+    BatchManifest before = read_manifest(out_path);
+    std::string part = differing_part(before, manifest);
+    if (before.shard != shard || before.shards != shards)
+      throw std::runtime_error("--resume: " + out_path + " holds shard " + std::to_string(before.shard) + "/" +
+                               std::to_string(before.shards) + " (" + manifest_path(out_path) + "), not " +
+                               std::to_string(shard) + "/" + std::to_string(shards));
+    if (!part.empty())
+      throw std::runtime_error("--resume: " + out_path + " was written by a run with other " + part + " (" +
+                               manifest_path(out_path) + "); give another --out, or run without --resume");
+  }
+  write_manifest(out_path, manifest, files);
   if (a.has("resume")) {
     std::set<std::string> done = resume_done(out_path, out, a.has("retry-errors"));
     std::vector<std::string> rest;
