@@ -42,6 +42,15 @@ if(TARGET strata_plan AND TARGET strata_perception AND TARGET strata_domain)
   add_dependencies(batch_check strata)
   add_test(NAME cli.batch COMMAND batch_check $<TARGET_FILE:strata> ${CMAKE_CURRENT_BINARY_DIR}/batch-test)
   set_tests_properties(cli.batch PROPERTIES TIMEOUT 600)
+  # strata merge of batch shards, and the refusals (docs/cluster.md)
+  add_test(NAME cli.merge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/merge_check.sh $<TARGET_FILE:strata>
+           ${CMAKE_CURRENT_BINARY_DIR}/merge-test)
+  set_tests_properties(cli.merge PROPERTIES TIMEOUT 600)
+  # strata submit slurm on a one-node Slurm cluster the test starts and stops (needs root, and
+  # slurm-wlm and munge, which tools/run setup installs; fails saying why when they cannot start)
+  add_test(NAME cli.slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/slurm_check.sh $<TARGET_FILE:strata>
+           ${CMAKE_CURRENT_BINARY_DIR}/slurm-test)
+  set_tests_properties(cli.slurm PROPERTIES TIMEOUT 900 PROCESSORS 2)
 endif()
 
 # Every verb's --help states its default limits, as docs/cli.md does.

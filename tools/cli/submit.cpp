@@ -216,7 +216,9 @@ int cmd_submit(const std::vector<std::string>& argv) {
   std::string task_cmd = sh_quote(strata) + " " + verb;
   for (const auto& p : pass) task_cmd += " " + sh_quote(p);
   task_cmd += std::string(verb == "experiment" ? " --jobs " : " -j ") + std::to_string(cpus);
-  task_cmd += " --shard \"$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT\"";
+  // N itself, not $SLURM_ARRAY_TASK_COUNT: a task submitted again alone (sbatch --array=I) is
+  // an array of one, and must still run part I of N.
+  task_cmd += " --shard \"$SLURM_ARRAY_TASK_ID/" + std::to_string(tasks) + "\"";
   task_cmd += " --out " + sh_quote((work / "shards").string() + "/shard-") + "\"$SLURM_ARRAY_TASK_ID\"" + (dirs ? "" : ".jsonl");
   if (verb == "batch") task_cmd += " --resume";
   std::string merge_cmd = sh_quote(strata) + " merge --out " + sh_quote(fs::absolute(out).string());
@@ -239,12 +241,14 @@ int cmd_submit(const std::vector<std::string>& argv) {
     h += "set -euo pipefail\n";
     return h;
   };
+  const std::string array_path = (work / "array.sbatch").string(), merge_path = (work / "merge.sbatch").string();
   std::string array_script = header("strata-" + verb, "task-%a.log", true);
-  array_script += "# array task I of N runs part I/N" + std::string(verb == "batch" ? "; --resume: a requeued task goes on where it stopped" : "") + "\n";
+  array_script += "# array task I runs part I/" + std::to_string(tasks) +
+                  std::string(verb == "batch" ? "; --resume: a requeued task goes on where it stopped" : "") +
+                  "\n# one task again, alone: sbatch --array=I " + array_path + "\n";
   array_script += "exec " + task_cmd + "\n";
   std::string merge_script = header("strata-merge", "merge.log", false);
   merge_script += "exec " + merge_cmd + "\n";
-  const std::string array_path = (work / "array.sbatch").string(), merge_path = (work / "merge.sbatch").string();
   const std::string submit_cmd_array = sh_quote(sbatch) + " --parsable " + sh_quote(array_path);
   auto submit_cmd_merge = [&](const std::string& jid) {
     return sh_quote(sbatch) + " --parsable --dependency=afterok:" + jid + " --kill-on-invalid-dep=yes " + sh_quote(merge_path);
