@@ -1,5 +1,7 @@
 // strata render / perceive / calibrate / perception-report: thin wrappers over strata::perception.
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -79,6 +81,7 @@ int cmd_render(const std::vector<std::string>& argv) {
   // material, look-alikes and faint or partly hidden markers (as strata robustness renders it).
   const int spares = int(a.get_u64("spares", 0));
   if (spares > 0 && spec.kind != sp::SceneKind::workspace) throw UsageError("--spares goes with --scene workspace");
+  const bool tty = ::isatty(2) != 0;
   for (uint64_t i = 0; i < count; ++i) {
     if (spares > 0) {
       const world::Catalogue& dcat = domain::embedded_world().catalogue;
@@ -88,9 +91,12 @@ int cmd_render(const std::vector<std::string>& argv) {
     std::string stem = a.get_or("scene", "workspace") + "_" + std::to_string(seed + i);
     write_png(out / (stem + ".png"), s.image);
     write_file(out / (stem + ".json"), s.truth_json() + "\n");
-    if (count > 1) std::fprintf(stderr, "\rrendered %llu/%llu", (unsigned long long)(i + 1), (unsigned long long)count);
+    // progress: a line rewritten in place on a terminal, a whole line every tenth otherwise
+    if (count > 1 && tty) std::fprintf(stderr, "\rrendered %llu/%llu", (unsigned long long)(i + 1), (unsigned long long)count);
+    else if (count > 1 && ((i + 1) % std::max<uint64_t>(1, count / 10) == 0 || i + 1 == count))
+      std::fprintf(stderr, "rendered %llu/%llu\n", (unsigned long long)(i + 1), (unsigned long long)count);
   }
-  if (count > 1) std::fprintf(stderr, "\n");
+  if (count > 1 && tty) std::fprintf(stderr, "\n");
   return 0;
 }
 
