@@ -11,6 +11,8 @@
 #include <thread>
 #include <unordered_map>
 
+#include <nlohmann/json.hpp>
+
 #include "strata/domain/demos.hpp"
 #include "strata/domain/metrics.hpp"
 #include "strata/domain/planner.hpp"
@@ -59,17 +61,7 @@ class MetricCache {
   std::unordered_map<std::string, bool> goal_, match_;
 };
 
-struct Eval {
-  bool goal_train = false, goal_test = false, match = false, syntactic = false;
-  double examples = 0;
-};
-
-// Results of one training task: [fraction][key].
-struct TaskOutcome {
-  std::vector<std::map<std::string, Eval>> by_fraction;
-  std::vector<std::string> full_rules;
-  double task_seconds = 0;
-};
+using Eval = TaskEvaluation;
 
 std::string join_lines(const std::vector<std::string>& v) {
   std::string s;
@@ -77,8 +69,8 @@ std::string join_lines(const std::vector<std::string>& v) {
   return s;
 }
 
-TaskOutcome run_task(const World& world, const Repetition& rep, size_t k, const ExperimentOptions& opts,
-                     MetricCache& cache) {
+ExperimentTaskRecord run_task(const World& world, const Repetition& rep, size_t k, const ExperimentOptions& opts,
+                              MetricCache& cache) {
   const Task& task = rep.train[k];
   const Task& test = rep.test;
   std::vector<std::string> targets = stage_targets(world);
@@ -91,7 +83,10 @@ TaskOutcome run_task(const World& world, const Repetition& rep, size_t k, const 
     double rate = it == opts.negative_rate.end() ? 1.0 : it->second;
     sampled[t] = subsample(pools[t], rate, opts.seed, t, task_key);
   }
-  TaskOutcome out;
+  ExperimentTaskRecord out;
+  out.rep = rep.index;
+  out.task = int(k);
+  out.task_name = task.name;
   for (size_t fi = 0; fi < opts.fractions.size(); ++fi) {
     double f = opts.fractions[fi];
     bool full = fi + 1 == opts.fractions.size();
@@ -168,29 +163,39 @@ std::string jstr(const std::string& s) {
 
 }  // namespace
 
-ExperimentResult run_paper_experiment(const World& world, const ExperimentOptions& given) {
+ExperimentOptions normalized_experiment_options(const ExperimentOptions& given) {
   if (given.select != "random" && given.select != "informative")
     throw WorldError("experiment: unknown selection `" + given.select + "` (random, informative)");
   ExperimentOptions opts = given;
   if (opts.select == "informative") opts.fractions = {1.0};
   if (opts.fractions.empty() || opts.fractions.back() != 1.0)
     throw WorldError("experiment: the fractions must end with 1 (the full budget)");
-  auto t0 = std::chrono::steady_clock::now();
-  ExperimentResult res;
-  res.reps = opts.reps;
-  res.seed = opts.seed;
-  res.select = opts.select;
-  res.keys = stage_targets(world);
-  res.keys.push_back("all");
+  return opts;
+}
+
+ExperimentShape experiment_shape(const World& world, const ExperimentOptions& opts) {
+  ExperimentShape shape;
+  shape.targets = stage_targets(world);
+  shape.tasks_per_rep = generate_repetition(world.catalogue, opts.seed, 0).train.size();
+  return shape;
+}
+
+namespace {
+
+// Every training task of the repetitions `rep_numbers` (checked), in (rep, task) order; `opts`
+// normalised. Progress lines count from `t0`.
+std::vector<ExperimentTaskRecord> run_reps(const World& world, const ExperimentOptions& opts,
+                                           const std::vector<int>& rep_numbers,
+                                           std::chrono::steady_clock::time_point t0) {
   std::vector<Repetition> reps;
-  for (int r = 0; r < opts.reps; ++r) reps.push_back(generate_repetition(world.catalogue, opts.seed, r));
+  for (int r : rep_numbers) reps.push_back(generate_repetition(world.catalogue, opts.seed, r));
   struct Unit {
     size_t rep, task;
   };
   std::vector<Unit> units;
   for (size_t r = 0; r < reps.size(); ++r)
     for (size_t k = 0; k < reps[r].train.size(); ++k) units.push_back({r, k});
-  std::vector<TaskOutcome> outcomes(units.size());
+  std::vector<ExperimentTaskRecord> outcomes(units.size());
   MetricCache cache;
   std::mutex mu;
   size_t next = 0, done = 0;
@@ -215,8 +220,8 @@ ExperimentResult run_paper_experiment(const World& world, const ExperimentOption
       if (opts.progress) {
         const auto& full = outcomes[i].by_fraction.back().at("all");
         char buf[200];
-        std::snprintf(buf, sizeof buf, "[%zu/%zu] rep%zu/task%zu: all targets at the full budget: goal %s/%s, rule match %s (%.2f s)",
-                      done, units.size(), units[i].rep, units[i].task, full.goal_train ? "yes" : "no",
+        std::snprintf(buf, sizeof buf, "[%zu/%zu] rep%d/task%zu: all targets at the full budget: goal %s/%s, rule match %s (%.2f s)",
+                      done, units.size(), reps[units[i].rep].index, units[i].task, full.goal_train ? "yes" : "no",
                       full.goal_test ? "yes" : "no", full.match ? "yes" : "no", seconds_since(t0));
         opts.progress(buf);
       }
@@ -231,6 +236,67 @@ ExperimentResult run_paper_experiment(const World& world, const ExperimentOption
     for (auto& t : ts) t.join();
   }
   if (error) std::rethrow_exception(error);
+  return outcomes;
+}
+
+}  // namespace
+
+std::vector<ExperimentTaskRecord> run_experiment_reps(const World& world, const ExperimentOptions& given,
+                                                      const std::vector<int>& reps) {
+  auto t0 = std::chrono::steady_clock::now();
+  ExperimentOptions opts = normalized_experiment_options(given);
+  std::vector<int> sorted = reps;
+  std::sort(sorted.begin(), sorted.end());
+  for (size_t i = 0; i < sorted.size(); ++i) {
+    if (sorted[i] < 0 || sorted[i] >= opts.reps)
+      throw WorldError("experiment: repetition " + std::to_string(sorted[i]) + " does not exist (there are " +
+                       std::to_string(opts.reps) + ")");
+    if (i > 0 && sorted[i] == sorted[i - 1])
+      throw WorldError("experiment: repetition " + std::to_string(sorted[i]) + " is asked for twice");
+  }
+  return run_reps(world, opts, sorted, t0);
+}
+
+ExperimentResult run_paper_experiment(const World& world, const ExperimentOptions& given) {
+  auto t0 = std::chrono::steady_clock::now();
+  ExperimentOptions opts = normalized_experiment_options(given);
+  std::vector<int> all;
+  for (int r = 0; r < opts.reps; ++r) all.push_back(r);
+  ExperimentResult res = summarize_experiment(opts, experiment_shape(world, opts), run_reps(world, opts, all, t0));
+  res.timing.total_seconds = seconds_since(t0);
+  return res;
+}
+
+ExperimentResult summarize_experiment(const ExperimentOptions& given, const ExperimentShape& shape,
+                                      std::vector<ExperimentTaskRecord> outcomes) {
+  ExperimentOptions opts = normalized_experiment_options(given);
+  ExperimentResult res;
+  res.reps = opts.reps;
+  res.seed = opts.seed;
+  res.select = opts.select;
+  res.keys = shape.targets;
+  res.keys.push_back("all");
+  // Every (rep, task) once, each complete; then in (rep, task) order, the order of the sums.
+  const size_t reps = size_t(std::max(0, opts.reps)), tasks = shape.tasks_per_rep;
+  auto name = [](long rep, long task) { return "rep " + std::to_string(rep) + " task " + std::to_string(task); };
+  std::vector<int> seen(reps * tasks, 0);
+  for (const ExperimentTaskRecord& o : outcomes) {
+    if (o.rep < 0 || o.task < 0 || size_t(o.rep) >= reps || size_t(o.task) >= tasks)
+      throw WorldError("experiment: " + name(o.rep, o.task) + ": no such training task in the options");
+    if (seen[size_t(o.rep) * tasks + size_t(o.task)]++)
+      throw WorldError("experiment: " + name(o.rep, o.task) + ": recorded twice");
+    if (o.by_fraction.size() != opts.fractions.size())
+      throw WorldError("experiment: " + name(o.rep, o.task) + ": " + std::to_string(o.by_fraction.size()) +
+                       " fractions recorded, the options have " + std::to_string(opts.fractions.size()));
+    for (const auto& ev : o.by_fraction)
+      for (const auto& key : res.keys)
+        if (!ev.count(key)) throw WorldError("experiment: " + name(o.rep, o.task) + ": no evaluation of " + key);
+  }
+  for (size_t w = 0; w < seen.size(); ++w)
+    if (!seen[w]) throw WorldError("experiment: " + name(long(w / tasks), long(w % tasks)) + ": missing");
+  std::sort(outcomes.begin(), outcomes.end(), [](const ExperimentTaskRecord& x, const ExperimentTaskRecord& y) {
+    return std::pair(x.rep, x.task) < std::pair(y.rep, y.task);
+  });
 
   for (size_t fi = 0; fi < opts.fractions.size(); ++fi) {
     SweepPoint p;
@@ -271,10 +337,12 @@ ExperimentResult run_paper_experiment(const World& world, const ExperimentOption
   }
   if (!outcomes.empty()) {
     res.example_rules = outcomes.front().full_rules;
-    res.example_task = reps.front().train.front().name;
+    res.example_task = outcomes.front().task_name;
   }
-  for (const auto& o : outcomes) res.timing.task_seconds.push_back(o.task_seconds);
-  res.timing.total_seconds = seconds_since(t0);
+  for (const auto& o : outcomes) {
+    res.timing.task_seconds.push_back(o.task_seconds);
+    res.timing.total_seconds += o.task_seconds;
+  }
   return res;
 }
 
@@ -399,6 +467,110 @@ TrainResult train_rules(const World& w, const TrainOptions& o) {
        << res.staged.rules;
   res.text = text.str();
   return res;
+}
+
+namespace {
+
+using json = nlohmann::json;
+
+[[noreturn]] void bad_record(const std::string& what) { throw WorldError("experiment record: " + what); }
+
+const json& field(const json& j, const std::string& name) {
+  if (!j.is_object()) bad_record("expected an object holding \"" + name + "\"");
+  auto it = j.find(name);
+  if (it == j.end()) bad_record("no field \"" + name + "\"");
+  return *it;
+}
+
+// Doubles: nlohmann's shortest form reads back to the same bits; JSON has no non-finite numbers.
+json exact(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return v;
+}
+
+double get_double(const json& j, const std::string& name) {
+  const json& v = field(j, name);
+  if (v.is_number()) return v.get<double>();
+  if (v == "nan") return std::nan("");
+  if (v == "inf") return HUGE_VAL;
+  if (v == "-inf") return -HUGE_VAL;
+  bad_record("field \"" + name + "\" is not a number");
+}
+
+bool get_bool(const json& j, const std::string& name) {
+  const json& v = field(j, name);
+  if (!v.is_boolean()) bad_record("field \"" + name + "\" is not true or false");
+  return v.get<bool>();
+}
+
+int get_int(const json& j, const std::string& name) {
+  const json& v = field(j, name);
+  if (!v.is_number_integer()) bad_record("field \"" + name + "\" is not an integer");
+  return v.get<int>();
+}
+
+std::string get_string(const json& j, const std::string& name) {
+  const json& v = field(j, name);
+  if (!v.is_string()) bad_record("field \"" + name + "\" is not a string");
+  return v.get<std::string>();
+}
+
+}  // namespace
+
+std::string experiment_record_json(const ExperimentTaskRecord& r) {
+  json fractions = json::array();
+  for (const auto& ev : r.by_fraction) {
+    json m = json::object();
+    for (const auto& [key, e] : ev)
+      m[key] = {{"goal_train", e.goal_train}, {"goal_test", e.goal_test}, {"match", e.match},
+                {"syntactic", e.syntactic}, {"examples", exact(e.examples)}};
+    fractions.push_back(m);
+  }
+  json j = {{"rep", r.rep},
+            {"task", r.task},
+            {"task_name", r.task_name},
+            {"by_fraction", fractions},
+            {"full_rules", r.full_rules},
+            {"task_seconds", exact(r.task_seconds)}};
+  return j.dump();
+}
+
+ExperimentTaskRecord experiment_record_from_json(const std::string& text) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    bad_record(std::string("not JSON: ") + e.what());
+  }
+  ExperimentTaskRecord r;
+  r.rep = get_int(j, "rep");
+  r.task = get_int(j, "task");
+  r.task_name = get_string(j, "task_name");
+  const json& fr = field(j, "by_fraction");
+  if (!fr.is_array()) bad_record("field \"by_fraction\" is not an array");
+  for (const json& m : fr) {
+    if (!m.is_object()) bad_record("an entry of \"by_fraction\" is not an object");
+    std::map<std::string, TaskEvaluation> ev;
+    for (auto it = m.begin(); it != m.end(); ++it) {
+      TaskEvaluation e;
+      e.goal_train = get_bool(it.value(), "goal_train");
+      e.goal_test = get_bool(it.value(), "goal_test");
+      e.match = get_bool(it.value(), "match");
+      e.syntactic = get_bool(it.value(), "syntactic");
+      e.examples = get_double(it.value(), "examples");
+      ev[it.key()] = e;
+    }
+    r.by_fraction.push_back(std::move(ev));
+  }
+  const json& rules = field(j, "full_rules");
+  if (!rules.is_array()) bad_record("field \"full_rules\" is not an array");
+  for (const json& l : rules) {
+    if (!l.is_string()) bad_record("a line of \"full_rules\" is not a string");
+    r.full_rules.push_back(l.get<std::string>());
+  }
+  r.task_seconds = get_double(j, "task_seconds");
+  return r;
 }
 
 }  // namespace strata::domain

@@ -343,25 +343,23 @@ void run_scene(const Setup& st, const std::string& knob, plan::Session& session,
   rec.out[2] = judge(session.plan(truth), world, task);
 }
 
-// One knob over every level: the scenes in parallel, then the summaries and robustness.json.
-RobustnessSweep run_sweep(const Setup& st, const std::string& knob) {
-  RobustnessSweep sw;
-  sw.knob = knob;
-  const std::vector<double>& levels = st.levels;
-  // Work items: (level, scene); the same scenes (task, layout, seed) at every level.
-  size_t total = levels.size() * size_t(st.scenes);
-  sw.records.resize(total);
+// Scenes to run: each record with its level_index and scene set, and the knob it runs under.
+struct Item {
+  const std::string* knob;
+  SceneRecord* rec;
+};
+
+// The items in parallel (st.jobs workers, each with its own planner session).
+void run_items(const Setup& st, const std::vector<Item>& items) {
   std::atomic<size_t> next{0};
   auto worker = [&] {
     plan::Session session(st.program, st.po, st.rules_name);
     for (;;) {
       size_t w = next++;
-      if (w >= total) break;
-      SceneRecord& rec = sw.records[w];
-      rec.level_index = int(w / size_t(st.scenes));
-      rec.scene = int(w % size_t(st.scenes));
+      if (w >= items.size()) break;
+      SceneRecord& rec = *items[w].rec;
       try {
-        run_scene(st, knob, session, rec);
+        run_scene(st, *items[w].knob, session, rec);
       } catch (const std::exception& e) {
         rec.error = e.what();
       }
@@ -369,8 +367,76 @@ RobustnessSweep run_sweep(const Setup& st, const std::string& knob) {
     }
   };
   std::vector<std::thread> pool;
-  for (unsigned t = 0; t < std::min<unsigned>(st.jobs, unsigned(total)); ++t) pool.emplace_back(worker);
+  for (unsigned t = 0; t < std::min<unsigned>(st.jobs, unsigned(items.size())); ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+}
+
+// Everything of `opts` that every scene shares, but perception (st.perc, set by the caller).
+void init_setup(Setup& st, const World& world, const RobustnessOptions& opts) {
+  st.levels = opts.levels;
+  st.scenes = opts.scenes;
+  st.spares = opts.spares;
+  st.seed = opts.seed;
+  st.mode = opts.mode;
+  st.jobs = std::max(1u, opts.jobs);
+  st.world = &world;
+  st.rules_name = opts.rules_name;
+  st.program = world.bk + "\n" + (opts.rules.empty() ? world.h_gt : opts.rules) + "\n" + world.objective + "\n";
+  st.po.k = 0;
+  st.po.heights = opts.heights;
+  { plan::Session check(st.program, st.po, st.rules_name); }  // the rules load: errors now, not per scene
+  st.progress = &opts.progress;
+}
+
+// The population the attribute probabilities are calibrated for: tasks with spares hold
+// look-alike distractors, plain tasks none (PerceiveOptions::population).
+perception::Perceiver make_perceiver(const RobustnessOptions& opts) {
+  perception::PerceiveOptions popts;
+  popts.population = opts.spares > 0 ? perception::Population::spares : perception::Population::plain;
+  return perception::Perceiver(opts.data_dir.empty() ? strata::world::default_data_dir() : opts.data_dir,
+                               opts.calibration, popts);
+}
+
+// One knob over every level: the scenes in parallel, then the summaries and robustness.json.
+RobustnessSweep run_sweep(const Setup& st, const std::string& knob, const RobustnessOptions& opts) {
+  // Work items: (level, scene); the same scenes (task, layout, seed) at every level.
+  std::vector<SceneRecord> records(st.levels.size() * size_t(st.scenes));
+  std::vector<Item> items;
+  for (size_t w = 0; w < records.size(); ++w) {
+    records[w].level_index = int(w / size_t(st.scenes));
+    records[w].scene = int(w % size_t(st.scenes));
+    items.push_back({&knob, &records[w]});
+  }
+  run_items(st, items);
+  return summarize_sweep(knob, std::move(records), opts);
+}
+
+}  // namespace
+
+RobustnessSweep summarize_sweep(const std::string& knob, std::vector<SceneRecord> records,
+                                const RobustnessOptions& opts) {
+  const std::vector<double>& levels = opts.levels;
+  const size_t scenes = size_t(std::max(0, opts.scenes));
+  auto where = [&](size_t li, size_t sc) {
+    return "knob " + knob + " level " + (li < levels.size() ? fmt(levels[li]) : "#" + std::to_string(li)) +
+           " scene " + std::to_string(sc);
+  };
+  std::vector<int> seen(levels.size() * scenes, 0);
+  for (const SceneRecord& r : records) {
+    if (r.level_index < 0 || r.scene < 0 || size_t(r.level_index) >= levels.size() || size_t(r.scene) >= scenes)
+      throw WorldError("knob " + knob + " level #" + std::to_string(r.level_index) + " scene " +
+                       std::to_string(r.scene) + ": no such scene in the options");
+    if (seen[size_t(r.level_index) * scenes + size_t(r.scene)]++)
+      throw WorldError(where(size_t(r.level_index), size_t(r.scene)) + ": recorded twice");
+  }
+  for (size_t w = 0; w < seen.size(); ++w)
+    if (!seen[w]) throw WorldError(where(w / scenes, w % scenes) + ": missing");
+  std::sort(records.begin(), records.end(), [](const SceneRecord& x, const SceneRecord& y) {
+    return std::pair(x.level_index, x.scene) < std::pair(y.level_index, y.scene);
+  });
+  RobustnessSweep sw;
+  sw.knob = knob;
+  sw.records = std::move(records);
 
   // Summaries per level and method, paired differences, calibration over all levels.
   json per_level = json::array();
@@ -423,13 +489,13 @@ RobustnessSweep run_sweep(const Setup& st, const std::string& knob) {
   sw.plan_log_loss = log_loss(ps, ys);
   json result = {{"noise", knob},
                {"levels", levels},
-               {"scenes_per_level", st.scenes},
-               {"seed", st.seed},
-               {"spares", st.spares},
-               {"population", st.spares > 0 ? "spares" : "plain"},
-               {"rules", st.rules_name},
-               {"grounding", st.mode},
-               {"heights", st.po.heights},
+               {"scenes_per_level", opts.scenes},
+               {"seed", opts.seed},
+               {"spares", opts.spares},
+               {"population", opts.spares > 0 ? "spares" : "plain"},
+               {"rules", opts.rules_name},
+               {"grounding", opts.mode},
+               {"heights", opts.heights},
                {"methods", {"probabilistic: the most probable plan on the calibrated atoms",
                             "crisp: detections thresholded at 0.5, attributes at their most probable value",
                             "oracle: the scene's true atoms"}},
@@ -442,8 +508,6 @@ RobustnessSweep run_sweep(const Setup& st, const std::string& knob) {
   sw.json = result.dump(2) + "\n";
   return sw;
 }
-
-}  // namespace
 
 const char* robustness_method(int m) { return kMethods[m]; }
 const char* atom_kind(int k) { return kAtomKindNames[k]; }
@@ -485,32 +549,52 @@ RobustnessResult run_robustness(const World& world, const RobustnessOptions& opt
                                 const std::function<void(const RobustnessSweep&)>& sweep_done) {
   check_robustness_options(opts);
   Setup st;
-  st.levels = opts.levels;
-  st.scenes = opts.scenes;
-  st.spares = opts.spares;
-  st.seed = opts.seed;
-  st.mode = opts.mode;
-  st.jobs = std::max(1u, opts.jobs);
-  st.world = &world;
-  st.rules_name = opts.rules_name;
-  st.program = world.bk + "\n" + (opts.rules.empty() ? world.h_gt : opts.rules) + "\n" + world.objective + "\n";
-  st.po.k = 0;
-  st.po.heights = opts.heights;
-  { plan::Session check(st.program, st.po, st.rules_name); }  // the rules load: errors now, not per scene
-  // The population the attribute probabilities are calibrated for: tasks with spares hold
-  // look-alike distractors, plain tasks none (PerceiveOptions::population).
-  perception::PerceiveOptions popts;
-  popts.population = st.spares > 0 ? perception::Population::spares : perception::Population::plain;
-  perception::Perceiver perc(opts.data_dir.empty() ? strata::world::default_data_dir() : opts.data_dir, opts.calibration, popts);
+  init_setup(st, world, opts);
+  perception::Perceiver perc = make_perceiver(opts);
   st.perc = &perc;
   st.total = opts.knobs.size() * st.levels.size() * size_t(st.scenes);
-  st.progress = &opts.progress;
   RobustnessResult res;
   for (const std::string& k : opts.knobs) {
-    res.sweeps.push_back(run_sweep(st, k));
+    res.sweeps.push_back(run_sweep(st, k, opts));
     if (sweep_done) sweep_done(res.sweeps.back());
   }
   return res;
+}
+
+size_t robustness_cell_count(const RobustnessOptions& opts) { return opts.knobs.size() * opts.levels.size(); }
+
+std::vector<RobustnessCell> run_robustness_cells(const World& world, const RobustnessOptions& opts,
+                                                 const std::vector<size_t>& cells) {
+  check_robustness_options(opts);
+  const size_t n = robustness_cell_count(opts);
+  std::vector<char> taken(n, 0);
+  for (size_t c : cells) {
+    if (c >= n)
+      throw WorldError("cell " + std::to_string(c) + " does not exist (the options have " + std::to_string(n) + " cells)");
+    if (taken[c]++) throw WorldError("cell " + std::to_string(c) + " is asked for twice");
+  }
+  std::vector<RobustnessCell> out(cells.size());
+  std::vector<Item> items;
+  for (size_t i = 0; i < cells.size(); ++i) {
+    RobustnessCell& cell = out[i];
+    cell.index = cells[i];
+    cell.knob = cells[i] / opts.levels.size();
+    cell.level = cells[i] % opts.levels.size();
+    cell.records.resize(size_t(opts.scenes));
+    for (int sc = 0; sc < opts.scenes; ++sc) {
+      SceneRecord& r = cell.records[size_t(sc)];
+      r.level_index = int(cell.level);
+      r.scene = sc;
+      items.push_back({&opts.knobs[cell.knob], &r});
+    }
+  }
+  Setup st;
+  init_setup(st, world, opts);
+  perception::Perceiver perc = make_perceiver(opts);
+  st.perc = &perc;
+  st.total = items.size();
+  run_items(st, items);
+  return out;
 }
 
 std::vector<OutputFile> sweep_files(const RobustnessSweep& sw, const RobustnessOptions& st) {
@@ -665,6 +749,182 @@ std::string summary_report(const RobustnessResult& res) {
   appendf(o, "pooled over %zu knobs: probabilistic plan probability ECE %.3f, Brier %.3f\n", res.sweeps.size(),
           pooled_ece, brier(ps, ys));
   return o;
+}
+
+// Records as JSON: every field, doubles in nlohmann's shortest form that reads back to the same
+// bits (non-finite ones, which JSON has no numbers for, as the strings "nan", "inf", "-inf").
+namespace {
+
+json exact(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return v;
+}
+
+[[noreturn]] void bad_record(const std::string& what) { throw WorldError("scene record: " + what); }
+
+const json& field(const json& j, const char* name) {
+  if (!j.is_object()) bad_record(std::string("expected an object holding \"") + name + "\"");
+  auto it = j.find(name);
+  if (it == j.end()) bad_record(std::string("no field \"") + name + "\"");
+  return *it;
+}
+
+double get_double(const json& j, const char* name) {
+  const json& v = field(j, name);
+  if (v.is_number()) return v.get<double>();
+  if (v.is_string()) {
+    const std::string t = v.get<std::string>();
+    if (t == "nan") return std::nan("");
+    if (t == "inf") return HUGE_VAL;
+    if (t == "-inf") return -HUGE_VAL;
+  }
+  bad_record(std::string("field \"") + name + "\" is not a number");
+}
+
+std::string get_string(const json& j, const char* name) {
+  const json& v = field(j, name);
+  if (!v.is_string()) bad_record(std::string("field \"") + name + "\" is not a string");
+  return v.get<std::string>();
+}
+
+bool get_bool(const json& j, const char* name) {
+  const json& v = field(j, name);
+  if (!v.is_boolean()) bad_record(std::string("field \"") + name + "\" is not true or false");
+  return v.get<bool>();
+}
+
+int get_int(const json& j, const char* name) {
+  const json& v = field(j, name);
+  if (!v.is_number_integer()) bad_record(std::string("field \"") + name + "\" is not an integer");
+  return v.get<int>();
+}
+
+const json& get_array(const json& j, const char* name) {
+  const json& v = field(j, name);
+  if (!v.is_array()) bad_record(std::string("field \"") + name + "\" is not an array");
+  return v;
+}
+
+json plan_json(const world::Plan& p) {
+  json towers = json::array(), actions = json::array(), expl = json::array();
+  for (const Tower& t : p.towers) towers.push_back({{"site", t.site}, {"blocks", t.blocks}});
+  for (const Action& a : p.actions)
+    actions.push_back({{"pick", a.kind == Action::Kind::pick}, {"block", a.block}, {"site", a.site}, {"level", a.level}});
+  for (const world::Influence& x : p.explanation)
+    expl.push_back({{"atom", x.atom}, {"p", exact(x.p)}, {"p_goal_if_true", exact(x.p_goal_if_true)},
+                    {"p_goal_if_false", exact(x.p_goal_if_false)}, {"gain", exact(x.gain)}, {"if_true", x.if_true}});
+  return {{"probability", exact(p.probability)}, {"towers", towers}, {"actions", actions}, {"explanation", expl}};
+}
+
+world::Plan plan_from(const json& j) {
+  world::Plan p;
+  p.probability = get_double(j, "probability");
+  for (const json& t : get_array(j, "towers")) {
+    Tower tw;
+    tw.site = get_string(t, "site");
+    for (const json& b : get_array(t, "blocks")) {
+      if (!b.is_string()) bad_record("a tower's block is not a string");
+      tw.blocks.push_back(b.get<std::string>());
+    }
+    p.towers.push_back(std::move(tw));
+  }
+  for (const json& a : get_array(j, "actions")) {
+    Action act;
+    act.kind = get_bool(a, "pick") ? Action::Kind::pick : Action::Kind::place;
+    act.block = get_string(a, "block");
+    act.site = get_string(a, "site");
+    act.level = get_string(a, "level");
+    p.actions.push_back(std::move(act));
+  }
+  for (const json& x : get_array(j, "explanation")) {
+    world::Influence in;
+    in.atom = get_string(x, "atom");
+    in.p = get_double(x, "p");
+    in.p_goal_if_true = get_double(x, "p_goal_if_true");
+    in.p_goal_if_false = get_double(x, "p_goal_if_false");
+    in.gain = get_double(x, "gain");
+    in.if_true = get_bool(x, "if_true");
+    p.explanation.push_back(std::move(in));
+  }
+  return p;
+}
+
+json assumptions_json(const std::vector<Assumption>& v) {
+  json a = json::array();
+  for (const Assumption& x : v) a.push_back({{"what", x.what}, {"p", exact(x.p)}});
+  return a;
+}
+
+std::vector<Assumption> assumptions_from(const json& j, const char* name) {
+  std::vector<Assumption> v;
+  for (const json& x : get_array(j, name)) v.push_back({get_string(x, "what"), get_double(x, "p")});
+  return v;
+}
+
+}  // namespace
+
+std::string scene_record_json(const SceneRecord& r) {
+  json out = json::array();
+  for (int m = 0; m < kRobustnessMethods; ++m) {
+    const Outcome& o = r.out[m];
+    out.push_back({{"has_plan", o.has_plan}, {"success", o.success}, {"probability", exact(o.probability)},
+                   {"plan", o.plan ? plan_json(*o.plan) : json(nullptr)}, {"reason", o.reason}});
+  }
+  json atoms = json::object();
+  for (int k = 0; k < kAtomKinds; ++k) {
+    json a = json::array();
+    for (const Prediction& x : r.atoms[k]) a.push_back({exact(x.p), x.y});
+    atoms[atom_kind(k)] = a;
+  }
+  json j = {{"level_index", r.level_index},
+            {"scene", r.scene},
+            {"task", r.task},
+            {"detections", r.detections},
+            {"out", out},
+            {"atoms", atoms},
+            {"false_events", assumptions_json(r.false_events)},
+            {"crisp_false_events", assumptions_json(r.crisp_false_events)},
+            {"plan_cpu_ms", exact(r.plan_cpu_ms)},
+            {"error", r.error}};
+  return j.dump();
+}
+
+SceneRecord scene_record_from_json(const std::string& text) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    bad_record(std::string("not JSON: ") + e.what());
+  }
+  SceneRecord r;
+  r.level_index = get_int(j, "level_index");
+  r.scene = get_int(j, "scene");
+  r.task = get_string(j, "task");
+  r.detections = get_int(j, "detections");
+  const json& out = get_array(j, "out");
+  if (out.size() != size_t(kRobustnessMethods)) bad_record("field \"out\" does not hold one outcome per method");
+  for (int m = 0; m < kRobustnessMethods; ++m) {
+    const json& o = out[size_t(m)];
+    Outcome& x = r.out[m];
+    x.has_plan = get_bool(o, "has_plan");
+    x.success = get_bool(o, "success");
+    x.probability = get_double(o, "probability");
+    if (!field(o, "plan").is_null()) x.plan = plan_from(field(o, "plan"));
+    x.reason = get_string(o, "reason");
+  }
+  const json& atoms = field(j, "atoms");
+  for (int k = 0; k < kAtomKinds; ++k)
+    for (const json& a : get_array(atoms, atom_kind(k))) {
+      if (!a.is_array() || a.size() != 2 || !a[1].is_number_integer()) bad_record("an atom is not [p, truth]");
+      json p = {{"p", a[0]}};
+      r.atoms[k].push_back({get_double(p, "p"), a[1].get<int>()});
+    }
+  r.false_events = assumptions_from(j, "false_events");
+  r.crisp_false_events = assumptions_from(j, "crisp_false_events");
+  r.plan_cpu_ms = get_double(j, "plan_cpu_ms");
+  r.error = get_string(j, "error");
+  return r;
 }
 
 }  // namespace strata::domain

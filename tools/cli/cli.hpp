@@ -52,6 +52,9 @@ struct Command {
 
 /// Runs the current command in the strata-perception executable (exec; returns only by throwing).
 int forward_perception(const std::vector<std::string>& args);
+/// Runs `strata-perception COMMAND ARGS...` in place of this process (exec, after flushing
+/// stdout and stderr); returns only by throwing std::runtime_error when it cannot.
+int run_in_perception(const std::string& command, const std::vector<std::string>& args);
 /// A whole file's bytes; throws std::runtime_error naming the path and the reason.
 std::string read_text(const std::string& path);
 /// The engine limits of the options --max-depth, --max-steps, --timeout (seconds, one deadline
@@ -77,5 +80,6 @@ int cmd_experiment(const std::vector<std::string>& args);
 int cmd_plan(const std::vector<std::string>& args);
 int cmd_batch(const std::vector<std::string>& args);
 int cmd_robustness(const std::vector<std::string>& args);
+int cmd_merge(const std::vector<std::string>& args);
 
 }  // namespace strata::cli

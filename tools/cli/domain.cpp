@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "cli.hpp"
+#include "merge_kinds.hpp"
 #include "output.hpp"
 #include "strata/domain/demos.hpp"
 #include "strata/domain/metrics.hpp"
@@ -113,7 +114,7 @@ int cmd_train(const std::vector<std::string>& argv) {
 
 int cmd_experiment(const std::vector<std::string>& argv) {
   Args a(argv, {"quiet"});
-  a.check_known({"reps", "seed", "out", "export", "jobs", "fractions", "world", "timeout", "quiet", "select"});
+  a.check_known({"reps", "seed", "out", "export", "jobs", "fractions", "world", "timeout", "quiet", "select", "shard"});
   if (a.positional().size() != 1 || a.positional()[0] != "paper")
     throw UsageError("expected the experiment's name: paper");
   World storage;
@@ -144,7 +145,23 @@ int cmd_experiment(const std::vector<std::string>& argv) {
   }
   if (!a.has("quiet")) o.progress = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
   std::string out = a.get_or("out", "results");
+  if (auto sh = a.get("shard")) {  // a part of the repetitions, for `strata merge`
+    if (!a.has("out")) throw UsageError("--shard needs --out DIR (the shard's folder)");
+    const ShardSpec spec = parse_shard(*sh);
+    std::vector<int> reps;
+    for (int rep = 0; rep < o.reps; ++rep)
+      if (size_t(rep) % spec.count == spec.index) reps.push_back(rep);
+    std::vector<ExperimentTaskRecord> recs = run_experiment_reps(w, o, reps);
+    write_experiment_shard(out, spec, w, o, recs);
+    std::fprintf(stderr, "wrote shard %zu of %zu (%zu of %d repetitions) in %s: shard.json, records.jsonl\n", spec.index,
+                 spec.count, reps.size(), o.reps, out.c_str());
+    return 0;
+  }
   ExperimentResult r = run_paper_experiment(w, o);
+  return finish_experiment(out, o, r);
+}
+
+int finish_experiment(const std::string& out, const ExperimentOptions& o, const ExperimentResult& r) {
   {
     std::error_code ec;
     std::filesystem::create_directories(out, ec);

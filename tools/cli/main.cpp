@@ -35,7 +35,9 @@ namespace strata::cli {
 
 static std::string g_command;  // the subcommand being run, for forward_perception
 
-int forward_perception(const std::vector<std::string>& args) {
+int forward_perception(const std::vector<std::string>& args) { return run_in_perception(g_command, args); }
+
+int run_in_perception(const std::string& command, const std::vector<std::string>& args) {
   char self[4096];
   ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
   if (n <= 0) throw std::runtime_error(std::string("cannot locate this executable: ") + std::strerror(errno));
@@ -44,9 +46,9 @@ int forward_perception(const std::vector<std::string>& args) {
   dir = dir.substr(0, dir.rfind('/') + 1);
   std::string helper = dir + "strata-perception";
   if (access(helper.c_str(), X_OK) != 0)
-    throw std::runtime_error("strata " + g_command + " needs the perception layer's executable " + helper +
+    throw std::runtime_error("strata " + command + " needs the perception layer's executable " + helper +
                              ", which is not there (a build configured with -DSTRATA_WITH_PERCEPTION=OFF has none)");
-  std::vector<std::string> all{helper, g_command};
+  std::vector<std::string> all{helper, command};
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> av;
   for (auto& x : all) av.push_back(x.data());
@@ -55,7 +57,7 @@ int forward_perception(const std::vector<std::string>& args) {
   std::fflush(stderr);
   std::cout.flush();
   execv(helper.c_str(), av.data());
-  throw std::runtime_error("strata " + g_command + " needs the perception layer's executable " + helper + ": " +
+  throw std::runtime_error("strata " + command + " needs the perception layer's executable " + helper + ": " +
                            std::strerror(errno));
 }
 
@@ -100,7 +102,7 @@ static const Command kCommands[] = {
     {"train", "train [--seed S] [--rep R] [--task T] [--export DIR] [--timeout S] [--world DIR] --out H.pl",
      "learn the block world's rule set H (every stage of stages.txt) from generated demonstrations", cmd_train},
     {"experiment", "experiment paper [--reps N] [--seed S] [--out DIR] [--export DIR] [--jobs J] "
-                   "[--fractions F,...] [--select random|informative] [--timeout S] [--world DIR] [--quiet]",
+                   "[--fractions F,...] [--select random|informative] [--timeout S] [--world DIR] [--quiet] [--shard I/N]",
      "the paper's experiment: goal satisfaction, rule match and demonstrations needed; results.json/csv/svg",
      cmd_experiment},
     {"plan", "plan --rules H.pl --atoms ATOMS.pl|IMAGE [--heights 2,3,4] [--k N] [--min-prob P] [--json] [--stages] "
@@ -114,9 +116,13 @@ static const Command kCommands[] = {
               "[--retry-errors] [--max-pixels N] [--max-memory MB] [--population spares|plain]",
      "every image of DIR (recursively) through perception and the planner, one JSON line each, in path order", STRATA_PCMD(cmd_batch)},
     {"robustness", "robustness --noise KNOB[+KNOB...]|--knobs K1,K2+K3,...|all --out DIR [--levels 0,1,2,3] [--scenes N] [--seed S] "
-                   "[--spares N] [--rules H.pl] [--mode catalogue|perceived] [--calibration C.json] [--heights 2,3,4] [-j N]",
+                   "[--spares N] [--rules H.pl] [--mode catalogue|perceived] [--calibration C.json] [--heights 2,3,4] [-j N] "
+                   "[--shard I/N]",
      "goal satisfaction against a noise knob's levels for the probabilistic planner, a crisp baseline and an oracle, "
      "on the same rendered scenes; JSON and plots", STRATA_PCMD(cmd_robustness)},
+    {"merge", "merge --out OUT SHARD_DIR...",
+     "the shard folders of `robustness --shard I/N` or `experiment paper --shard I/N` merged into the one-machine "
+     "run's files", cmd_merge},
 };
 
 static void usage(std::FILE* f) {

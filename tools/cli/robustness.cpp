@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "cli.hpp"
+#include "merge_kinds.hpp"
 #include "output.hpp"
 #include "strata/domain/robustness.hpp"
 #include "strata/perception/render.hpp"
@@ -69,7 +70,7 @@ void write_files(const fs::path& dir, const std::vector<domain::OutputFile>& fil
 int cmd_robustness(const std::vector<std::string>& argv) {
   Args a(argv, {});
   a.check_known({"noise", "knobs", "levels", "scenes", "seed", "out", "rules", "calibration", "data", "j", "heights",
-                 "mode", "spares"});
+                 "mode", "spares", "shard"});
   if (!a.positional().empty()) throw UsageError("unexpected argument " + a.positional()[0]);
   auto out_dir = a.get("out");
   if ((!a.has("noise") && !a.has("knobs")) || !out_dir)
@@ -126,10 +127,33 @@ int cmd_robustness(const std::vector<std::string>& argv) {
   }
   o.progress = Progress();
 
-  const fs::path dir(*out_dir);
+  if (auto sh = a.get("shard")) {  // a part of the cells, for `strata merge`
+    const ShardSpec spec = parse_shard(*sh);
+    std::vector<size_t> cells;
+    for (size_t c = 0; c < domain::robustness_cell_count(o); ++c)
+      if (c % spec.count == spec.index) cells.push_back(c);
+    std::vector<domain::RobustnessCell> done = domain::run_robustness_cells(domain::embedded_world(), o, cells);
+    write_robustness_shard(*out_dir, spec, o, done);
+    std::printf("wrote shard %zu of %zu (%zu of %zu cells) in %s: shard.json, records.jsonl\n", spec.index, spec.count,
+                cells.size(), domain::robustness_cell_count(o), out_dir->c_str());
+    return 0;
+  }
   domain::RobustnessResult res = domain::run_robustness(domain::embedded_world(), o, [&](const domain::RobustnessSweep& sw) {
-    write_files(o.summary ? dir / sw.knob : dir, domain::sweep_files(sw, o));
+    write_robustness_sweep(*out_dir, o, sw);
   });
+  return finish_robustness(*out_dir, o, res, false);
+}
+
+void write_robustness_sweep(const std::string& out_dir, const domain::RobustnessOptions& o,
+                            const domain::RobustnessSweep& sw) {
+  const fs::path dir(out_dir);
+  write_files(o.summary ? dir / sw.knob : dir, domain::sweep_files(sw, o));
+}
+
+int finish_robustness(const std::string& out_dir, const domain::RobustnessOptions& o,
+                      const domain::RobustnessResult& res, bool write_sweeps) {
+  if (write_sweeps)
+    for (const domain::RobustnessSweep& sw : res.sweeps) write_robustness_sweep(out_dir, o, sw);
   for (const domain::RobustnessSweep& sw : res.sweeps) std::fputs(domain::sweep_report(sw, o).c_str(), stdout);
   {  // timing goes to stderr only: the files are the same for any -j and machine
     std::vector<double> ms;
@@ -143,13 +167,13 @@ int cmd_robustness(const std::vector<std::string>& argv) {
     }
   }
   if (!o.summary) {
-    std::printf("wrote robustness.json, scenes.jsonl, robustness.svg, reliability.svg in %s\n", out_dir->c_str());
+    std::printf("wrote robustness.json, scenes.jsonl, robustness.svg, reliability.svg in %s\n", out_dir.c_str());
     return 0;
   }
-  write_files(dir, domain::summary_files(res, o));
+  write_files(fs::path(out_dir), domain::summary_files(res, o));
   std::fputs(domain::summary_report(res).c_str(), stdout);
   std::printf("wrote summary.json, summary.tsv, robustness.svg, reliability.svg in %s and one folder per knob\n",
-              out_dir->c_str());
+              out_dir.c_str());
   return 0;
 }
 

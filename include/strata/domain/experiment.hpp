@@ -77,7 +77,61 @@ struct ExperimentResult {
 };
 
 /// Runs the experiment. Throws WorldError / ilp::TaskError / logic errors on unusable input.
+/// The same as run_experiment_reps over every repetition, then summarize_experiment (and the
+/// timing).
 ExperimentResult run_paper_experiment(const World& world, const ExperimentOptions& opts = {});
+
+/// The experiment in parts, for runs split over machines (`strata experiment paper --shard I/N`,
+/// then `strata merge`): each repetition's training tasks evaluated apart, then the aggregation.
+/// A repetition's tasks and samples depend only on (seed, rep), so a repetition run alone gives
+/// the same records as in a whole run (given that learning finishes within the timeout, as the
+/// whole run's determinism needs too).
+
+/// One method's evaluation on one training task at one fraction of the budget.
+struct TaskEvaluation {
+  bool goal_train = false, goal_test = false, match = false, syntactic = false;
+  double examples = 0;  ///< pos/neg lines learned from (for "all": summed over targets)
+};
+
+/// A training task's raw outcome: everything the aggregation reads.
+struct ExperimentTaskRecord {
+  int rep = 0, task = 0;   ///< the repetition and its training task
+  std::string task_name;   ///< the training task's name (learned_rules.pl names rep 0's task 0)
+  std::vector<std::map<std::string, TaskEvaluation>> by_fraction;  ///< [fraction][target or "all"]
+  std::vector<std::string> full_rules;  ///< the staged learner's rules at the full budget, by line
+  double task_seconds = 0;  ///< staged learning + planning the test task (timing: in no file)
+};
+
+/// What the aggregation needs of the world: the targets in stage order, and the number of
+/// training tasks of every repetition.
+struct ExperimentShape {
+  std::vector<std::string> targets;
+  size_t tasks_per_rep = 0;
+};
+ExperimentShape experiment_shape(const World& world, const ExperimentOptions& opts);
+
+/// The options as run_paper_experiment runs them: "informative" sweeps the full budget only.
+/// Throws WorldError for an unknown selection or fractions that do not end with 1.
+ExperimentOptions normalized_experiment_options(const ExperimentOptions& opts);
+
+/// Runs every training task of the repetitions `reps` (each in [0, opts.reps), no repeats) and
+/// returns their records in (rep, task) order. `opts.progress` reports these tasks only. Throws
+/// what run_paper_experiment throws, and WorldError for a bad repetition number.
+std::vector<ExperimentTaskRecord> run_experiment_reps(const World& world, const ExperimentOptions& opts,
+                                                      const std::vector<int>& reps);
+
+/// The result from the records of every repetition: exactly run_paper_experiment's (its timing
+/// holds the records' task_seconds; total_seconds is their sum). `records` must hold each
+/// (rep, task) of [0, opts.reps) x [0, shape.tasks_per_rep) once, in any order, each with one
+/// entry per fraction holding every target and "all"; throws WorldError naming the first
+/// (rep, task) that is missing, repeated, out of range or incomplete.
+ExperimentResult summarize_experiment(const ExperimentOptions& opts, const ExperimentShape& shape,
+                                      std::vector<ExperimentTaskRecord> records);
+
+/// A record as one line of JSON (no newline), every field; doubles read back to the same bits.
+/// experiment_record_from_json reads it back; throws WorldError saying which field is wrong.
+std::string experiment_record_json(const ExperimentTaskRecord& record);
+ExperimentTaskRecord experiment_record_from_json(const std::string& text);
 
 /// The rule set H learned from the embedded demonstrations, as `strata train` learns it: the
 /// paper's protocol on training task `task` of repetition `rep` (seeded) at the full example

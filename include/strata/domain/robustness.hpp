@@ -134,6 +134,40 @@ void check_robustness_options(const RobustnessOptions& opts);
 RobustnessResult run_robustness(const World& world, const RobustnessOptions& opts,
                                 const std::function<void(const RobustnessSweep&)>& sweep_done = {});
 
+/// The experiment in parts, for runs split over machines (`strata robustness --shard I/N`, then
+/// `strata merge`). A cell is one (knob, level) pair; cells are numbered knob-major: cell c is
+/// knob c / levels.size() at level c % levels.size(). A scene's task, layout and rendering seed
+/// depend only on (seed, spares, scene) and its noise only on (knob, level), so a cell run alone
+/// gives the same records as the same cell in a whole run.
+struct RobustnessCell {
+  size_t index = 0;                  ///< the cell's number (see above)
+  size_t knob = 0, level = 0;        ///< indices into the options' knobs and levels
+  std::vector<SceneRecord> records;  ///< its scenes in order: records[s].scene == s
+};
+
+/// The number of cells of the options: knobs.size() * levels.size().
+size_t robustness_cell_count(const RobustnessOptions& opts);
+
+/// Runs the cells `cells` (numbers as above, each below robustness_cell_count, no repeats) with
+/// every scene of each, and returns them in the order given. Checks the options first
+/// (check_robustness_options) and throws WorldError for a bad cell number; otherwise throws
+/// what run_robustness throws. `opts.progress` counts the scenes of these cells.
+std::vector<RobustnessCell> run_robustness_cells(const World& world, const RobustnessOptions& opts,
+                                                 const std::vector<size_t>& cells);
+
+/// One knob's sweep rebuilt from its records: the summaries, the calibration and
+/// robustness.json, exactly as run_robustness computes them. `records` must hold each
+/// (level_index, scene) of the options once, in any order (they are sorted level-major);
+/// throws WorldError naming the first (level, scene) that is missing, repeated or out of range.
+RobustnessSweep summarize_sweep(const std::string& knob, std::vector<SceneRecord> records,
+                                const RobustnessOptions& opts);
+
+/// A SceneRecord as one line of JSON (no newline) holding every field, plan_cpu_ms included;
+/// doubles are written so that they read back to the same bits. scene_record_from_json reads it
+/// back; it throws WorldError saying which field is missing or malformed.
+std::string scene_record_json(const SceneRecord& record);
+SceneRecord scene_record_from_json(const std::string& text);
+
 /// A file of the experiment's output: its name (relative to the output folder) and its text.
 struct OutputFile {
   std::string name, text;
