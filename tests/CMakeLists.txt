@@ -42,6 +42,14 @@ if(TARGET strata_plan AND TARGET strata_perception AND TARGET strata_domain)
   add_dependencies(batch_check strata)
   add_test(NAME cli.batch COMMAND batch_check $<TARGET_FILE:strata> ${CMAKE_CURRENT_BINARY_DIR}/batch-test)
   set_tests_properties(cli.batch PROPERTIES TIMEOUT 600)
+  # Split runs merged back (robustness and experiment --shard I/N, strata merge): the same files.
+  add_executable(shards_check cli/shards_check.cpp)
+  add_dependencies(shards_check strata)
+  add_test(NAME cli.shards.robustness COMMAND shards_check $<TARGET_FILE:strata> ${CMAKE_CURRENT_BINARY_DIR}/shards-robustness-test
+           robustness ${PROJECT_SOURCE_DIR}/datasets/block_assembly/calibration.json)
+  add_test(NAME cli.shards.experiment COMMAND shards_check $<TARGET_FILE:strata> ${CMAKE_CURRENT_BINARY_DIR}/shards-experiment-test
+           experiment)
+  set_tests_properties(cli.shards.robustness cli.shards.experiment PROPERTIES TIMEOUT 300)
 endif()
 
 # Every verb's --help states its default limits, as docs/cli.md does.
