@@ -6,7 +6,7 @@
 # lines are in more than one sorted run (--resume --retry-errors appends its retries) merges.
 # usage: merge_check.sh STRATA WORKDIR
 set -uo pipefail
-strata=$1
+strata=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")  # absolute: the test works in WORKDIR
 work=$2
 h_gt=$(cd "$(dirname "$0")/../../datasets/block_assembly" && pwd)/h_gt.pl
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1

@@ -8,11 +8,13 @@
 #      (--resume), and the merged result loses and duplicates nothing;
 #   3. one array task cancelled mid-run: the merge job never runs (afterok), `strata merge` by
 #      hand names the images the shard lacks and writes nothing, and the task submitted again
-#      completes the set.
+#      completes the set;
+#   4. `submit slurm robustness` (a task per knob and level) and `submit slurm experiment paper`
+#      (a task per repetition): the merged folders are the one-machine runs' files.
 # When the daemons cannot start here, the test says why and fails.
 # usage: slurm_check.sh STRATA WORKDIR
 set -uo pipefail
-strata=$1
+strata=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")  # absolute: the test works in WORKDIR
 work=$2
 here=$(cd "$(dirname "$0")/../.." && pwd)
 cluster=$here/tools/slurm/testcluster
@@ -120,5 +122,21 @@ else
   fail "task 1 never started"
   scancel "$jid" 2>/dev/null; wait_jobs
 fi
+
+# 4. robustness (one task per knob and level) and the paper's experiment (one per repetition):
+#    the merged folders are the one-machine runs' files
+"$strata" robustness --knobs pixel,tagsize --levels 0,2 --scenes 2 --seed 3 --out rob1 -j 2 >/dev/null 2>&1 ||
+  fail "robustness on one machine failed"
+out=$("$strata" submit slurm robustness --knobs pixel,tagsize --levels 0,2 --scenes 2 --seed 3 --out rob2 2>submit.err) ||
+  fail "submit robustness failed: $out $(cat submit.err)"
+grep -q "(4 tasks" <<<"$out" || fail "robustness over 2 knobs and 2 levels is not 4 array tasks: $out"
+"$strata" experiment paper --reps 2 --fractions 1 --quiet --out exp1 --jobs 2 >/dev/null 2>&1 ||
+  fail "the experiment on one machine failed"
+out=$("$strata" submit slurm experiment paper --reps 2 --fractions 1 --quiet --out exp2 2>submit.err) ||
+  fail "submit experiment failed: $out $(cat submit.err)"
+grep -q "(2 tasks" <<<"$out" || fail "the experiment with 2 repetitions is not 2 array tasks: $out"
+wait_jobs
+diff -r rob1 rob2 >/dev/null || fail "the merged robustness sweep differs from the one-machine run (logs: $work/rob2.slurm/logs)"
+diff -r exp1 exp2 >/dev/null || fail "the merged experiment differs from the one-machine run (logs: $work/exp2.slurm/logs)"
 
 [ $fails -eq 0 ] && echo "slurm_check: all passed" || { echo "slurm_check: $fails failed (cluster logs: $work/cluster)" >&2; exit 1; }

@@ -274,9 +274,9 @@ int cmd_submit(const std::vector<std::string>& argv) {
   mid = mid.substr(0, mid.find(';'));
   std::printf("array job %s (%zu tasks, logs in %s/logs), merge job %s (afterok:%s) -> %s\n", jid.c_str(), tasks,
               work.c_str(), mid.c_str(), jid.c_str(), out.c_str());
-  std::fprintf(stderr, "strata submit: watch with `squeue -j %s,%s`; after a failed task, `strata merge` names the "
-                       "images it lacks; run %s/array.sbatch's command for that task again (or `scontrol requeue %s_I`)\n",
-               jid.c_str(), mid.c_str(), work.c_str(), jid.c_str());
+  std::fprintf(stderr, "strata submit: watch with `squeue -j %s,%s`; after a failed task, %s/merge.sbatch's command "
+                       "names what is missing; `sbatch --array=I %s/array.sbatch` runs task I again\n",
+               jid.c_str(), mid.c_str(), work.c_str(), work.c_str());
   return 0;
 }
 
