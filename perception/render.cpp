@@ -1,6 +1,7 @@
 // The scene renderer: front panels of blocks with tags, colours, textures and outlines, by painter's
 // algorithm on a supersampled canvas, then the optical and sensor degradations.
 #include "strata/perception/render.hpp"
+#include "strata/perception/image_io.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +9,6 @@
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "tags.hpp"
@@ -549,10 +549,8 @@ RenderedScene render_scene(const Table& world, const Catalogue& cat, const Scene
     f.convertTo(img, CV_8UC3);
   }
   if (nz.jpeg > 0) {
-    std::vector<uint8_t> buf;
     int q = std::clamp(int(std::lround(95 - 25 * nz.jpeg)), 5, 100);
-    cv::imencode(".jpg", img, buf, {cv::IMWRITE_JPEG_QUALITY, q});
-    img = cv::imdecode(buf, cv::IMREAD_COLOR);
+    img = decode_image(encode_jpeg(img, q));
   }
   out.image = img;
   // Gamma(x) of the scene.

@@ -53,6 +53,7 @@
 #include "strata/perception/calibrate.hpp"
 #include "strata/perception/detect.hpp"
 #include "strata/perception/ground.hpp"
+#include "strata/perception/image_io.hpp"
 #include "strata/perception/perception.hpp"
 #include "strata/perception/render.hpp"
 #include "strata/perception/world.hpp"

@@ -9,12 +9,12 @@
 #include <sstream>
 #include <thread>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
 #include "perceived.hpp"
+#include "strata/perception/image_io.hpp"
 #include "strata/plan/plan.hpp"
 
 namespace strata::python {
@@ -380,8 +380,7 @@ void bind_batch(py::module_& m) {
                 try {
                   if (!session) session.emplace(program, o, name);
                   auto t0 = Clock::now();
-                  cv::Mat img = cv::imread(it.path, cv::IMREAD_COLOR);
-                  if (img.empty()) throw std::runtime_error(it.path + ": cannot read the image");
+                  cv::Mat img = strata::perception::read_image_file(it.path);  // PerceptionError naming it
                   auto t1 = Clock::now();
                   it.seen = std::make_shared<Perceived>();
                   it.seen->scene = perc->perceive(img, perc->world().camera.scaled_to(img.cols, img.rows));

@@ -30,7 +30,7 @@ def test_batch_of_paths_with_a_bad_image(rendered, h_gt, perceiver, tmp_path):
     got = strata.batch([str(good), bad], h_gt, jobs=1, perceiver=perceiver, k=0, heights=[2, 3])
     assert got[0]["image"] == str(good) and got[0]["result"].best is not None
     assert [len(t["blocks"]) for t in got[0]["result"].best.towers] == [2, 3]
-    assert got[1] == {"image": str(bad), "error": str(bad) + ": cannot read the image"}
+    assert got[1] == {"image": str(bad), "error": str(bad) + ": not a PNG, JPEG, BMP, PGM or PPM image"}
     assert strata.batch([], h_gt) == []
     with pytest.raises(ValueError):
         strata.batch(tmp_path / "nosuch", h_gt)

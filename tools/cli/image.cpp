@@ -5,9 +5,9 @@
 #include <fstream>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "cli.hpp"
+#include "strata/perception/image_io.hpp"
 #include "strata/perception/world.hpp"
 
 namespace strata::cli {
@@ -93,14 +93,7 @@ cv::Mat read_image(const std::string& path, uint64_t max_pixels) {
     throw sp::PerceptionError(path, "image is " + std::to_string(w) + "x" + std::to_string(h) + ", over --max-pixels " +
                                         std::to_string(max_pixels));
   if (more) read_rest();
-  cv::Mat img;
-  try {
-    img = cv::imdecode(buf, cv::IMREAD_COLOR);
-  } catch (const cv::Exception& e) {
-    throw sp::PerceptionError(path, std::string("cannot decode image: ") + e.what());
-  }
-  if (img.empty()) throw sp::PerceptionError(path, "cannot decode image (corrupt or truncated)");
-  return img;
+  return sp::decode_image(buf, path);  // PerceptionError(path, "cannot decode PNG: ...") and the like
 }
 
 sp::Population population_option(const std::string& text) {

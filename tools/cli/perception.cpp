@@ -15,7 +15,7 @@
 #include <sstream>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include "strata/perception/image_io.hpp"
 
 #include "cli.hpp"
 #include "image.hpp"
@@ -35,8 +35,9 @@ std::string data_dir(const Args& a) { return a.get_or("data", world::default_dat
 
 void write_file(const fs::path& p, const std::string& text) { write_file_atomic(p.string(), text); }
 
-void write_png(const fs::path& p, const cv::Mat& img) {
-  if (!cv::imwrite(p.string(), img)) throw sp::PerceptionError(p.string(), "cannot write image");
+void write_png(const fs::path& p, const cv::Mat& img) {  // replaced whole (output.hpp), as every output
+  std::vector<uint8_t> png = sp::encode_png(img);
+  write_file_atomic(p.string(), std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 json result_json(const std::string& image, const sp::SceneResult& r) {

@@ -17,7 +17,6 @@
 // The image paths (plan --atoms IMAGE, batch) are compiled into strata-perception alone; strata
 // hands them to it (tools/CMakeLists.txt).
 #if STRATA_CLI_PERCEPTION
-#include <opencv2/imgcodecs.hpp>
 
 #include "image.hpp"
 #include "strata/perception/perception.hpp"

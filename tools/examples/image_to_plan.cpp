@@ -18,9 +18,9 @@
 #include <exception>
 #include <string>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "strata/domain/world.hpp"
+#include "strata/perception/image_io.hpp"
 #include "strata/perception/perception.hpp"
 #include "strata/plan/plan.hpp"
 
@@ -36,11 +36,7 @@ int main(int argc, char** argv) {
     // 1. Perception: image -> detections -> calibrated, grounded weighted atoms.
     const std::string data = argc > 2 ? argv[2] : strata::world::default_data_dir();
     sp::Perceiver perceiver(data);  // catalogue, world and camera, the shipped calibration
-    cv::Mat image = cv::imread(image_path, cv::IMREAD_COLOR);
-    if (image.empty()) {
-      std::fprintf(stderr, "image_to_plan: %s: cannot read the image\n", image_path.c_str());
-      return 2;
-    }
+    cv::Mat image = sp::read_image_file(image_path);  // PNG, JPEG, BMP, PNM; PerceptionError naming the file
     sp::SceneResult scene = perceiver.perceive(image);
     std::printf("perceived: %zu blocks, %zu weighted atoms, %zu annotated disjunctions\n", scene.blocks.size(),
                 scene.grounding.atoms.size(), scene.grounding.groups.size());

@@ -36,5 +36,5 @@ rc=0
 "$example" "$work/bad.png" > "$work/bad.out" 2> "$work/bad.err" || rc=$?
 [ "$rc" -eq 2 ] || fail "a bad image gave exit $rc, not 2"
 [ ! -s "$work/bad.out" ] || fail "a bad image printed to stdout"
-grep -q 'cannot read the image' "$work/bad.err" || fail "no message for a bad image"
+grep -q 'bad.png: not a PNG, JPEG, BMP, PGM or PPM image' "$work/bad.err" || fail "no message for a bad image"
 echo "image_to_plan: ok"
