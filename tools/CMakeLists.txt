@@ -5,10 +5,11 @@ set(STRATA_CLI_PERCEPTION_SOURCES cli/perception.cpp cli/image.cpp cli/robustnes
 list(TRANSFORM STRATA_CLI_PERCEPTION_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 list(REMOVE_ITEM STRATA_CLI_SOURCES ${STRATA_CLI_PERCEPTION_SOURCES})
 find_package(nlohmann_json REQUIRED)
-# Two executables from the same sources. Debian's OpenCV image codecs pull in some 150 shared
-# libraries (GDAL, GDCM, Poppler, HDF5, ...) whose loading and relocation cost about 0.1 s per
-# process, so `strata` itself links every layer but perception and hands the commands that need
-# images to `strata-perception` (installed beside it), which links everything. Every other layer
+# Two executables from the same sources. The perception layer's libraries (OpenCV core, imgproc,
+# calib3d, Ceres, AprilTag, libpng, libjpeg: some 40 shared libraries) cost about 10 ms per process
+# to load (OpenCV's image codecs, ~120 more, cost 0.1 s: perception reads and writes images itself,
+# perception/image_io.cpp), so `strata` itself links every layer but perception and hands the
+# commands that need images to `strata-perception` (installed beside it), which links everything. Every other layer
 # is always built (CMakeLists.txt), so that is the CLI's one build-time switch:
 # STRATA_CLI_PERCEPTION, 1 in strata-perception, 0 in strata.
 function(strata_cli target with_perception)
