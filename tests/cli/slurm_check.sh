@@ -10,7 +10,8 @@
 #      hand names the images the shard lacks and writes nothing, and the task submitted again
 #      completes the set;
 #   4. `submit slurm robustness` (a task per knob and level) and `submit slurm experiment paper`
-#      (a task per repetition): the merged folders are the one-machine runs' files.
+#      (a task per repetition): the merged folders are the one-machine runs' files;
+#   5. tools/slurm/array.sbatch and merge.sbatch submitted by hand give the single run's result.
 # When the daemons cannot start here, the test says why and fails.
 # usage: slurm_check.sh STRATA WORKDIR
 set -uo pipefail
@@ -138,5 +139,16 @@ grep -q "(2 tasks" <<<"$out" || fail "the experiment with 2 repetitions is not 2
 wait_jobs
 diff -r rob1 rob2 >/dev/null || fail "the merged robustness sweep differs from the one-machine run (logs: $work/rob2.slurm/logs)"
 diff -r exp1 exp2 >/dev/null || fail "the merged experiment differs from the one-machine run (logs: $work/exp2.slurm/logs)"
+
+# 5. the job scripts of tools/slurm/, submitted by hand as docs/cluster.md shows
+mkdir -p hand
+jid=$(STRATA=$strata VERB=batch ARGS="scenes" WORK=$work/hand SHARDS=4 \
+      sbatch --parsable --array=0-3 -o "$work/hand/task-%a.log" "$here/tools/slurm/array.sbatch") ||
+  fail "sbatch tools/slurm/array.sbatch failed"
+STRATA=$strata VERB=batch WORK=$work/hand SHARDS=4 OUT=$work/hand.jsonl \
+  sbatch --parsable --dependency=afterok:"${jid%%;*}" --kill-on-invalid-dep=yes -o "$work/hand/merge.log" \
+  "$here/tools/slurm/merge.sbatch" >/dev/null || fail "sbatch tools/slurm/merge.sbatch failed"
+wait_jobs
+same_results whole.jsonl hand.jsonl || fail "tools/slurm/array.sbatch + merge.sbatch differ from the single run (logs: $work/hand)"
 
 [ $fails -eq 0 ] && echo "slurm_check: all passed" || { echo "slurm_check: $fails failed (cluster logs: $work/cluster)" >&2; exit 1; }
