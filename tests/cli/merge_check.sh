@@ -94,4 +94,11 @@ same_results fwhole.jsonl fout.jsonl || fail "a shard of two sorted runs merges 
 refused "resume over another run" "other options" "$strata" batch scenes --out s0.jsonl --shard 0/3 --resume --quiet --k 3
 refused "resume over another shard" "holds shard 0/3" "$strata" batch scenes --out s0.jsonl --shard 1/3 --resume --quiet
 
+# to a pipe: the lines, and no manifest written anywhere
+n=$("$strata" merge --out /dev/stdout s0.jsonl s1.jsonl s2.jsonl --quiet | wc -l)
+[ "$n" -eq 18 ] || fail "merge --out /dev/stdout gave $n lines, not 18"
+[ -e /dev/stdout.manifest ] && fail "a manifest was written beside /dev/stdout"
+"$strata" batch scenes --out /dev/null --quiet 2>/dev/null
+[ -e /dev/null.manifest ] && fail "a manifest was written beside /dev/null"
+
 [ $fails -eq 0 ] && echo "merge_check: all passed" || { echo "merge_check: $fails failed" >&2; exit 1; }

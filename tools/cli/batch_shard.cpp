@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <optional>
 #include <memory>
 #include <queue>
 #include <stdexcept>
@@ -240,12 +242,22 @@ size_t merge_batch_shards(const std::string& out, const std::vector<std::string>
   for (auto& l : lists)
     if (l->next()) lq.push(l.get());
 
+  std::error_code ec;
+  // a manifest beside a results file, none beside a device or a pipe (--out /dev/stdout)
+  const bool with_manifest = !std::filesystem::exists(out, ec) || std::filesystem::is_regular_file(out, ec);
   AtomicFile results(out);
   BatchManifest whole = ms[0];
   whole.shard = 0;
   whole.shards = 1;
   whole.images = whole.folder_images;
-  AtomicFile manifest(manifest_path(out));
+  std::optional<AtomicFile> manifest_file;
+  if (with_manifest) manifest_file.emplace(manifest_path(out));
+  struct {
+    std::optional<AtomicFile>* f;
+    void write(std::string_view b) {
+      if (*f) (*f)->write(b);
+    }
+  } manifest{&manifest_file};
   {
     json head;  // the same header write_manifest writes
     head["strata_batch_manifest"] = 1;
@@ -323,7 +335,7 @@ size_t merge_batch_shards(const std::string& out, const std::vector<std::string>
     throw std::runtime_error(msg);
   }
   results.commit();
-  manifest.commit();
+  if (manifest_file) manifest_file->commit();
   return written;
 }
 

@@ -447,7 +447,9 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   size_t skipped = 0;
   // Locked before it is read or truncated: a second run on the same --out refuses.
   LockedOutput out(out_path, a.has("resume"));
-  if (a.has("resume") && fs::exists(manifest_path(out_path), ec)) {
+  // A manifest beside a results file; none beside a device or a pipe (--out /dev/stdout).
+  const bool with_manifest = fs::is_regular_file(out_path, ec);
+  if (with_manifest && a.has("resume") && fs::exists(manifest_path(out_path), ec)) {
     BatchManifest before = read_manifest(out_path);
     std::string part = differing_part(before, manifest);
     if (before.shard != shard || before.shards != shards)
@@ -458,7 +460,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
       throw std::runtime_error("--resume: " + out_path + " was written by a run with other " + part + " (" +
                                manifest_path(out_path) + "); give another --out, or run without --resume");
   }
-  write_manifest(out_path, manifest, files);
+  if (with_manifest) write_manifest(out_path, manifest, files);
   if (a.has("resume")) {
     std::set<std::string> done = resume_done(out_path, out, a.has("retry-errors"));
     std::vector<std::string> rest;
