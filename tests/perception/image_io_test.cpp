@@ -124,8 +124,9 @@ TEST(ImageIo, BadDataIsAnErrorNamingTheSource) {
       std::vector<uint8_t> t(b.begin(), b.begin() + long(cut));
       std::string m = message(t);
       // a truncated JPEG may still decode (libjpeg pads the missing data, as OpenCV does)
-      if (std::string(ext) != ".jpg" || cut == 30)
+      if (std::string(ext) != ".jpg" || cut == 30) {
         EXPECT_EQ(m.rfind("x.img: cannot decode", 0), 0u) << ext << " cut at " << cut << ": " << m;
+      }
     }
   }
   std::vector<uint8_t> png = cv_encode(".png", bgr);
