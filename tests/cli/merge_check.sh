@@ -9,22 +9,12 @@ set -uo pipefail
 strata=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")  # absolute: the test works in WORKDIR
 work=$2
 h_gt=$(cd "$(dirname "$0")/../../datasets/block_assembly" && pwd)/h_gt.pl
+cli_dir=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 fails=0
 fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
 # same_results A B: equal lines in equal order, timings aside
-same_results() {
-  python3 - "$1" "$2" <<'PY'
-import json, sys
-def strip(p):
-    out = []
-    for l in open(p):
-        j = json.loads(l); j.pop("timings", None); out.append(json.dumps(j, sort_keys=True))
-    return out
-a, b = strip(sys.argv[1]), strip(sys.argv[2])
-sys.exit(0 if a == b and len(a) > 0 else 1)
-PY
-}
+same_results() { python3 "$cli_dir/same_results.py" "$1" "$2"; }
 # refused WHAT PATTERN CMD...: CMD exits non-zero, says PATTERN, and writes no out.jsonl
 refused() {
   local what=$1 pat=$2; shift 2

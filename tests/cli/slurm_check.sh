@@ -19,6 +19,7 @@ strata=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")  # absolute: the test wor
 work=$2
 here=$(cd "$(dirname "$0")/../.." && pwd)
 cluster=$here/tools/slurm/testcluster
+cli_dir=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 fails=0
 fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
@@ -34,18 +35,7 @@ fi
 eval "$("$cluster" env "$work/cluster")"
 export PATH=$PATH:/usr/sbin
 
-same_results() {
-  python3 - "$1" "$2" <<'PY'
-import json, sys
-def strip(p):
-    out = []
-    for l in open(p):
-        j = json.loads(l); j.pop("timings", None); out.append(json.dumps(j, sort_keys=True))
-    return out
-a, b = strip(sys.argv[1]), strip(sys.argv[2])
-sys.exit(0 if a == b and len(a) > 0 else 1)
-PY
-}
+same_results() { python3 "$cli_dir/same_results.py" "$1" "$2"; }
 # wait_jobs: until the queue is empty (at most 300 s)
 wait_jobs() {
   for _ in $(seq 3000); do

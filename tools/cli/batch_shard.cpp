@@ -74,6 +74,22 @@ struct ListCursor {
   }
 };
 
+// A manifest's first line.
+std::string manifest_header(const BatchManifest& m) {
+  json head;
+  head["strata_batch_manifest"] = 1;
+  head["shard"] = m.shard;
+  head["shards"] = m.shards;
+  head["images"] = m.images;
+  head["folder"] = m.folder;
+  head["folder_images"] = m.folder_images;
+  json d = json::object();
+  for (const char* p : kParts)
+    if (m.digest.count(p)) d[p] = m.digest.at(p);
+  head["digest"] = d;
+  return head.dump() + "\n";
+}
+
 template <class C>
 struct Later {  // a min-heap on (key, shard)
   bool operator()(const C* a, const C* b) const { return a->key != b->key ? a->key > b->key : a->shard > b->shard; }
@@ -92,19 +108,8 @@ std::string hex_digest(const std::string& bytes) {
 }
 
 void write_manifest(const std::string& results, const BatchManifest& m, const std::vector<std::string>& images) {
-  json head;
-  head["strata_batch_manifest"] = 1;
-  head["shard"] = m.shard;
-  head["shards"] = m.shards;
-  head["images"] = m.images;
-  head["folder"] = m.folder;
-  head["folder_images"] = m.folder_images;
-  json d = json::object();
-  for (const char* p : kParts)
-    if (m.digest.count(p)) d[p] = m.digest.at(p);
-  head["digest"] = d;
   AtomicFile f(manifest_path(results));
-  f.write(head.dump() + "\n");
+  f.write(manifest_header(m));
   for (const auto& i : images) f.write(json(i).dump() + "\n");
   f.commit();
 }
@@ -258,20 +263,7 @@ size_t merge_batch_shards(const std::string& out, const std::vector<std::string>
       if (*f) (*f)->write(b);
     }
   } manifest{&manifest_file};
-  {
-    json head;  // the same header write_manifest writes
-    head["strata_batch_manifest"] = 1;
-    head["shard"] = 0;
-    head["shards"] = 1;
-    head["images"] = whole.images;
-    head["folder"] = whole.folder;
-    head["folder_images"] = whole.folder_images;
-    json d = json::object();
-    for (const char* p : kParts)
-      if (whole.digest.count(p)) d[p] = whole.digest.at(p);
-    head["digest"] = d;
-    manifest.write(head.dump() + "\n");
-  }
+  manifest.write(manifest_header(whole));
   std::vector<std::vector<std::string>> lacking(shards.size());  // per shard: its missing images (first ten)
   std::vector<size_t> lacking_n(shards.size(), 0);
   std::vector<std::string> problems;  // images twice, images no manifest lists, images in the wrong shard
