@@ -130,6 +130,11 @@ wait_jobs
 diff -r rob1 rob2 >/dev/null || fail "the merged robustness sweep differs from the one-machine run (logs: $work/rob2.slurm/logs)"
 diff -r exp1 exp2 >/dev/null || fail "the merged experiment differs from the one-machine run (logs: $work/exp2.slurm/logs)"
 
+# a bad option is refused at submission, before anything is queued
+msg=$("$strata" submit slurm batch scenes --out bad.jsonl --shards 2 --k -1 2>&1) && fail "submit with --k -1 exited 0"
+grep -q "nothing was submitted" <<<"$msg" || fail "submit does not say a bad command was not submitted: $msg"
+[ -z "$(squeue -h -o %i)" ] || fail "a bad command was queued: $(squeue)"
+
 # 5. the job scripts of tools/slurm/, submitted by hand as docs/cluster.md shows
 mkdir -p hand
 jid=$(STRATA=$strata VERB=batch ARGS="scenes" WORK=$work/hand SHARDS=4 \

@@ -45,7 +45,7 @@ std::string sh_quote(const std::string& s) {
 std::string self_path() {
   char buf[PATH_MAX];
   ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) throw std::runtime_error("submit: cannot find strata's own path (/proc/self/exe); give --strata PATH");
+  if (n <= 0) throw std::runtime_error("cannot find strata's own path (/proc/self/exe); give --strata PATH");
   std::string p(buf, size_t(n));
   // strata hands image commands to strata-perception beside it; the scripts call strata itself.
   fs::path q(p);
@@ -57,7 +57,7 @@ std::string self_path() {
 std::string run_shell(const std::string& cmd) {
   std::string full = cmd + " 2>&1";
   std::FILE* p = ::popen(full.c_str(), "r");
-  if (!p) throw std::runtime_error("submit: cannot run " + cmd);
+  if (!p) throw std::runtime_error("cannot run " + cmd);
   std::string out;
   char buf[4096];
   size_t n;
@@ -65,7 +65,7 @@ std::string run_shell(const std::string& cmd) {
   int st = ::pclose(p);
   if (st != 0) {
     int code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    throw std::runtime_error("submit: `" + cmd + "` failed (exit " + std::to_string(code) + "): " + out);
+    throw std::runtime_error("`" + cmd + "` failed (exit " + std::to_string(code) + "): " + out);
   }
   while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
   return out;
@@ -165,9 +165,10 @@ int cmd_submit(const std::vector<std::string>& argv) {
     if (opt("shards")->empty() || *end || v == 0 || v > 100000) throw UsageError("--shards takes a positive number");
     tasks = v;
     bool has_dir = false;
-    for (size_t i = 0; i < pass.size(); ++i)
-      if (pass[i].rfind("-", 0) != 0) has_dir = true;
-    if (!has_dir) throw UsageError("expected the image folder: submit slurm batch DIR --out R.jsonl --shards N");
+    std::error_code dir_ec;
+    for (const auto& p : pass)
+      if (p.rfind("-", 0) != 0 && fs::is_directory(p, dir_ec)) has_dir = true;
+    if (!has_dir) throw UsageError("expected the image folder (an existing directory): submit slurm batch DIR --out R.jsonl --shards N");
 #if STRATA_CLI_PERCEPTION
     if (!pass_value("rules")) {  // learned (or read from the cache) once, here, and handed to every task
       pass.push_back("--rules");
@@ -256,6 +257,21 @@ int cmd_submit(const std::vector<std::string>& argv) {
   std::string submit_sh = "#!/bin/bash\n# written by strata submit slurm " + verb +
                           ": the array, then the merge once every array task has succeeded\nset -euo pipefail\n"
                           "jid=$(" + submit_cmd_array + ")\njid=${jid%%;*}\n" + submit_cmd_merge("$jid") + "\n";
+  if (verb == "batch") {
+    // The command checked here before anything is queued: the same batch on an empty shard (no
+    // image falls in part 2^31-1 of 2^31) loads the rules, the calibration and the folder, as
+    // every task will, in a few tens of milliseconds.
+    std::string check = sh_quote(strata) + " batch";
+    for (const auto& p : pass) check += " " + sh_quote(p);
+    check += " --quiet -j 1 --shard 2147483646/2147483647 --out " + sh_quote((work / "check.jsonl").string());
+    try {
+      run_shell(check);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(std::string("the array's command fails here, nothing was submitted: ") + e.what());
+    }
+    fs::remove(work / "check.jsonl", ec);
+    fs::remove(work / "check.jsonl.manifest", ec);
+  }
   write_file_atomic(array_path, array_script);
   write_file_atomic(merge_path, merge_script);
   write_file_atomic((work / "submit.sh").string(), submit_sh);
@@ -269,7 +285,7 @@ int cmd_submit(const std::vector<std::string>& argv) {
   std::string jid = run_shell(submit_cmd_array);
   jid = jid.substr(0, jid.find(';'));  // --parsable: "ID" or "ID;CLUSTER"
   if (jid.empty() || jid.find_first_not_of("0123456789") != std::string::npos)
-    throw std::runtime_error("submit: sbatch answered '" + jid + "', not a job id");
+    throw std::runtime_error("sbatch answered '" + jid + "', not a job id");
   std::string mid = run_shell(submit_cmd_merge(jid));
   mid = mid.substr(0, mid.find(';'));
   std::printf("array job %s (%zu tasks, logs in %s/logs), merge job %s (afterok:%s) -> %s\n", jid.c_str(), tasks,
