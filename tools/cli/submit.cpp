@@ -160,9 +160,10 @@ int cmd_submit(const std::vector<std::string>& argv) {
   size_t tasks = 0;
   if (verb == "batch") {
     if (!opt("shards")) throw UsageError("--shards N is required: the number of array tasks");
+    const std::string text = *opt("shards");  // (end points into it)
     char* end = nullptr;
-    unsigned long v = std::strtoul(opt("shards")->c_str(), &end, 10);
-    if (opt("shards")->empty() || *end || v == 0 || v > 100000) throw UsageError("--shards takes a positive number");
+    unsigned long v = std::strtoul(text.c_str(), &end, 10);
+    if (text.empty() || *end || v == 0 || v > 100000) throw UsageError("--shards takes a positive number");
     tasks = v;
     bool has_dir = false;
     std::error_code dir_ec;
