@@ -20,6 +20,7 @@
 #include "strata/logic/io.hpp"
 #include "strata/logic/parser.hpp"
 #include "strata/logic/writer.hpp"
+#include "strata/prob/weigh.hpp"
 #include "strata/prob/wmc.hpp"
 
 namespace strata::prob {
@@ -883,34 +884,27 @@ std::vector<AtomGradient> ProbLog::gradient(size_t index) {
   LiteralWeights<ProbabilitySemiring> w(vpos, vneg);
   WmcGradient gq = (*circuits)[index + 1].second.gradient(w);
   WmcGradient ge = (*circuits)[0].second.gradient(w);
-  auto dq_of = [&](const WmcGradient& gr, Var v) {
-    return v < gr.d_pos.size() ? gr.d_pos[v] - gr.d_neg[v] : 0.0;
-  };
-  // dP/dq_j per choice, then the chain rule through q_j = p_j / (1 - p_1 - ... - p_{j-1})
-  // within an annotated disjunction: dq_i/dp_i = 1/rest_i, dq_j/dp_i = p_j/rest_j^2 for j > i.
-  std::vector<AtomGradient> out;
-  auto grad_of = [&](const WmcGradient& gr, size_t i) {
-    size_t b = i - g.choices[i].head, e = b;
-    while (e < g.choices.size() && g.choices[e].group == g.choices[b].group) ++e;
-    double before = 0, d = 0;
-    for (size_t j = b; j < e; ++j) {
-      double rest = 1 - before;
-      if (rest > 1e-15) {
-        if (j == i) d += dq_of(gr, c.program.encoding.choice_var[j]) / rest;
-        else if (j > i) d += dq_of(gr, c.program.encoding.choice_var[j]) * g.choices[j].p / (rest * rest);
-      }
-      before += g.choices[j].p;
+  // dP/dq_j per choice (the circuit's derivative in its variable), then dP/dp_i through the
+  // sequential encoding (weigh.hpp: sequential_chain_rule).
+  auto d_p = [&](const WmcGradient& gr) {
+    std::vector<double> d_q(g.choices.size(), 0.0);
+    for (size_t j = 0; j < g.choices.size(); ++j) {
+      const Var v = c.program.encoding.choice_var[j];
+      d_q[j] = v < gr.d_pos.size() ? gr.d_pos[v] - gr.d_neg[v] : 0.0;
     }
-    return d;
+    return sequential_chain_rule(g.choices, choice_probabilities(g.choices), d_q);
   };
-  bool cond = !g.evidence.empty();
-  double pe = ge.value;
+  std::vector<AtomGradient> out;
+  const bool cond = !g.evidence.empty();
+  const double pe = ge.value;
+  const std::vector<double> dq_all = d_p(gq);
+  const std::vector<double> de_all = cond ? d_p(ge) : std::vector<double>();
   for (size_t i = 0; i < g.choices.size(); ++i) {
     const auto& ch = g.choices[i];
-    double dq = grad_of(gq, i);
+    double dq = dq_all[i];
     double d = dq;
     if (cond) {
-      double de = grad_of(ge, i);
+      double de = de_all[i];
       d = pe > 0 ? (dq * pe - gq.value * de) / (pe * pe) : 0.0;
     }
     out.push_back({ch.atom.empty() ? ch.group : ch.atom, ch.p, d});

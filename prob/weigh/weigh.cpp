@@ -54,6 +54,27 @@ std::vector<double> sequential_q(std::span<const GroundProgram::Choice> choices,
   return q;
 }
 
+std::vector<double> sequential_chain_rule(std::span<const GroundProgram::Choice> choices, std::span<const double> p,
+                                          std::span<const double> d_q) {
+  std::vector<double> out(choices.size(), 0.0);
+  for (size_t i = 0; i < choices.size(); ++i) {
+    const size_t b = i - choices[i].head;  // the disjunction's first head
+    size_t e = b;
+    while (e < choices.size() && choices[e].group == choices[b].group) ++e;
+    double before = 0, d = 0;
+    for (size_t j = b; j < e; ++j) {
+      const double rest = 1 - before;
+      if (rest > 1e-15) {
+        if (j == i) d += d_q[j] / rest;
+        else if (j > i) d += d_q[j] * p[j] / (rest * rest);
+      }
+      before += p[j];
+    }
+    out[i] = d;
+  }
+  return out;
+}
+
 LiteralWeights<ProbabilitySemiring> sequential_weights(std::span<const GroundProgram::Choice> choices,
                                                        std::span<const double> p) {
   return probability_weights(sequential_q(choices, p));

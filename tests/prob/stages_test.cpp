@@ -155,6 +155,28 @@ TEST(Stages, SequentialEncoding) {
   EXPECT_NEAR(WmcCircuit(e.choice[0] & e.choice[1]).evaluate(w)[0], 0.0, 1e-15);  // heads exclude
 }
 
+TEST(Stages, SequentialChainRuleMatchesFiniteDifferences) {
+  // an annotated disjunction of three heads and a fact; P = sum_j c_j q_j (linear in the q's)
+  std::vector<GroundProgram::Choice> ch = {
+      {"g", 0, 0.5, "x", {}}, {"g", 1, 0.2, "y", {}}, {"g", 2, 0.1, "z", {}}, {"h", 0, 0.4, "w", {}}};
+  const std::vector<double> c = {0.7, -1.3, 2.1, 0.9};
+  auto value = [&](const std::vector<double>& p) {
+    std::vector<double> q = sequential_q(ch, p);
+    double v = 0;
+    for (size_t j = 0; j < q.size(); ++j) v += c[j] * q[j];
+    return v;
+  };
+  const std::vector<double> p = {0.5, 0.2, 0.1, 0.4};
+  const std::vector<double> d = sequential_chain_rule(ch, p, c);  // dP/dq_j = c_j
+  ASSERT_EQ(d.size(), 4u);
+  for (size_t i = 0; i < p.size(); ++i) {
+    std::vector<double> up = p, down = p;
+    up[i] += 1e-6;
+    down[i] -= 1e-6;
+    EXPECT_NEAR(d[i], (value(up) - value(down)) / 2e-6, 1e-6) << i;
+  }
+}
+
 TEST(Stages, HandOverIsReadOnceAsTerms) {
   WeightedTerms w = WeightedTerms::read({{"material( b1 , 'stone' )", 0.7}}, {{"c", {{"c(b1,red)", 0.4}}, "block(b1)"}});
   ASSERT_EQ(w.atoms.size(), 1u);

@@ -35,6 +35,13 @@ std::vector<double> choice_probabilities(std::span<const GroundProgram::Choice> 
 /// first), from their probabilities `p`.
 std::vector<double> sequential_q(std::span<const GroundProgram::Choice> choices, std::span<const double> p);
 
+/// The chain rule through the sequential encoding: from d_q[j] = dP/dq_j (per choice, in choice
+/// order) to dP/dp_i for every choice i. Within an annotated disjunction q_j = p_j / rest_j with
+/// rest_j = 1 - p_1 - ... - p_{j-1}, so dq_i/dp_i = 1/rest_i and dq_j/dp_i = p_j/rest_j^2 for the
+/// heads j after i; a head whose rest is (numerically) 0 contributes nothing.
+std::vector<double> sequential_chain_rule(std::span<const GroundProgram::Choice> choices, std::span<const double> p,
+                                          std::span<const double> d_q);
+
 /// Literal weights of the sequential encoding: one variable per choice, in choice order, weight
 /// q_i when true and 1 - q_i when false.
 LiteralWeights<ProbabilitySemiring> sequential_weights(std::span<const GroundProgram::Choice> choices,
