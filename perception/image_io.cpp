@@ -9,6 +9,7 @@
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -454,10 +455,16 @@ cv::Mat decode_image(const uint8_t* data, size_t size, const std::string& what) 
 }
 
 cv::Mat read_image_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw PerceptionError(path, "cannot open file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw PerceptionError(path, "not a regular file");
+  std::ifstream in(path, std::ios::binary | std::ios::ate);  // (ate: the size first, then one read)
   if (!in) throw PerceptionError(path, "cannot open file");
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw PerceptionError(path, "read error");
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw PerceptionError(path, "cannot tell the file's size");
+  std::vector<uint8_t> bytes(static_cast<size_t>(size));
+  in.seekg(0);
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), size)) throw PerceptionError(path, "read error");
   return decode_image(bytes, path);
 }
 

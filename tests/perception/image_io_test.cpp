@@ -133,6 +133,7 @@ TEST(ImageIo, BadDataIsAnErrorNamingTheSource) {
   png[40] ^= 0xFF;  // a damaged IDAT: its CRC fails
   EXPECT_EQ(message(png).rfind("x.img: cannot decode PNG", 0), 0u) << message(png);
   EXPECT_THROW(sp::read_image_file("/nonexistent/a.png"), sp::PerceptionError);
+  EXPECT_THROW(sp::read_image_file(std::filesystem::temp_directory_path().string()), sp::PerceptionError);  // a folder
   EXPECT_THROW(sp::write_image_file("/tmp/strata-image-io.gif", bgr), sp::PerceptionError);
 }
 
