@@ -1,7 +1,8 @@
 file(GLOB STRATA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 # The commands that read or draw images (render, perceive, calibrate, perception-report,
-# robustness; plan --atoms IMAGE and batch in plan.cpp, under STRATA_CLI_PERCEPTION).
-set(STRATA_CLI_PERCEPTION_SOURCES cli/perception.cpp cli/image.cpp cli/robustness.cpp)
+# robustness; plan --atoms IMAGE and batch in plan.cpp, under STRATA_CLI_PERCEPTION), and
+# submit (it checks a batch, learns its rules and counts a robustness run's cells).
+set(STRATA_CLI_PERCEPTION_SOURCES cli/perception.cpp cli/image.cpp cli/robustness.cpp cli/submit.cpp)
 list(TRANSFORM STRATA_CLI_PERCEPTION_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 list(REMOVE_ITEM STRATA_CLI_SOURCES ${STRATA_CLI_PERCEPTION_SOURCES})
 find_package(nlohmann_json REQUIRED)

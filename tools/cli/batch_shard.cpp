@@ -99,14 +99,6 @@ struct Later {  // a min-heap on (key, shard)
 
 std::string manifest_path(const std::string& results) { return results + ".manifest"; }
 
-std::string hex_digest(const std::string& bytes) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
-  return buf;
-}
-
 void write_manifest(const std::string& results, const BatchManifest& m, const std::vector<std::string>& images) {
   AtomicFile f(manifest_path(results));
   f.write(manifest_header(m));

@@ -9,7 +9,7 @@
 //   "scenes/s0001.png"
 //   ...
 //
-// The digests (FNV-1a, 64 bits, hex) are of what decides a line's content: the program (bk,
+// The digests (merge_kinds.hpp: fnv1a_hex) are of what decides a line's content: the program (bk,
 // rules, objective), the calibration, the task (catalogue, world, heights, population), the
 // options (alternatives, floor, limits, grounding, pixel bound) and the whole folder's image list.
 // `--resume` refuses a results file whose manifest differs, and `strata merge` refuses shards
@@ -32,9 +32,6 @@ struct BatchManifest {
 
 /// R.jsonl -> R.jsonl.manifest.
 std::string manifest_path(const std::string& results);
-
-/// A 64-bit FNV-1a digest as 16 hex digits.
-std::string hex_digest(const std::string& bytes);
 
 /// Writes the manifest (header and `images`, sorted as the results are) atomically.
 void write_manifest(const std::string& results, const BatchManifest& m, const std::vector<std::string>& images);

@@ -85,5 +85,13 @@ int cmd_merge(const std::vector<std::string>& args);
 std::string learned_rules_cached(bool quiet);
 int cmd_submit(const std::vector<std::string>& args);
 int cmd_robustness(const std::vector<std::string>& args);
+/// A robustness run's knobs (--noise K, or --knobs K1,K2,...|all, without repeats) and levels
+/// (--levels, sorted, without repeats): its cells are their product. Throws UsageError. Only in
+/// strata-perception (`submit slurm robustness` counts the array's tasks with it).
+struct RobustnessGrid {
+  std::vector<std::string> knobs;
+  std::vector<double> levels;
+};
+RobustnessGrid robustness_grid(const Args& a);
 
 }  // namespace strata::cli

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "strata/domain/demos.hpp"
 #include "output.hpp"
 #include "strata/domain/experiment.hpp"
 #include "strata/domain/world.hpp"
@@ -220,11 +221,18 @@ ShardSpec parse_shard(const std::string& value) {
 }
 
 std::string fnv1a_hex(std::string_view bytes) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
   char b[17];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(domain::stable_hash(std::string(bytes))));
   return b;
+}
+
+std::string perception_data_digest(const std::string& data_dir) {
+  std::string files;
+  for (const char* f : {"world.json", "catalogue.json"}) {
+    feed(files, f);
+    feed(files, read_text(data_dir + "/block_assembly/" + f));
+  }
+  return fnv1a_hex(files);
 }
 
 bool is_robustness_shard(const fs::path& input) {
@@ -350,16 +358,10 @@ json robustness_digest(const domain::RobustnessOptions& o) {
   // the program every scene is planned under (bk, the rules, the objective)
   const std::string rules = w.bk + "\n" + (o.rules.empty() ? w.h_gt : o.rules) + "\n" + w.objective + "\n";
   const std::string cal = o.calibration.empty() ? data + "/block_assembly/calibration.json" : o.calibration;
-  // what perception reads of the data folder besides the calibration (Perceiver)
-  std::string files;
-  for (const char* f : {"world.json", "catalogue.json"}) {
-    feed(files, f);
-    feed(files, read_text(data + "/block_assembly/" + f));
-  }
   return {{"options", fnv1a_hex(robustness_options_json(o).dump())},
           {"rules", fnv1a_hex(rules)},
           {"calibration", fnv1a_hex(read_text(cal))},
-          {"data", fnv1a_hex(files)},
+          {"data", perception_data_digest(data)},
           {"world", world_digest(w)}};
 }
 

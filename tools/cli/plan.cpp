@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "strata/domain/demos.hpp"
 #include "strata/plan/plan.hpp"
 #include "strata/domain/experiment.hpp"
 #include "strata/domain/world.hpp"
@@ -22,6 +23,7 @@
 #include "strata/perception/perception.hpp"
 #endif
 #include "batch_shard.hpp"
+#include "merge_kinds.hpp"
 #include "output.hpp"
 #include "strata/logic/io.hpp"
 
@@ -97,8 +99,7 @@ std::string learned_rules_cached(bool quiet) {  // (strata batch and submit)
   std::string key = w.bk + '\x1f' + w.h_gt + '\x1f' + w.objective;
   for (const auto& st : w.stages) key += '\x1f' + st.target + '\x1f' + st.bias;
   for (const auto& b : w.catalogue.blocks) key += '\x1f' + b.constant;
-  uint64_t h = 1469598103934665603ull;  // FNV-1a: the same name on every run and platform
-  for (unsigned char c : key) h = (h ^ c) * 1099511628211ull;
+  const uint64_t h = domain::stable_hash(key);  // FNV-1a: the same name on every run and platform
   fs::path dir;
   if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) dir = fs::path(x) / "strata";
   else if (const char* home = std::getenv("HOME"); home && *home) dir = fs::path(home) / ".cache" / "strata";
@@ -365,21 +366,8 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   plan::PlanOptions o = plan_options(a, 1);
   size_t jobs = a.get_u64("j", std::max(1u, std::thread::hardware_concurrency()));
   if (jobs == 0) throw UsageError("-j takes a positive number");
-  size_t shard = 0, shards = 1;
-  if (auto s = a.get("shard")) {
-    auto slash = s->find('/');
-    char* e1 = nullptr;
-    char* e2 = nullptr;
-    // (the parts outlive the parse: e1 and e2 point into them)
-    const std::string part1 = slash != std::string::npos ? s->substr(0, slash) : "";
-    const std::string part2 = slash != std::string::npos ? s->substr(slash + 1) : "";
-    if (slash != std::string::npos) {
-      shard = std::strtoul(part1.c_str(), &e1, 10);
-      shards = std::strtoul(part2.c_str(), &e2, 10);
-    }
-    if (slash == std::string::npos || *e1 || *e2 || shards == 0 || shard >= shards)
-      throw UsageError("--shard takes I/N with 0 <= I < N, e.g. 0/4");
-  }
+  const ShardSpec part = a.has("shard") ? parse_shard(*a.get("shard")) : ShardSpec{};
+  const size_t shard = part.index, shards = part.count;
   std::string program;
   std::vector<std::string> inputs{a.get_or("calibration", "")};
   for (const std::string& f : {companion(a, "bk", "bk.pl", rules_path), rules_path,
@@ -426,8 +414,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   {
     const std::string data = a.get_or("data", world::default_data_dir());
     const std::string calibration = a.get_or("calibration", data + "/block_assembly/calibration.json");
-    std::string task;
-    for (const char* f : {"catalogue.json", "world.json"}) task += read_text(data + "/block_assembly/" + f) + '\x1f';
+    std::string task = perception_data_digest(data) + '\x1f';
     for (int h : o.heights) task += std::to_string(h) + ",";
     task += '\x1f' + a.get_or("population", "spares");
     char opts[512];
@@ -438,11 +425,11 @@ int cmd_batch(const std::vector<std::string>& argv0) {
                   (unsigned long long)o.lineage_steps, (unsigned long long)max_pixels);
     std::string folder;
     for (const auto& f : all) folder += f + '\n';
-    manifest.digest = {{"rules", hex_digest(program)},
-                       {"calibration", hex_digest(read_text(calibration))},
-                       {"task", hex_digest(task)},
-                       {"options", hex_digest(opts)},
-                       {"folder", hex_digest(folder)}};
+    manifest.digest = {{"rules", fnv1a_hex(program)},
+                       {"calibration", fnv1a_hex(read_text(calibration))},
+                       {"task", fnv1a_hex(task)},
+                       {"options", fnv1a_hex(opts)},
+                       {"folder", fnv1a_hex(folder)}};
   }
   size_t skipped = 0;
   // Locked before it is read or truncated: a second run on the same --out refuses.

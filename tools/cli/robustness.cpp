@@ -67,14 +67,8 @@ void write_files(const fs::path& dir, const std::vector<domain::OutputFile>& fil
 
 }  // namespace
 
-int cmd_robustness(const std::vector<std::string>& argv) {
-  Args a(argv, {});
-  a.check_known({"noise", "knobs", "levels", "scenes", "seed", "out", "rules", "calibration", "data", "j", "heights",
-                 "mode", "spares", "shard"});
-  if (!a.positional().empty()) throw UsageError("unexpected argument " + a.positional()[0]);
-  auto out_dir = a.get("out");
-  if ((!a.has("noise") && !a.has("knobs")) || !out_dir)
-    throw UsageError("--noise KNOB (or --knobs K1,K2,...|all) and --out DIR are required");
+RobustnessGrid robustness_grid(const Args& a) {
+  if (!a.has("noise") && !a.has("knobs")) throw UsageError("--noise KNOB (or --knobs K1,K2,...|all) is required");
   if (a.has("noise") && a.has("knobs")) throw UsageError("give --noise KNOB or --knobs K1,K2,..., not both");
   const auto& known = perception::noise_knobs();
   std::vector<std::string> knobs;
@@ -92,11 +86,24 @@ int cmd_robustness(const std::vector<std::string>& argv) {
     }
   }
   if (knobs.empty()) throw UsageError("--knobs names no knob");
+  std::vector<double> levels = parse_levels(a.get_or("levels", "0,1,2,3"));
+  std::sort(levels.begin(), levels.end());
+  levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
+  return {knobs, levels};
+}
+
+int cmd_robustness(const std::vector<std::string>& argv) {
+  Args a(argv, {});
+  a.check_known({"noise", "knobs", "levels", "scenes", "seed", "out", "rules", "calibration", "data", "j", "heights",
+                 "mode", "spares", "shard"});
+  if (!a.positional().empty()) throw UsageError("unexpected argument " + a.positional()[0]);
+  auto out_dir = a.get("out");
+  if ((!a.has("noise") && !a.has("knobs")) || !out_dir)
+    throw UsageError("--noise KNOB (or --knobs K1,K2,...|all) and --out DIR are required");
+  RobustnessGrid grid = robustness_grid(a);
   domain::RobustnessOptions o;
-  o.knobs = knobs;
-  o.levels = parse_levels(a.get_or("levels", "0,1,2,3"));
-  std::sort(o.levels.begin(), o.levels.end());
-  o.levels.erase(std::unique(o.levels.begin(), o.levels.end()), o.levels.end());
+  o.knobs = std::move(grid.knobs);
+  o.levels = std::move(grid.levels);
   o.scenes = int(a.get_u64("scenes", 20));
   if (o.scenes <= 0) throw UsageError("--scenes must be positive");
   uint64_t spares = a.get_u64("spares", 0);

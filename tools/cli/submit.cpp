@@ -19,13 +19,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <set>
-#include <sstream>
 
 #include "cli.hpp"
 #include "output.hpp"
-#if STRATA_CLI_PERCEPTION
-#include "strata/perception/render.hpp"
-#endif
 
 namespace strata::cli {
 
@@ -69,28 +65,6 @@ std::string run_shell(const std::string& cmd) {
   }
   while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
   return out;
-}
-
-size_t count_list(const std::string& s) {
-  std::set<std::string> items;
-  std::stringstream ss(s);
-  std::string x;
-  while (std::getline(ss, x, ','))
-    if (!x.empty()) items.insert(x);
-  return items.size();
-}
-
-size_t count_levels(const std::string& s) {  // distinct numbers, as robustness reads them
-  std::set<double> items;
-  std::stringstream ss(s);
-  std::string x;
-  while (std::getline(ss, x, ',')) {
-    char* end = nullptr;
-    double v = std::strtod(x.c_str(), &end);
-    if (x.empty() || *end) throw UsageError("--levels takes numbers, e.g. 0,1,2,3");
-    items.insert(v);
-  }
-  return items.size();
 }
 
 }  // namespace
@@ -142,14 +116,6 @@ int cmd_submit(const std::vector<std::string>& argv) {
   };
   if (!opt("out")) throw UsageError("--out is required (the merged output)");
   const std::string out = *opt("out");
-  // What the verb's options say (read, not consumed).
-  auto pass_value = [&](const std::string& name) -> std::optional<std::string> {
-    for (size_t i = 0; i < pass.size(); ++i) {
-      if (pass[i] == "--" + name && i + 1 < pass.size()) return pass[i + 1];
-      if (pass[i].rfind("--" + name + "=", 0) == 0) return pass[i].substr(name.size() + 3);
-    }
-    return std::nullopt;
-  };
   size_t cpus = 1;
   if (auto c = opt("cpus-per-task")) {
     char* end = nullptr;
@@ -170,34 +136,20 @@ int cmd_submit(const std::vector<std::string>& argv) {
     for (const auto& p : pass)
       if (p.rfind("-", 0) != 0 && fs::is_directory(p, dir_ec)) has_dir = true;
     if (!has_dir) throw UsageError("expected the image folder (an existing directory): submit slurm batch DIR --out R.jsonl --shards N");
-#if STRATA_CLI_PERCEPTION
-    if (!pass_value("rules")) {  // learned (or read from the cache) once, here, and handed to every task
+    if (!Args(pass, {"resume", "strict", "quiet", "retry-errors"}).has("rules")) {  // learned (or read from the cache) once, here, and handed to every task
       pass.push_back("--rules");
       pass.push_back(fs::absolute(learned_rules_cached(false)).string());
     }
-#endif
   } else if (verb == "robustness") {
     if (opt("shards")) throw UsageError("robustness runs one array task per knob and level: no --shards");
-    size_t knobs = 0;
-    if (auto k = pass_value("noise")) knobs = 1;
-    else if (auto k2 = pass_value("knobs")) {
-#if STRATA_CLI_PERCEPTION
-      knobs = *k2 == "all" ? perception::noise_knobs().size() : count_list(*k2);
-#else
-      knobs = count_list(*k2);
-#endif
-    } else {
-      throw UsageError("--noise KNOB or --knobs K1,K2,... is required");
-    }
-    tasks = knobs * count_levels(pass_value("levels").value_or("0,1,2,3"));
+    // the knobs and levels as robustness reads them (it takes no flags): a task per cell
+    const RobustnessGrid grid = robustness_grid(Args(pass, {}));
+    tasks = grid.knobs.size() * grid.levels.size();
   } else {
     if (pass.empty() || pass[0] != "paper") throw UsageError("expected: submit slurm experiment paper ...");
     if (opt("shards")) throw UsageError("the experiment runs one array task per repetition: no --shards");
-    std::string reps = pass_value("reps").value_or("10");
-    char* end = nullptr;
-    unsigned long v = std::strtoul(reps.c_str(), &end, 10);
-    if (reps.empty() || *end || v == 0) throw UsageError("--reps takes a positive number");
-    tasks = v;
+    tasks = Args(pass, {"quiet"}).get_u64("reps", 10);  // as `experiment` reads it
+    if (tasks == 0) throw UsageError("--reps takes a positive number");
   }
   if (tasks == 0) throw UsageError("nothing to run");
 
@@ -260,11 +212,11 @@ int cmd_submit(const std::vector<std::string>& argv) {
                           "jid=$(" + submit_cmd_array + ")\njid=${jid%%;*}\n" + submit_cmd_merge("$jid") + "\n";
   if (verb == "batch") {
     // The command checked here before anything is queued: the same batch on an empty shard (no
-    // image falls in part 2^31-1 of 2^31) loads the rules, the calibration and the folder, as
+    // image falls in part 999999998 of 999999999) loads the rules, the calibration and the folder, as
     // every task will, in a few tens of milliseconds.
     std::string check = sh_quote(strata) + " batch";
     for (const auto& p : pass) check += " " + sh_quote(p);
-    check += " --quiet -j 1 --shard 2147483646/2147483647 --out " + sh_quote((work / "check.jsonl").string());
+    check += " --quiet -j 1 --shard 999999998/999999999 --out " + sh_quote((work / "check.jsonl").string());
     try {
       run_shell(check);
     } catch (const std::runtime_error& e) {
