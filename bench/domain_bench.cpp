@@ -37,7 +37,7 @@ int main() {
   std::vector<double> gen, learn_plan, plan_only;
   int goals = 0, tasks = 0;
   for (int rep = 0; rep < 3; ++rep) {
-    Repetition r = generate_repetition(w.catalogue, 1, rep);
+    Repetition r = generate_repetition(w, 1, rep);
     for (size_t k = 0; k < r.train.size(); ++k) {
       const Task& t = r.train[k];
       auto t0 = Clock::now();

@@ -1,6 +1,7 @@
 // The whole chain: detect, locate, classify attributes, calibrate, observe sites, ground.
 #include <array>
 #include <cmath>
+#include <filesystem>
 
 #include <opencv2/imgproc.hpp>
 
@@ -8,11 +9,15 @@
 
 namespace strata::perception {
 
-Perceiver::Perceiver(const std::string& data_dir, const std::string& calibration_path, PerceiveOptions opts)
-    : Perceiver(Table::load(data_dir + "/block_assembly/world.json"),
-                Catalogue::load(data_dir + "/block_assembly/catalogue.json"),
-                Calibration::load(calibration_path.empty() ? data_dir + "/block_assembly/calibration.json"
-                                                           : calibration_path),
+std::string task_folder(const std::string& dir) {
+  std::error_code ec;
+  if (std::filesystem::exists(std::filesystem::path(dir) / "world.json", ec)) return dir;
+  return dir + "/block_assembly";
+}
+
+Perceiver::Perceiver(const std::string& dir, const std::string& calibration_path, PerceiveOptions opts)
+    : Perceiver(Table::load(task_folder(dir) + "/world.json"), Catalogue::load(task_folder(dir) + "/catalogue.json"),
+                Calibration::load(calibration_path.empty() ? task_folder(dir) + "/calibration.json" : calibration_path),
                 opts) {}
 
 Perceiver::Perceiver(Table world, Catalogue cat, Calibration cal, PerceiveOptions opts)

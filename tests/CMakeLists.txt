@@ -15,6 +15,11 @@ foreach(layer logic world ilp prob perception domain plan)
   endif()
 endforeach()
 
+# The planner's tests read the block world's objective from its task folder (strata::world).
+if(TARGET plan_tests)
+  target_link_libraries(plan_tests PRIVATE strata::world)
+endif()
+
 # Extra dependencies of the perception tests (OpenCV's aruco module, when installed).
 if(TARGET perception_tests AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/perception/CMakeLists.txt)
   add_subdirectory(perception)

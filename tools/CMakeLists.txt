@@ -41,7 +41,7 @@ endif()
 
 if(TARGET strata_plan)
   add_executable(plan_example examples/plan_example.cpp)
-  target_link_libraries(plan_example PRIVATE strata::plan strata_warnings)
+  target_link_libraries(plan_example PRIVATE strata::plan strata::world strata_warnings)
   target_compile_definitions(plan_example PRIVATE STRATA_DATA_DIR="${PROJECT_SOURCE_DIR}/datasets")
   if(STRATA_BUILD_TESTS)
     add_test(NAME example.plan COMMAND plan_example)

@@ -13,6 +13,7 @@
 #include "strata/logic/parser.hpp"
 #include "strata/logic/weighted.hpp"
 #include "strata/logic/writer.hpp"
+#include "strata/world/task.hpp"
 #include "strata/world/vocabulary.hpp"
 
 // ilp: the learner (strata::ilp)

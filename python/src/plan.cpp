@@ -16,6 +16,7 @@
 #include "perceived.hpp"
 #include "strata/perception/image_io.hpp"
 #include "strata/plan/plan.hpp"
+#include "strata/world/task.hpp"
 
 namespace strata::python {
 
@@ -165,6 +166,25 @@ std::string session_program(const py::handle& rules, const py::handle& bk, const
   return program;
 }
 
+// The planner's options for the task folder (task) or the data folder's block_assembly/
+// (data_dir, default strata.default_data_dir()): the objective's vocabulary, and the task's test
+// goal as the default heights.
+PlanOptions task_plan_options(const py::handle& data_dir, const py::handle& task) {
+  std::string dir = !task.is_none() ? path_arg(task, "task")
+                                    : (data_dir.is_none() ? default_data_dir_text() : path_arg(data_dir, "data_dir")) +
+                                          "/block_assembly";
+  world::TaskSpec spec;
+  try {
+    spec = world::TaskSpec::load(dir);
+  } catch (const world::WorldError& e) {
+    throw py::value_error(e.what());
+  }
+  PlanOptions o;
+  o.objective = spec.objective;
+  o.heights = spec.generator.test.goal;
+  return o;
+}
+
 void bind_plan(py::module_& m) {
   py::class_<plan::Plan>(m, "Plan", "A plan: towers on sites that satisfy the objective, and its probability.")
       .def_readonly("probability", &plan::Plan::probability, "P(the objective holds for these towers | evidence), exact.")
@@ -240,7 +260,7 @@ void bind_plan(py::module_& m) {
                        std::optional<std::string> grounding, py::object task) {
              auto s = std::make_unique<PySession>();
              std::string program = session_program(rules, bk, objective, data_dir, s->name, task);
-             PlanOptions o;
+             PlanOptions o = task_plan_options(data_dir, task);
              OptionArgs{heights, k, explain_atoms, max_expansions, max_candidates, min_prob, timeout, max_steps,
                         max_memory_mb, grounding}.apply(o);
              py::gil_scoped_release nogil;
@@ -347,7 +367,7 @@ void bind_batch(py::module_& m) {
           }
           std::string name;
           std::string program = session_program(rules, bk, objective, data_dir, name);
-          PlanOptions o;
+          PlanOptions o = task_plan_options(data_dir, py::none());
           o.k = k;
           OptionArgs{heights, std::nullopt, std::nullopt, std::nullopt, std::nullopt, min_prob, timeout, std::nullopt,
                      std::nullopt, std::nullopt}.apply(o);

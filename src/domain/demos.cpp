@@ -48,10 +48,11 @@ std::vector<Demonstration> make_demonstrations(const World& world, const Task& t
     seen.insert(key_of(l.towers, l.sites));
   }
   const Catalogue& cat = world.catalogue;
-  auto material = [&](const std::string& c) -> std::string {
-    int id = std::stoi(c.substr(1));
-    return task.is_distractor(id) ? std::string() : cat.at(id).material;
-  };
+  // The class (generator.class_attribute) of an object; a distractor's is withheld.
+  std::map<std::string, std::string> class_of;
+  for (int id : task.blocks)
+    class_of[cat.at(id).constant] = task.is_distractor(id) ? std::string() : cat.value(cat.at(id), world.spec.generator.class_attribute);
+  auto material = [&](const std::string& c) -> const std::string& { return class_of.at(c); };
   std::vector<std::string> distractors;
   for (int id : task.distractors) distractors.push_back(cat.at(id).constant);
   Simulator sim(world, task);
@@ -101,41 +102,54 @@ std::vector<Demonstration> make_demonstrations(const World& world, const Task& t
   return out;
 }
 
-const std::vector<std::string>& extractable_targets() {
-  static const std::vector<std::string> t = {"target_z", "tower_from", "anchor_neighbour", "tower_site"};
+std::vector<std::string> extractable_targets(const World& world) {
+  std::vector<std::string> t;
+  for (const world::ExampleTemplate& e : world.spec.examples)
+    if (std::find(t.begin(), t.end(), e.target) == t.end()) t.push_back(e.target);
   return t;
 }
 
 std::map<std::string, std::vector<LabelledExample>> extract_examples(const World& world, const Task& task,
                                                                      const std::vector<Demonstration>& demos,
                                                                      const std::vector<std::string>& targets) {
+  const auto known = extractable_targets(world);
   for (const std::string& t : targets)
-    if (std::find(extractable_targets().begin(), extractable_targets().end(), t) == extractable_targets().end())
-      throw WorldError("extract_examples: no examples can be read off a state for target `" + t + "`");
-  auto wanted = [&](const char* t) { return std::find(targets.begin(), targets.end(), t) != targets.end(); };
+    if (std::find(known.begin(), known.end(), t) == known.end())
+      throw WorldError("extract_examples: task.json's \"examples\" read no examples of target `" + t + "` off a state");
+  auto wanted = [&](const std::string& t) { return std::find(targets.begin(), targets.end(), t) != targets.end(); };
+  // The templates in use, by what they range over.
+  std::vector<const world::ExampleTemplate*> per_object, per_group, per_state;
+  for (const world::ExampleTemplate& e : world.spec.examples) {
+    if (!wanted(e.target)) continue;
+    (e.each == "object" ? per_object : e.each == "group" ? per_group : per_state).push_back(&e);
+  }
   std::map<std::string, std::vector<std::string>> atoms;
   std::unordered_set<std::string> seen;
-  auto add = [&](const char* target, std::string atom) {
-    if (!wanted(target)) return;
-    if (seen.insert(atom).second) atoms[target].push_back(std::move(atom));
+  auto add = [&](const world::ExampleTemplate& e, std::string atom) {
+    if (seen.insert(atom).second) atoms[e.target].push_back(std::move(atom));
   };
   for (const Demonstration& d : demos) {
-    std::vector<std::string> order;                      // sites in the order their towers started
-    std::map<std::string, std::vector<std::string>> on;  // site -> blocks bottom first
+    std::vector<std::string> order;                      // places in the order they were first used
+    std::map<std::string, std::vector<std::string>> on;  // place -> objects bottom first
     for (const Action& a : d.actions) {
       if (a.kind != Action::Kind::place) continue;
       if (!on.count(a.site)) order.push_back(a.site);
       on[a.site].push_back(a.block);
-      // Examples of the state after this place action.
+      // Examples of the state after this place action: place by place, then the whole state.
       for (const std::string& s : order) {
         const auto& t = on[s];
         for (size_t k = 0; k < t.size() && k < world.levels.size(); ++k)
-          add("target_z", "target_z(" + t[k] + "," + world.levels[k] + ")");
-        add("tower_from", "tower_from(" + prolog_list(t) + ",z1)");
-        add("anchor_neighbour", "anchor_neighbour(" + s + ")");
+          for (const auto* e : per_object)
+            add(*e, world::fill_template(e->atom, {{"O", t[k]}, {"P", s}, {"L", world.levels[k]}}));
+        if (!per_group.empty()) {
+          const std::string list = prolog_list(t);
+          for (const auto* e : per_group) add(*e, world::fill_template(e->atom, {{"T", list}, {"P", s}}));
+        }
       }
-      std::vector<std::string> chain(order.rbegin(), order.rend());
-      add("tower_site", "tower_site(" + prolog_list(chain) + ")");
+      if (!per_state.empty()) {
+        const std::string fwd = prolog_list(order), back = prolog_list(std::vector<std::string>(order.rbegin(), order.rend()));
+        for (const auto* e : per_state) add(*e, world::fill_template(e->atom, {{"S", fwd}, {"R", back}}));
+      }
     }
   }
   TaskProgram gt(world, task, world.h_gt);

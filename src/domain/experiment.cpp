@@ -20,12 +20,10 @@
 
 namespace strata::domain {
 
-const std::map<std::string, double>& paper_demos_needed() {
-  static const std::map<std::string, double> m = {
-      {"target_z", 40}, {"tower_from", 166}, {"tower_site", 37}, {"all", 243},
-      {"target_z_hand_picked", 13}, {"tower_from_hand_picked", 50}, {"tower_site_hand_picked", 14},
-      {"all_hand_picked", 77}};
-  return m;
+double negative_rate_for(const World& world, const ExperimentOptions& opts, const std::string& target) {
+  if (auto it = opts.negative_rate.find(target); it != opts.negative_rate.end()) return it->second;
+  if (auto it = world.spec.negative_rate.find(target); it != world.spec.negative_rate.end()) return it->second;
+  return 1.0;
 }
 
 namespace {
@@ -78,11 +76,7 @@ ExperimentTaskRecord run_task(const World& world, const Repetition& rep, size_t 
   auto pools = extract_examples(world, task, demos, targets);
   uint64_t task_key = uint64_t(rep.index) * 16 + k;
   std::map<std::string, std::vector<LabelledExample>> sampled;
-  for (const auto& t : targets) {
-    auto it = opts.negative_rate.find(t);
-    double rate = it == opts.negative_rate.end() ? 1.0 : it->second;
-    sampled[t] = subsample(pools[t], rate, opts.seed, t, task_key);
-  }
+  for (const auto& t : targets) sampled[t] = subsample(pools[t], negative_rate_for(world, opts, t), opts.seed, t, task_key);
   ExperimentTaskRecord out;
   out.rep = rep.index;
   out.task = int(k);
@@ -176,7 +170,9 @@ ExperimentOptions normalized_experiment_options(const ExperimentOptions& given) 
 ExperimentShape experiment_shape(const World& world, const ExperimentOptions& opts) {
   ExperimentShape shape;
   shape.targets = stage_targets(world);
-  shape.tasks_per_rep = generate_repetition(world.catalogue, opts.seed, 0).train.size();
+  shape.tasks_per_rep = world.spec.generator.train.tasks;
+  shape.reference_name = world.spec.reference_name;
+  shape.reference = world.spec.reference;
   return shape;
 }
 
@@ -188,7 +184,7 @@ std::vector<ExperimentTaskRecord> run_reps(const World& world, const ExperimentO
                                            const std::vector<int>& rep_numbers,
                                            std::chrono::steady_clock::time_point t0) {
   std::vector<Repetition> reps;
-  for (int r : rep_numbers) reps.push_back(generate_repetition(world.catalogue, opts.seed, r));
+  for (int r : rep_numbers) reps.push_back(generate_repetition(world, opts.seed, r));
   struct Unit {
     size_t rep, task;
   };
@@ -274,6 +270,8 @@ ExperimentResult summarize_experiment(const ExperimentOptions& given, const Expe
   res.reps = opts.reps;
   res.seed = opts.seed;
   res.select = opts.select;
+  res.reference_name = shape.reference_name;
+  res.reference = shape.reference;
   res.keys = shape.targets;
   res.keys.push_back("all");
   // Every (rep, task) once, each complete; then in (rep, task) order, the order of the sums.
@@ -358,13 +356,16 @@ std::string ExperimentResult::json() const {
       << (demos_needed.at(key) ? num(*demos_needed.at(key)) : std::string("null"))
       << ", \"demos_full_budget\": " << num(s.examples) << ", \"evaluations\": " << s.evaluations << "},\n";
   }
-  o << "  \"paper_demos_needed\": {";
-  bool first = true;
-  for (const auto& [k, v] : paper_demos_needed()) {
-    o << (first ? "" : ", ") << jstr(k) << ": " << num(v);
-    first = false;
+  if (!reference_name.empty()) {
+    o << "  " << jstr(reference_name + "_demos_needed") << ": {";
+    bool first = true;
+    for (const auto& [k, v] : reference) {
+      o << (first ? "" : ", ") << jstr(k) << ": " << num(v);
+      first = false;
+    }
+    o << "},\n";
   }
-  o << "},\n  \"reps\": " << reps << ",\n  \"seed\": " << seed << ",\n  \"select\": " << jstr(select)
+  o << "  \"reps\": " << reps << ",\n  \"seed\": " << seed << ",\n  \"select\": " << jstr(select)
     << ",\n  \"sweep\": [\n";
   for (size_t i = 0; i < sweep.size(); ++i) {
     o << "    {\"fraction\": " << num(sweep[i].fraction);
@@ -436,7 +437,7 @@ std::string ExperimentResult::svg() const {
 }
 
 TrainResult train_rules(const World& w, const TrainOptions& o) {
-  Repetition r = generate_repetition(w.catalogue, o.seed, o.rep);
+  Repetition r = generate_repetition(w, o.seed, o.rep);
   if (o.task < 0 || size_t(o.task) >= r.train.size())
     throw WorldError("train_rules: no training task " + std::to_string(o.task));
   const Task& t = r.train[size_t(o.task)];
@@ -445,8 +446,7 @@ TrainResult train_rules(const World& w, const TrainOptions& o) {
   auto pools = extract_examples(w, t, demos, stage_targets(w));
   std::map<std::string, std::vector<LabelledExample>> exs;
   for (const auto& st : w.stages) {
-    auto it = defaults.negative_rate.find(st.target);
-    exs[st.target] = subsample(pools[st.target], it == defaults.negative_rate.end() ? 1.0 : it->second, o.seed,
+    exs[st.target] = subsample(pools[st.target], negative_rate_for(w, defaults, st.target), o.seed,
                                st.target, uint64_t(o.rep) * 16 + uint64_t(o.task));
   }
   StagedOptions so;

@@ -130,21 +130,20 @@ struct QuerySet {
   std::vector<std::string> queries;
 };
 
-// Every ground query of the task, for the targets of the stage list.
+// Every ground query of the task (task.json "rule_match"), for the targets of the stage list.
 std::vector<std::string> ground_queries(const World& world, const Task& task) {
   std::vector<std::string> q;
-  std::vector<std::string> blocks;
-  for (int id : task.blocks) blocks.push_back(world.catalogue.at(id).constant);
-  auto has = [&](const char* t) {
+  std::vector<std::string> objects;
+  for (int id : task.blocks) objects.push_back(world.catalogue.at(id).constant);
+  auto has = [&](const std::string& t) {
     for (const auto& s : world.stages)
       if (s.target == t) return true;
     return false;
   };
-  if (has("target_z"))
-    for (const auto& b : blocks)
-      for (const auto& z : world.levels) q.push_back("target_z(" + b + "," + z + ")");
-  if (has("anchor_neighbour"))
-    for (const auto& s : world.sites) q.push_back("anchor_neighbour(" + s + ")");
+  auto domain = [&](const std::string& d) -> const std::vector<std::string>& {
+    return d == "objects" ? objects : d == "places" ? world.sites : world.levels;
+  };
+  // Every list of 1..max distinct elements of pool, depth first (a list before its extensions).
   std::function<void(const std::vector<std::string>&, size_t, std::vector<std::string>&, std::vector<bool>&,
                      const std::function<void(const std::vector<std::string>&)>&)>
       tuples = [&](const std::vector<std::string>& pool, size_t max, std::vector<std::string>& cur,
@@ -160,17 +159,34 @@ std::vector<std::string> ground_queries(const World& world, const Task& task) {
           used[i] = false;
         }
       };
-  if (has("tower_site")) {
-    std::vector<std::string> cur;
-    std::vector<bool> used(world.sites.size(), false);
-    tuples(world.sites, 3, cur, used, [&](const std::vector<std::string>& l) { q.push_back("tower_site(" + prolog_list(l) + ")"); });
-  }
-  if (has("tower_from")) {
-    std::vector<std::string> cur;
-    std::vector<bool> used(blocks.size(), false);
-    tuples(blocks, world.levels.size(), cur, used, [&](const std::vector<std::string>& l) {
-      for (const auto& z : world.levels) q.push_back("tower_from(" + prolog_list(l) + "," + z + ")");
-    });
+  for (const world::QueryTemplate& t : world.spec.rule_match) {
+    if (!has(t.target)) continue;
+    std::vector<std::pair<std::string, std::string>> values;
+    // Variable by variable, the first outermost.
+    std::function<void(size_t)> bind = [&](size_t i) {
+      if (i == t.vars.size()) {
+        q.push_back(world::fill_template(t.atom, values));
+        return;
+      }
+      const world::QueryTemplate::Var& v = t.vars[i];
+      const auto& pool = domain(v.domain);
+      if (v.max_length == 0) {
+        for (const std::string& x : pool) {
+          values.push_back({v.name, x});
+          bind(i + 1);
+          values.pop_back();
+        }
+        return;
+      }
+      std::vector<std::string> cur;
+      std::vector<bool> used(pool.size(), false);
+      tuples(pool, v.max_length, cur, used, [&](const std::vector<std::string>& l) {
+        values.push_back({v.name, prolog_list(l)});
+        bind(i + 1);
+        values.pop_back();
+      });
+    };
+    bind(0);
   }
   return q;
 }
@@ -189,7 +205,7 @@ std::vector<bool> truth(const World& world, const Task& task, std::string_view r
 RuleMatch rule_match(const World& world, const Task& task, std::string_view rules) {
   static std::mutex mu;
   static std::unordered_map<std::string, std::shared_ptr<std::pair<std::vector<std::string>, std::vector<bool>>>> gt_cache;
-  std::string key = task_facts(task, world.catalogue) + "\n" + world.h_gt + world.bk;
+  std::string key = task_facts(task, world) + "\n" + world.h_gt + world.bk;
   std::shared_ptr<std::pair<std::vector<std::string>, std::vector<bool>>> ref;
   {
     std::lock_guard<std::mutex> lock(mu);

@@ -65,7 +65,7 @@ struct Planner::Impl {
   Impl(const World& w, const Task& t, std::string_view rules, PlannerOptions o)
       : world(w), task(t), opts(o), prog(w, t, std::string(rules) + "\n" + kPlannerHelpers, o.max_steps) {}
 
-  std::vector<std::string> pool(const char* pred) {
+  std::vector<std::string> pool(const std::string& pred) {
     std::vector<std::string> out;
     for (const logic::Ast& a : prog.answer_terms(std::string(pred) + "(X)", "X")) out.push_back(a.name);
     return out;
@@ -99,18 +99,20 @@ struct Planner::Impl {
   void prepare(PlannerStats& st) {
     if (prepared) return;
     prepared = true;
-    std::vector<std::string> blocks = pool("block"), sites = pool("site");
+    std::vector<std::string> blocks = pool(world.spec.object_pred);
+    const std::vector<std::string>& sites = world.sites;
     std::map<int, std::vector<std::vector<std::string>>> by_height;
     for (int h : task.heights) {
       if (by_height.count(h)) continue;
-      by_height[h] = filter(blocks, size_t(h), "findall(B, block(B), P)",
-                            "objective_tower(@, " + std::to_string(h) + ")", st);
+      by_height[h] = filter(blocks, size_t(h), "findall(B, " + world.spec.object_pred + "(B), P)",
+                            world::fill_template(world.spec.objective.group_goal, {{"T", "@"}, {"H", std::to_string(h)}}), st);
     }
     for (int h : task.heights) {
       cands.push_back(by_height[h]);
       st.candidate_towers.push_back(by_height[h].size());
     }
-    site_lists = filter(sites, task.heights.size(), "findall(S, site(S), P)", "objective_sites(@)", st);
+    site_lists = filter(sites, task.heights.size(), "P = " + prolog_list(sites),
+                        world::fill_template(world.spec.objective.places_goal, {{"S", "@"}}), st);
     st.candidate_site_lists = site_lists.size();
   }
 
@@ -125,7 +127,8 @@ struct Planner::Impl {
           if (st.checks >= opts.max_checks) return false;
           ++st.checks;
           uint64_t before = prog.failures();
-          bool ok = prog.holds("objective(" + prolog_list_of_lists(chosen) + "," + prolog_list(sl) + ")");
+          bool ok = prog.holds(world::fill_template(world.spec.objective.check,
+                                                    {{"G", prolog_list_of_lists(chosen)}, {"S", prolog_list(sl)}}));
           if (prog.failures() != before) ++st.limit_hits;
           if (!ok) continue;
           Plan p;
@@ -262,7 +265,9 @@ bool Simulator::goal_satisfied(const State& s) {
       t.push_back(ts[i]);
       sl.push_back(sites[i]);
     }
-    if (impl_->gt->holds("objective(" + prolog_list_of_lists(t) + "," + prolog_list(sl) + ")")) return true;
+    if (impl_->gt->holds(world::fill_template(impl_->world.spec.objective.check,
+                                              {{"G", prolog_list_of_lists(t)}, {"S", prolog_list(sl)}})))
+      return true;
   } while (std::next_permutation(order.begin(), order.end()));
   return false;
 }

@@ -20,7 +20,7 @@ logic::EngineOptions options(uint64_t max_steps) {
 TaskProgram::TaskProgram(const World& world, const Task& task, std::string_view rules, uint64_t max_steps)
     : engine_(options(max_steps)) {
   engine_.consult_string(world.bk, "bk.pl");
-  engine_.consult_string(task_facts(task, world.catalogue), task.name + ".pl");
+  engine_.consult_string(task_facts(task, world), task.name + ".pl");
   engine_.consult_string(rules, "rules.pl");
   engine_.consult_string(world.objective, "objective.pl");
 }

@@ -303,7 +303,7 @@ void reliability_panel(plot::Doc& d, const plot::Panel& pan, const std::string& 
 void run_scene(const Setup& st, const std::string& knob, plan::Session& session, SceneRecord& rec) {
   const World& world = *st.world;
   const perception::Perceiver& perc = *st.perc;
-  Repetition rep = generate_repetition(world.catalogue, st.seed, rec.scene, st.spares);
+  Repetition rep = generate_repetition(world, st.seed, rec.scene, st.spares);
   const Task& task = rep.test;
   rec.task = task.name;
   perception::SceneSpec spec;
@@ -384,17 +384,18 @@ void init_setup(Setup& st, const World& world, const RobustnessOptions& opts) {
   st.program = world.bk + "\n" + (opts.rules.empty() ? world.h_gt : opts.rules) + "\n" + world.objective + "\n";
   st.po.k = 0;
   st.po.heights = opts.heights;
+  st.po.objective = world.spec.objective;
   { plan::Session check(st.program, st.po, st.rules_name); }  // the rules load: errors now, not per scene
   st.progress = &opts.progress;
 }
 
 // The population the attribute probabilities are calibrated for: tasks with spares hold
 // look-alike distractors, plain tasks none (PerceiveOptions::population).
-perception::Perceiver make_perceiver(const RobustnessOptions& opts) {
+perception::Perceiver make_perceiver(const World& world, const RobustnessOptions& opts) {
   perception::PerceiveOptions popts;
   popts.population = opts.spares > 0 ? perception::Population::spares : perception::Population::plain;
-  return perception::Perceiver(opts.data_dir.empty() ? strata::world::default_data_dir() : opts.data_dir,
-                               opts.calibration, popts);
+  const std::string dir = !opts.data_dir.empty() ? opts.data_dir : !world.dir.empty() ? world.dir : strata::world::default_data_dir();
+  return perception::Perceiver(dir, opts.calibration, popts);
 }
 
 // One knob over every level: the scenes in parallel, then the summaries and robustness.json.
@@ -550,7 +551,7 @@ RobustnessResult run_robustness(const World& world, const RobustnessOptions& opt
   check_robustness_options(opts);
   Setup st;
   init_setup(st, world, opts);
-  perception::Perceiver perc = make_perceiver(opts);
+  perception::Perceiver perc = make_perceiver(world, opts);
   st.perc = &perc;
   st.total = opts.knobs.size() * st.levels.size() * size_t(st.scenes);
   RobustnessResult res;
@@ -590,7 +591,7 @@ std::vector<RobustnessCell> run_robustness_cells(const World& world, const Robus
   }
   Setup st;
   init_setup(st, world, opts);
-  perception::Perceiver perc = make_perceiver(opts);
+  perception::Perceiver perc = make_perceiver(world, opts);
   st.perc = &perc;
   st.total = items.size();
   run_items(st, items);

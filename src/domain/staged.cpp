@@ -16,7 +16,7 @@ std::vector<std::string> stage_targets(const World& world) {
 }
 
 std::string stage_background(const World& world, const Task& task, const std::string& joined) {
-  std::string s = world.bk + "\n" + task_facts(task, world.catalogue);
+  std::string s = world.bk + "\n" + task_facts(task, world);
   if (!joined.empty()) s += "\n% learned and injected clauses of the earlier stages\n" + joined;
   return s;
 }

@@ -65,32 +65,54 @@ std::vector<Stage> parse_stages(std::string_view text, const std::string& file,
   return out;
 }
 
+namespace {
+
+// The World of a task folder whose files `read(name)` returns.
+World make_world(const std::string& label, const std::function<std::string(const std::string&)>& read) {
+  World x;
+  x.spec = world::TaskSpec::parse(read("task.json"), label + "task.json", read);
+  x.bk = read(x.spec.background);
+  x.h_gt = read(x.spec.ground_truth);
+  x.objective = read(x.spec.objective_file);
+  x.catalogue = Catalogue::parse(read(x.spec.catalogue), label + x.spec.catalogue);
+  // Bias files are named relative to stages.txt's folder.
+  const std::string stages_dir = x.spec.stages.find('/') == std::string::npos
+                                     ? std::string()
+                                     : x.spec.stages.substr(0, x.spec.stages.rfind('/') + 1);
+  x.stages = parse_stages(read(x.spec.stages), label + x.spec.stages,
+                          [&](const std::string& p) { return read(stages_dir + p); });
+  x.levels = x.spec.layout.levels;
+  x.sites = x.spec.layout.places;
+  x.anchor = x.spec.layout.anchor;
+  const world::Generator& g = x.spec.generator;
+  if (x.catalogue.attribute(g.class_attribute) < 0)
+    throw WorldError(label + "task.json", "generator.class_attribute: the catalogue has no attribute \"" +
+                                             g.class_attribute + "\"");
+  for (const std::string& c : g.classes) {
+    const auto& vals = x.catalogue.attributes[size_t(x.catalogue.attribute(g.class_attribute))].values;
+    if (std::find(vals.begin(), vals.end(), c) == vals.end())
+      throw WorldError(label + "task.json", "generator.classes: `" + c + "` is not a value of " + g.class_attribute);
+  }
+  return x;
+}
+
+}  // namespace
+
 const World& embedded_world() {
   static const World w = [] {
-    World x;
-    auto get = [](const std::string& name) {
+    return make_world("", [](const std::string& name) {
       for (const auto& f : embedded_files())
         if (f.name == name) return std::string(f.text);
       throw WorldError("embedded world: no file " + name);
-    };
-    x.bk = get("bk.pl");
-    x.h_gt = get("h_gt.pl");
-    x.objective = get("objective.pl");
-    x.catalogue = Catalogue::parse(get("catalogue.json"), "catalogue.json");
-    x.stages = parse_stages(get("stages.txt"), "stages.txt", get);
-    return x;
+    });
   }();
   return w;
 }
 
 World load_world(const std::string& dir) {
-  World x;
-  x.bk = read_text(dir + "/bk.pl");
-  x.h_gt = read_text(dir + "/h_gt.pl");
-  x.objective = read_text(dir + "/objective.pl");
-  x.catalogue = Catalogue::parse(read_text(dir + "/catalogue.json"), dir + "/catalogue.json");
-  x.stages = parse_stages(read_text(dir + "/stages.txt"), dir + "/stages.txt",
-                          [&](const std::string& p) { return read_text(dir + "/" + p); });
+  World x = make_world(dir + "/", [&](const std::string& name) { return read_text(dir + "/" + name); });
+  x.spec.dir = dir;
+  x.dir = dir;
   return x;
 }
 
@@ -122,25 +144,34 @@ uint64_t derive_seed(uint64_t seed, uint64_t a, uint64_t b, uint64_t c) {
   return x;
 }
 
-void add_spares(Task& task, const Catalogue& cat, uint64_t seed, int spares) {
+void add_spares(Task& task, const World& world, uint64_t seed, int spares) {
   if (spares <= 0) return;
+  const Catalogue& cat = world.catalogue;
+  const std::string& cls_attr = world.spec.generator.class_attribute;
+  auto cls = [&](const Block& b) -> const std::string& { return cat.value(b, cls_attr); };
+  // What a block looks like besides its class: its other attributes' values.
+  auto look = [&](const Block& b) {
+    std::string l;
+    for (size_t i = 0; i < cat.attributes.size(); ++i)
+      if (cat.attributes[i].name != cls_attr) l += (l.empty() ? "" : "/") + b.values[i];
+    return l;
+  };
   Rng rng(seed);
   std::set<int> in_task(task.blocks.begin(), task.blocks.end());
   std::vector<std::string> needed;  // the materials the task's (non-distractor) blocks have
   for (int id : task.blocks)
-    if (!task.is_distractor(id) && std::find(needed.begin(), needed.end(), cat.at(id).material) == needed.end())
-      needed.push_back(cat.at(id).material);
+    if (!task.is_distractor(id) && std::find(needed.begin(), needed.end(), cls(cat.at(id))) == needed.end())
+      needed.push_back(cls(cat.at(id)));
   std::sort(needed.begin(), needed.end());
-  auto look = [&](const Block& b) { return b.color + "/" + b.shape; };
   std::vector<int> added;
   for (const std::string& m : needed) {
     // colour/shape pairs that needed blocks of the other materials show
     std::set<std::string> others;
     for (int id : task.blocks)
-      if (!task.is_distractor(id) && cat.at(id).material != m) others.insert(look(cat.at(id)));
+      if (!task.is_distractor(id) && cls(cat.at(id)) != m) others.insert(look(cat.at(id)));
     std::vector<int> alike, rest;
     for (const Block& b : cat.blocks)
-      if (b.material == m && !in_task.count(b.id)) (others.count(look(b)) ? alike : rest).push_back(b.id);
+      if (cls(b) == m && !in_task.count(b.id)) (others.count(look(b)) ? alike : rest).push_back(b.id);
     rng.shuffle(alike);
     rng.shuffle(rest);
     for (int k = 0; k < spares; ++k) {
@@ -187,22 +218,42 @@ void add_spares(Task& task, const Catalogue& cat, uint64_t seed, int spares) {
   task.spares = spares;
 }
 
-Repetition generate_repetition(const Catalogue& cat, uint64_t seed, int rep, int spares) {
+Repetition generate_repetition(const World& world, uint64_t seed, int rep, int spares) {
+  const Catalogue& cat = world.catalogue;
+  const world::Generator& g = world.spec.generator;
   std::map<std::string, std::vector<int>> by;
-  for (const Block& b : cat.blocks) by[b.material].push_back(b.id);
-  for (const char* m : {"stone", "brick", "glass", "wood"})
-    if (by[m].size() != 15)
-      throw WorldError(std::string("generate_repetition: the catalogue needs 15 blocks of ") + m + ", has " +
-                       std::to_string(by[m].size()));
+  for (const Block& b : cat.blocks) by[cat.value(b, g.class_attribute)].push_back(b.id);
+  if (g.class_size > 0)
+    for (const std::string& m : g.classes)
+      if (by[m].size() != g.class_size)
+        throw WorldError("generate_repetition: the catalogue needs " + std::to_string(g.class_size) + " objects of " +
+                         m + ", has " + std::to_string(by[m].size()));
+  // Enough of each class for every task's take.
+  for (const std::string& m : g.classes) {
+    size_t need = 0;
+    for (const auto& [c, n] : g.train.take)
+      if (c == m) need += n * g.train.tasks;
+    for (const auto& [c, n] : g.test.take)
+      if (c == m) need += n;
+    if (need > by[m].size())
+      throw WorldError("generate_repetition: the deal takes " + std::to_string(need) + " objects of " + m +
+                       ", the catalogue has " + std::to_string(by[m].size()));
+  }
   Rng rng(derive_seed(seed, uint64_t(rep), 1));
-  for (const char* m : {"stone", "brick", "glass", "wood"}) rng.shuffle(by[m]);
+  for (const std::string& m : g.classes) rng.shuffle(by[m]);
 
   Repetition r;
   r.index = rep;
-  r.train_h = rng.below(2) ? "s23" : "s21";
-  r.train_v = rng.below(2) ? "s32" : "s12";
-  std::string other_h = r.train_h == "s21" ? "s23" : "s21";
-  std::string other_v = r.train_v == "s12" ? "s32" : "s12";
+  std::vector<std::string> train_blocked, test_blocked;
+  for (const auto& choice : g.place_choices) {
+    const std::string& pick = choice[rng.below(choice.size())];
+    r.train_places.push_back(pick);
+    test_blocked.push_back(pick);
+    for (const std::string& p : choice)
+      if (p != pick) train_blocked.push_back(p);
+  }
+  std::sort(train_blocked.begin(), train_blocked.end());
+  std::sort(test_blocked.begin(), test_blocked.end());
 
   auto take = [&](std::vector<int>& pool, size_t n, std::vector<int>& into) {
     for (size_t i = 0; i < n; ++i) {
@@ -210,50 +261,54 @@ Repetition generate_repetition(const Catalogue& cat, uint64_t seed, int rep, int
       pool.pop_back();
     }
   };
-  std::vector<Task> tasks(5);
-  for (int t = 0; t < 5; ++t) {
-    Task& k = tasks[size_t(t)];
-    k.test = t == 4;
+  const size_t n_tasks = g.train.tasks + 1;
+  std::vector<Task> tasks(n_tasks);
+  for (size_t t = 0; t < n_tasks; ++t) {
+    Task& k = tasks[t];
+    k.test = t + 1 == n_tasks;
+    const world::Generator::Deal& d = k.test ? g.test : g.train;
     k.name = "rep" + std::to_string(rep) + (k.test ? "/test" : "/task" + std::to_string(t));
-    take(by["stone"], 3, k.blocks);
-    take(by["brick"], 3, k.blocks);
-    take(by["glass"], 2, k.blocks);
-    if (k.test) take(by["wood"], 1, k.blocks);
-    k.heights = k.test ? std::vector<int>{2, 3, 4} : std::vector<int>{2, 3, 3};
-    k.blocked = k.test ? std::vector<std::string>{r.train_h, r.train_v} : std::vector<std::string>{other_h, other_v};
-    std::sort(k.blocked.begin(), k.blocked.end());
+    for (const auto& [c, n] : d.take) take(by[c], n, k.blocks);
+    k.heights = d.goal;
+    k.blocked = k.test ? test_blocked : train_blocked;
   }
-  // The distractors: every block left over (5 glass, 14 wood), shuffled together.
-  std::vector<int> rest = by["glass"];
-  rest.insert(rest.end(), by["wood"].begin(), by["wood"].end());
+  // The distractors: every object left over, of every class, shuffled together.
+  std::vector<int> rest;
+  for (const std::string& m : g.classes) rest.insert(rest.end(), by[m].begin(), by[m].end());
   std::sort(rest.begin(), rest.end());
+  size_t need = g.train.distractors * g.train.tasks + g.test.distractors;
+  if (need > rest.size())
+    throw WorldError("generate_repetition: the deal needs " + std::to_string(need) + " distractors, " +
+                     std::to_string(rest.size()) + " objects are left");
   rng.shuffle(rest);
-  for (int t = 0; t < 5; ++t) {
-    Task& k = tasks[size_t(t)];
-    take(rest, k.test ? 3 : 4, k.distractors);
+  for (size_t t = 0; t < n_tasks; ++t) {
+    Task& k = tasks[t];
+    take(rest, k.test ? g.test.distractors : g.train.distractors, k.distractors);
     k.blocks.insert(k.blocks.end(), k.distractors.begin(), k.distractors.end());
     std::sort(k.blocks.begin(), k.blocks.end());
     std::sort(k.distractors.begin(), k.distractors.end());
   }
-  r.test = tasks[4];
-  add_spares(r.test, cat, derive_seed(seed, uint64_t(rep), 2), spares);
+  r.test = tasks.back();
+  add_spares(r.test, world, derive_seed(seed, uint64_t(rep), 2), spares);
   tasks.pop_back();
   r.train = std::move(tasks);
   return r;
 }
 
-std::string task_facts(const Task& task, const Catalogue& cat) {
+std::string task_facts(const Task& task, const World& world) {
+  const Catalogue& cat = world.catalogue;
+  const world::TaskSpec& spec = world.spec;
   std::ostringstream o;
   o << "% task " << task.name << "\n";
-  for (int id : task.blocks) o << "block(" << cat.at(id).constant << ").\n";
+  for (int id : task.blocks) o << spec.object_pred << "(" << cat.at(id).constant << ").\n";
   for (int id : task.blocks) {
     const Block& b = cat.at(id);
-    o << "color(" << b.constant << "," << b.color << ").\n";
-    o << "shape(" << b.constant << "," << b.shape << ").\n";
-    if (!task.is_distractor(id)) o << "material(" << b.constant << "," << b.material << ").\n";
+    for (size_t i = 0; i < cat.attributes.size(); ++i)
+      if (!cat.attributes[i].withheld_for_distractors || !task.is_distractor(id))
+        o << cat.attributes[i].name << "(" << b.constant << "," << b.values[i] << ").\n";
   }
-  for (const std::string& s : task.blocked) o << "blocked(" << s << ").\n";
-  o << "goal_heights([";
+  for (const std::string& s : task.blocked) o << spec.blocked_pred << "(" << s << ").\n";
+  o << spec.goal_pred << "([";
   for (size_t i = 0; i < task.heights.size(); ++i) o << (i ? "," : "") << task.heights[i];
   o << "]).\n";
   return o.str();

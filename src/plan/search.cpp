@@ -255,7 +255,7 @@ void Session::Impl::search(Structure& s, Result& res) {
     for (const auto& a : res.avoided) ts.push_back(a.best_tower);
     std::set<std::string> seen;
     for (const auto& t : ts) {
-      std::string atom = normalise(replace_all(replace_all(opts.tower_atom, "%T", list_text(t)), "%H",
+      std::string atom = normalise(replace_all(replace_all(opts.objective.group_atom, "%T", list_text(t)), "%H",
                                                std::to_string(t.size())), "tower atom");
       if (!seen.insert(atom).second) continue;
       auto it = s.lazy_towers.find(atom);

@@ -111,10 +111,10 @@ std::string one_goal(const std::string& conj) { return "'$plan_q'((" + conj + ")
 std::string Session::Impl::options_key() const {
   std::ostringstream o;
   for (int h : opts.heights) o << h << ",";
-  o << "|" << opts.tower_goal << "|" << opts.sites_goal << "|" << opts.distinct_goal << "|" << opts.tower_generator
-    << "|" << opts.tower_atom << "|" << opts.site_atom << "|" << opts.base_level << "|" << opts.level_successor
+  o << "|" << opts.objective.group_goal << "|" << opts.objective.places_goal << "|" << opts.objective.distinct_goal << "|" << opts.objective.group_generator
+    << "|" << opts.objective.group_atom << "|" << opts.objective.places_atom << "|" << opts.objective.base_level << "|" << opts.objective.level_successor
     << "|" << opts.max_candidates << "|" << opts.max_steps << "|" << opts.lineage_steps << "|" << opts.grounding;
-  for (const auto& q : opts.stage_queries) o << "|" << q;
+  for (const auto& q : opts.objective.stage_queries) o << "|" << q;
   return o.str();
 }
 
@@ -180,7 +180,12 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
   auto st_new = std::make_unique<Structure>();
   Structure& s = *st_new;
   const size_t n = opts.heights.size();
-  if (n == 0) throw PlanError("no tower heights");
+  if (opts.objective.empty() || opts.objective.places_goal.empty() || opts.objective.group_generator.empty() ||
+      opts.objective.base_level.empty() || opts.objective.level_successor.empty() ||
+      opts.objective.distinct_goal.empty())
+    throw PlanError("no objective: PlanOptions::objective names what a plan is (a task folder's task.json \"plan\", "
+                    "read by world::TaskSpec::load; see docs/tasks.md)");
+  if (n == 0) throw PlanError("no group sizes (PlanOptions::heights: the task's goal)");
   for (int h : opts.heights)
     if (h <= 0) throw PlanError("tower height " + std::to_string(h) + " is not positive");
 
@@ -201,8 +206,8 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
    try {
     for (size_t i = 0; i < n; ++i) {
       std::string h = std::to_string(opts.heights[i]);
-      std::string goal = replace_all(replace_all(opts.tower_generator, "%T", "T"), "%H", h) + ", " +
-                         replace_all(replace_all(opts.tower_goal, "%T", "T"), "%H", h);
+      std::string goal = replace_all(replace_all(opts.objective.group_generator, "%T", "T"), "%H", h) + ", " +
+                         replace_all(replace_all(opts.objective.group_goal, "%T", "T"), "%H", h);
       std::set<std::string> seen;
       auto q = engine.query(one_goal(goal));
       while (q.next()) {
@@ -223,11 +228,11 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
   };
   try {
     // Levels for the actions.
-    s.levels.push_back(opts.base_level);
+    s.levels.push_back(opts.objective.base_level);
     int maxh = *std::max_element(opts.heights.begin(), opts.heights.end());
     while (int(s.levels.size()) < maxh) {
-      auto q = engine.query(opts.level_successor + "(" + s.levels.back() + ", Next)");
-      if (!q.next()) throw PlanError("no level after " + s.levels.back() + " (" + opts.level_successor + "/2)");
+      auto q = engine.query(opts.objective.level_successor + "(" + s.levels.back() + ", Next)");
+      if (!q.next()) throw PlanError("no level after " + s.levels.back() + " (" + opts.objective.level_successor + "/2)");
       s.levels.push_back(logic::format_term(q.binding("Next"), default_ops()));
     }
   } catch (const logic::LimitExceeded& e) {
@@ -355,8 +360,8 @@ void Session::Impl::lineage_candidates(Structure& s, const prob::WeightedTerms& 
   {
     std::vector<std::string> order;
     std::map<std::string, std::pair<std::vector<std::string>, Bdd>> by;
-    std::string goal = "length(S, " + std::to_string(n) + "), " + replace_all(opts.sites_goal, "%S", "S") + ", " +
-                       replace_all(opts.distinct_goal, "%S", "S");
+    std::string goal = "length(S, " + std::to_string(n) + "), " + replace_all(opts.objective.places_goal, "%S", "S") + ", " +
+                       replace_all(opts.objective.distinct_goal, "%S", "S");
     lineage("", goal, "S", [&](const logic::Engine::Query& q, Bdd c) {
       std::vector<std::string> items = list_items(q, "S");
       std::string key = list_text(items);
@@ -382,7 +387,7 @@ void Session::Impl::lineage_candidates(Structure& s, const prob::WeightedTerms& 
   auto per_tower = [&](int height, const std::string& templ, std::vector<std::string>& order,
                        std::map<std::string, std::pair<std::vector<std::string>, Bdd>>& by) {
     std::string h = std::to_string(height);
-    lineage(replace_all(replace_all(opts.tower_generator, "%T", "T"), "%H", h),
+    lineage(replace_all(replace_all(opts.objective.group_generator, "%T", "T"), "%H", h),
             replace_all(replace_all(templ, "%T", "T"), "%H", h), "T", [&](const logic::Engine::Query& q, Bdd c) {
       std::vector<std::string> items = list_items(q, "T");
       if (items.size() != size_t(height)) return;
@@ -406,7 +411,7 @@ void Session::Impl::lineage_candidates(Structure& s, const prob::WeightedTerms& 
       it = made.emplace(opts.heights[i], std::make_pair(std::vector<std::string>{},
                                                         std::map<std::string, std::pair<std::vector<std::string>, Bdd>>{}))
                .first;
-      per_tower(opts.heights[i], opts.tower_goal, it->second.first, it->second.second);
+      per_tower(opts.heights[i], opts.objective.group_goal, it->second.first, it->second.second);
     }
     for (const auto& key : it->second.first) {
       const auto& [items, f] = it->second.second.at(key);
@@ -418,7 +423,7 @@ void Session::Impl::lineage_candidates(Structure& s, const prob::WeightedTerms& 
     }
   }
   // Stage atoms.
-  for (const auto& sq : opts.stage_queries) {
+  for (const auto& sq : opts.objective.stage_queries) {
     std::vector<std::string> order;
     std::map<std::string, Bdd> by;
     lineage("", sq, "Q", [&](const logic::Engine::Query& q, Bdd c) {
@@ -438,7 +443,7 @@ void Session::Impl::lineage_candidates(Structure& s, const prob::WeightedTerms& 
   // (The towers' stage atoms are ground on demand: those of the plans returned, see search().)
   for (const auto& c : s.slots[0]) {
     std::vector<std::string> r(c.items.rbegin(), c.items.rend());
-    std::string t = normalise(replace_all(replace_all(opts.site_atom, "%S", list_text(c.items)), "%R", list_text(r)),
+    std::string t = normalise(replace_all(replace_all(opts.objective.places_atom, "%S", list_text(c.items)), "%R", list_text(r)),
                               "site atom");
     s.site_atoms.push_back({t, ground_goal(t)});
   }
@@ -466,13 +471,13 @@ void Session::Impl::tabled_candidates(Structure& s, const prob::WeightedTerms& w
   // 2. Ground the candidates' queries with the ProbLog layer.
   t0 = Clock::now();
   std::ostringstream extra;
-  extra << "\n'$plan_tower'(T, H) :- " << replace_all(replace_all(opts.tower_goal, "%T", "T"), "%H", "H") << ".\n";
-  extra << "'$plan_sites'(S) :- length(S, " << n << "), " << replace_all(opts.sites_goal, "%S", "S") << ", "
-        << replace_all(opts.distinct_goal, "%S", "S") << ".\n";
+  extra << "\n'$plan_tower'(T, H) :- " << replace_all(replace_all(opts.objective.group_goal, "%T", "T"), "%H", "H") << ".\n";
+  extra << "'$plan_sites'(S) :- length(S, " << n << "), " << replace_all(opts.objective.places_goal, "%S", "S") << ", "
+        << replace_all(opts.objective.distinct_goal, "%S", "S") << ".\n";
   extra << "query('$plan_sites'(_S)).\n";
   for (size_t i = 0; i < n; ++i)
     for (const auto& t : towers[i]) extra << "query('$plan_tower'(" << list_text(t) << "," << opts.heights[i] << ")).\n";
-  for (const auto& q : opts.stage_queries) extra << "query(" << q << ").\n";
+  for (const auto& q : opts.objective.stage_queries) extra << "query(" << q << ").\n";
   prob::ProbLogOptions po;
   po.limits.max_steps = opts.max_steps;
   po.limits.deadline = grounder->engine().options().limits.deadline;  // the plan's
@@ -532,14 +537,14 @@ void Session::Impl::tabled_candidates(Structure& s, const prob::WeightedTerms& w
   std::set<std::string> seen_tower;
   for (size_t i = 1; i <= n; ++i)
     for (const auto& c : s.slots[i]) {
-      std::string t = normalise(replace_all(replace_all(opts.tower_atom, "%T", list_text(c.items)), "%H",
+      std::string t = normalise(replace_all(replace_all(opts.objective.group_atom, "%T", list_text(c.items)), "%H",
                                             std::to_string(c.items.size())), "tower atom");
       auto it = atom_id.find(t);
       if (it != atom_id.end() && seen_tower.insert(t).second) s.tower_atoms.push_back({t, atom_bdd[it->second]});
     }
   for (const auto& c : s.slots[0]) {
     std::vector<std::string> r(c.items.rbegin(), c.items.rend());
-    std::string t = normalise(replace_all(replace_all(opts.site_atom, "%S", list_text(c.items)), "%R", list_text(r)),
+    std::string t = normalise(replace_all(replace_all(opts.objective.places_atom, "%S", list_text(c.items)), "%R", list_text(r)),
                               "site atom");
     auto it = atom_id.find(t);
     if (it != atom_id.end()) s.site_atoms.push_back({t, atom_bdd[it->second]});

@@ -1,6 +1,7 @@
 // The world vocabulary: the catalogue's one reader and validity rules, tasks, the data folder.
 #include "strata/world/vocabulary.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 
@@ -21,13 +22,41 @@ Catalogue Catalogue::parse(std::string_view text, const std::string& file) {
   }
   Catalogue c;
   try {
-    c.materials = j.at("materials").get<std::vector<std::string>>();
-    c.colors = j.at("colors").get<std::vector<std::string>>();
-    c.shapes = j.at("shapes").get<std::vector<std::string>>();
+    if (j.contains("attributes")) {
+      for (const json& a : j.at("attributes")) {
+        Attribute at;
+        at.name = a.at("name").get<std::string>();
+        at.values = a.at("values").get<std::vector<std::string>>();
+        if (a.contains("withheld_for_distractors")) at.withheld_for_distractors = a.at("withheld_for_distractors").get<bool>();
+        if (at.name.empty() || at.name == "id" || at.name == "constant")
+          throw WorldError(file, "bad attribute name \"" + at.name + "\"");
+        if (c.attribute(at.name) >= 0) throw WorldError(file, "attribute \"" + at.name + "\" twice");
+        c.attributes.push_back(std::move(at));
+      }
+    } else {
+      c.attributes = {{"color", j.at("colors").get<std::vector<std::string>>(), false},
+                      {"shape", j.at("shapes").get<std::vector<std::string>>(), false},
+                      {"material", j.at("materials").get<std::vector<std::string>>(), true}};
+    }
+    for (const Attribute& a : c.attributes) {
+      if (a.name == "material") c.materials = a.values;
+      if (a.name == "color") c.colors = a.values;
+      if (a.name == "shape") c.shapes = a.values;
+    }
     for (const json& b : j.at("blocks")) {
-      Block blk{b.at("id").get<int>(), b.at("constant").get<std::string>(), b.at("material").get<std::string>(),
-                b.at("color").get<std::string>(), b.at("shape").get<std::string>()};
+      Block blk;
+      blk.id = b.at("id").get<int>();
+      blk.constant = b.at("constant").get<std::string>();
       if (blk.id != int(c.blocks.size())) throw WorldError(file, "block ids must be 0, 1, 2, ... in order");
+      for (const Attribute& a : c.attributes) {
+        std::string v = b.at(a.name).get<std::string>();
+        if (std::find(a.values.begin(), a.values.end(), v) == a.values.end())
+          throw WorldError(file, "block " + std::to_string(blk.id) + ": " + a.name + " \"" + v + "\" is not one of the attribute's values");
+        if (a.name == "material") blk.material = v;
+        if (a.name == "color") blk.color = v;
+        if (a.name == "shape") blk.shape = v;
+        blk.values.push_back(std::move(v));
+      }
       c.blocks.push_back(std::move(blk));
     }
   } catch (const json::exception& e) {
@@ -60,6 +89,18 @@ int Catalogue::index_of(int attr, const std::string& value) const {
   for (size_t i = 0; i < v.size(); ++i)
     if (v[i] == value) return int(i);
   return -1;
+}
+
+int Catalogue::attribute(const std::string& name) const {
+  for (size_t i = 0; i < attributes.size(); ++i)
+    if (attributes[i].name == name) return int(i);
+  return -1;
+}
+
+const std::string& Catalogue::value(const Block& b, const std::string& name) const {
+  int i = attribute(name);
+  if (i < 0 || size_t(i) >= b.values.size()) throw WorldError("", "catalogue: no attribute \"" + name + "\"");
+  return b.values[size_t(i)];
 }
 
 bool Task::is_distractor(int id) const {

@@ -58,7 +58,7 @@ TEST(DomainWorld, EmbeddedMatchesTheRepositoryFiles) {
 
 TEST(DomainGenerator, CountsHeightsBlockedSitesAndDisjointIdentities) {
   for (int rep = 0; rep < 10; ++rep) {
-    Repetition r = generate_repetition(W().catalogue, 7, rep);
+    Repetition r = generate_repetition(W(), 7, rep);
     ASSERT_EQ(r.train.size(), 4u);
     std::set<int> all;
     std::vector<const Task*> tasks;
@@ -75,24 +75,25 @@ TEST(DomainGenerator, CountsHeightsBlockedSitesAndDisjointIdentities) {
       EXPECT_EQ(t->heights, t->test ? (std::vector<int>{2, 3, 4}) : (std::vector<int>{2, 3, 3}));
       ASSERT_EQ(t->blocked.size(), 2u);
       for (const auto& s : t->blocked) {
-        bool training_site = s == r.train_h || s == r.train_v;
+        bool training_site = s == r.train_places.at(0) || s == r.train_places.at(1);
         EXPECT_EQ(training_site, t->test) << t->name << " blocks " << s;
       }
     }
     EXPECT_EQ(all.size(), 60u);
-    EXPECT_TRUE(r.train_h == "s21" || r.train_h == "s23");
-    EXPECT_TRUE(r.train_v == "s12" || r.train_v == "s32");
+    ASSERT_EQ(r.train_places.size(), 2u);
+    EXPECT_TRUE(r.train_places[0] == "s21" || r.train_places[0] == "s23");
+    EXPECT_TRUE(r.train_places[1] == "s12" || r.train_places[1] == "s32");
   }
 }
 
 TEST(DomainGenerator, Deterministic) {
-  Repetition a = generate_repetition(W().catalogue, 3, 2), b = generate_repetition(W().catalogue, 3, 2);
-  Repetition c = generate_repetition(W().catalogue, 4, 2);
-  EXPECT_EQ(task_facts(a.train[1], W().catalogue), task_facts(b.train[1], W().catalogue));
-  EXPECT_EQ(task_facts(a.test, W().catalogue), task_facts(b.test, W().catalogue));
-  EXPECT_NE(task_facts(a.test, W().catalogue), task_facts(c.test, W().catalogue));
+  Repetition a = generate_repetition(W(), 3, 2), b = generate_repetition(W(), 3, 2);
+  Repetition c = generate_repetition(W(), 4, 2);
+  EXPECT_EQ(task_facts(a.train[1], W()), task_facts(b.train[1], W()));
+  EXPECT_EQ(task_facts(a.test, W()), task_facts(b.test, W()));
+  EXPECT_NE(task_facts(a.test, W()), task_facts(c.test, W()));
   // Distractors have no material fact.
-  std::string f = task_facts(a.test, W().catalogue);
+  std::string f = task_facts(a.test, W());
   for (int id : a.test.distractors) {
     std::string b0 = W().catalogue.at(id).constant;
     EXPECT_EQ(f.find("material(" + b0 + ","), std::string::npos);
@@ -101,7 +102,7 @@ TEST(DomainGenerator, Deterministic) {
 }
 
 TEST(DomainPlanner, GroundTruthPlanOnTheTestTask) {
-  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  Repetition r = generate_repetition(W(), 1, 0);
   Planner p(W(), r.test, W().h_gt);
   auto plan = p.first();
   ASSERT_TRUE(plan.has_value());
@@ -137,9 +138,9 @@ TEST(DomainPlanner, GroundTruthPlanOnTheTestTask) {
 
 TEST(DomainObjective, SiteListsAreDistinct) {
   // objective_sites/1 on an unbound list of a given length: every answer has distinct sites
-  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  Repetition r = generate_repetition(W(), 1, 0);
   strata::logic::Engine e;
-  e.consult_string(W().bk + "\n" + task_facts(r.test, W().catalogue) + "\n" + W().h_gt + "\n" + W().objective, "task");
+  e.consult_string(W().bk + "\n" + task_facts(r.test, W()) + "\n" + W().h_gt + "\n" + W().objective, "task");
   auto q = e.query("length(S, 3), objective_sites(S)");
   int n = 0;
   while (q.next()) {
@@ -154,7 +155,7 @@ TEST(DomainObjective, SiteListsAreDistinct) {
 }
 
 TEST(DomainSimulator, TransitionFunction) {
-  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  Repetition r = generate_repetition(W(), 1, 0);
   Simulator sim(W(), r.train[0]);
   State s = sim.initial();
   std::string a = W().catalogue.at(r.train[0].blocks[0]).constant, b = W().catalogue.at(r.train[0].blocks[1]).constant;
@@ -173,7 +174,7 @@ TEST(DomainSimulator, TransitionFunction) {
 }
 
 TEST(DomainDemonstrations, PositivesAreEveryGroundTruthPlanNegativesFail) {
-  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  Repetition r = generate_repetition(W(), 1, 0);
   const Task& t = r.train[0];
   auto demos = make_demonstrations(W(), t);
   size_t pos = 0;
@@ -212,7 +213,7 @@ TEST(DomainDemonstrations, PositivesAreEveryGroundTruthPlanNegativesFail) {
 }
 
 TEST(DomainMetrics, GroundTruthScoresFullAWrongProgramDoesNot) {
-  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  Repetition r = generate_repetition(W(), 1, 0);
   EXPECT_TRUE(goal_satisfaction(W(), r.test, W().h_gt));
   RuleMatch gt = rule_match(W(), r.test, W().h_gt);
   EXPECT_TRUE(gt.equal);
@@ -252,11 +253,11 @@ TEST(DomainMetrics, GroundTruthScoresFullAWrongProgramDoesNot) {
 }
 
 TEST(DomainPopper, ExportedTaskDirectory) {
-  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  Repetition r = generate_repetition(W(), 1, 0);
   std::string dir = (std::filesystem::temp_directory_path() / "strata_domain_test_export").string();
   std::filesystem::remove_all(dir);
   std::vector<LabelledExample> ex = {{"tower_site([s22])", true}, {"tower_site([s11,s22])", false}};
-  write_popper_task(dir, W().bk + task_facts(r.train[0], W().catalogue), exs_text(ex), W().stages.back().bias);
+  write_popper_task(dir, W().bk + task_facts(r.train[0], W()), exs_text(ex), W().stages.back().bias);
   EXPECT_EQ(read(dir + "/exs.pl"), "pos(tower_site([s22])).\nneg(tower_site([s11,s22])).\n");
   EXPECT_NE(read(dir + "/bk.pl").find("goal_heights([2,3,3])."), std::string::npos);
   EXPECT_NE(read(dir + "/bias.pl").find("head_pred(tower_site,1)."), std::string::npos);
@@ -267,7 +268,7 @@ TEST(DomainPopper, ExportedTaskDirectory) {
 }
 
 TEST(DomainStaged, LearnsTheGroundTruthFromOneTrainingTask) {
-  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  Repetition r = generate_repetition(W(), 1, 0);
   const Task& t = r.train[0];
   auto demos = make_demonstrations(W(), t);
   auto pools = extract_examples(W(), t, demos, stage_targets(W()));
@@ -314,7 +315,7 @@ TEST(DomainExperiment, SameSeedSameBytesWhateverTheJobs) {
 }
 
 TEST(DomainSelection, InformativeExamplesAreFewAndSufficient) {
-  Repetition r = generate_repetition(W().catalogue, 1, 0);
+  Repetition r = generate_repetition(W(), 1, 0);
   const Task& t = r.train[1];
   auto pools = extract_examples(W(), t, make_demonstrations(W(), t), stage_targets(W()));
   std::map<std::string, std::vector<LabelledExample>> chosen;
@@ -367,10 +368,10 @@ TEST(DomainCli, TrainWritesARuleSetTheBlockPlannerUses) {
 
 TEST(DomainGenerator, SparesAddCandidatesLookAlikesAndMarkersDeterministically) {
   for (int rep = 0; rep < 6; ++rep) {
-    const Repetition plain = generate_repetition(W().catalogue, 9, rep);
-    const Repetition a = generate_repetition(W().catalogue, 9, rep, 2), b = generate_repetition(W().catalogue, 9, rep, 2);
+    const Repetition plain = generate_repetition(W(), 9, rep);
+    const Repetition a = generate_repetition(W(), 9, rep, 2), b = generate_repetition(W(), 9, rep, 2);
     // The deal without spares is untouched: training tasks and the test task's own blocks.
-    EXPECT_EQ(task_facts(a.train[0], W().catalogue), task_facts(plain.train[0], W().catalogue));
+    EXPECT_EQ(task_facts(a.train[0], W()), task_facts(plain.train[0], W()));
     for (int id : plain.test.blocks) EXPECT_TRUE(std::count(a.test.blocks.begin(), a.test.blocks.end(), id)) << id;
     EXPECT_EQ(a.test.blocked, plain.test.blocked);
     // Two extra blocks per needed material, two look-alike distractors, a style per marker.
@@ -387,10 +388,10 @@ TEST(DomainGenerator, SparesAddCandidatesLookAlikesAndMarkersDeterministically) 
     std::set<int> ids(a.test.blocks.begin(), a.test.blocks.end());
     EXPECT_EQ(ids.size(), a.test.blocks.size()) << "a block twice";
     // The same seed gives the same task, another seed another.
-    EXPECT_EQ(task_facts(a.test, W().catalogue), task_facts(b.test, W().catalogue));
+    EXPECT_EQ(task_facts(a.test, W()), task_facts(b.test, W()));
     EXPECT_EQ(a.test.lookalikes[0].strength, b.test.lookalikes[0].strength);
-    EXPECT_NE(task_facts(a.test, W().catalogue),
-              task_facts(generate_repetition(W().catalogue, 10, rep, 2).test, W().catalogue));
+    EXPECT_NE(task_facts(a.test, W()),
+              task_facts(generate_repetition(W(), 10, rep, 2).test, W()));
     // Spares of a material include a look-alike: a colour and shape that a needed block of
     // another material in the task has (the catalogue has every combination).
     for (const char* m : {"stone", "brick", "glass", "wood"}) {

@@ -12,6 +12,7 @@
 #include "strata/logic/engine.hpp"
 #include "strata/plan/plan.hpp"
 #include "strata/prob/problog.hpp"
+#include "strata/world/task.hpp"
 
 using strata::logic::CategoricalGroup;
 using strata::logic::WeightedAtom;
@@ -25,6 +26,15 @@ std::string slurp(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// The block world's objective (datasets/block_assembly/task.json) and its test goal, heights 2, 3, 4.
+PlanOptions Opts() {
+  static const strata::world::TaskSpec spec = strata::world::TaskSpec::load(std::string(STRATA_SOURCE_DIR) + "/datasets/block_assembly");
+  PlanOptions o;
+  o.objective = spec.objective;
+  o.heights = {2, 3, 4};
+  return o;
 }
 
 std::string rules() {
@@ -98,7 +108,7 @@ std::set<std::string> plan_blocks(const Plan& p) {
 
 TEST(Planner, NoiseFreeSceneGivesACertainPlan) {
   Scene s = scene(1.0, 1.0, 1.0);
-  Result r = plan(rules(), s.atoms, s.groups);
+  Result r = plan(rules(), s.atoms, s.groups, Opts());
   ASSERT_TRUE(r.best) << r.reason;
   EXPECT_NEAR(r.best->probability, 1.0, 0.05);
   ASSERT_EQ(r.best->towers.size(), 3u);
@@ -122,7 +132,7 @@ TEST(Planner, ExplanationNamesAnObstacleThatMayBeThere) {
   Scene s = scene(1.0, 1.0, 1.0);
   s.atoms.push_back({"blocked(s21)", 0.3});
   s.atoms.push_back({"blocked(s23)", 0.1});
-  Result r = plan(rules(), s.atoms, s.groups);
+  Result r = plan(rules(), s.atoms, s.groups, Opts());
   ASSERT_TRUE(r.best) << r.reason;
   EXPECT_NEAR(r.best->probability, 0.63, 1e-9);
   ASSERT_GE(r.best->explanation.size(), 2u);
@@ -138,7 +148,7 @@ TEST(Planner, ExplanationNamesAnObstacleThatMayBeThere) {
 TEST(Planner, NoisyScenePlanStillSatisfiesTheGoal) {
   std::mt19937 rng(7);
   Scene s = scene(0.93, 0.9, 0.95, &rng);
-  Result r = plan(rules(), s.atoms, s.groups);
+  Result r = plan(rules(), s.atoms, s.groups, Opts());
   ASSERT_TRUE(r.best) << r.reason;
   EXPECT_TRUE(satisfies(*r.best, s, {2, 3, 4}));
   EXPECT_GT(r.best->probability, 0.2);
@@ -157,7 +167,7 @@ TEST(Planner, AvoidsAnOccludedStoneBlockAndSaysWhy) {
   Scene s = scene(0.97, 0.95, 0.95);
   for (auto& a : s.atoms)
     if (a.atom == "block(b0)") a.p = 0.3;  // b0's tag badly occluded; b7 is a stone block too
-  Result r = plan(rules(), s.atoms, s.groups);
+  Result r = plan(rules(), s.atoms, s.groups, Opts());
   ASSERT_TRUE(r.best) << r.reason;
   EXPECT_FALSE(plan_blocks(*r.best).count("b0"));
   EXPECT_TRUE(plan_blocks(*r.best).count("b7"));
@@ -173,7 +183,7 @@ TEST(Planner, AvoidsAnOccludedStoneBlockAndSaysWhy) {
                 t.atoms.end());
   t.groups.erase(std::remove_if(t.groups.begin(), t.groups.end(), [](const CategoricalGroup& g) { return g.condition == "block(b7)"; }),
                  t.groups.end());
-  Result r2 = plan(rules(), t.atoms, t.groups);
+  Result r2 = plan(rules(), t.atoms, t.groups, Opts());
   ASSERT_TRUE(r2.best) << r2.reason;
   EXPECT_TRUE(plan_blocks(*r2.best).count("b0"));
   ASSERT_FALSE(r2.best->explanation.empty());
@@ -205,7 +215,7 @@ void brute_force(bool shared, unsigned seed) {
   atoms.push_back({"blocked(s21)", 0.4});
   atoms.push_back({"blocked(s23)", 0.2});
   std::string prog = rules() + "goal_heights([1,2]).\n";
-  PlanOptions opts;
+  PlanOptions opts = Opts();
   opts.heights = {1, 2};
   opts.k = 12;
   Result r = plan(prog, atoms, groups, opts);
@@ -259,7 +269,7 @@ TEST(Planner, BestFirstEqualsBruteForceWithSharedAtoms) {
 TEST(Planner, MinimumProbabilityFloor) {
   std::mt19937 rng(3);
   Scene s = scene(0.9, 0.85, 0.9, &rng);
-  PlanOptions opts;
+  PlanOptions opts = Opts();
   opts.min_prob = 0.99;
   Result r = plan(rules(), s.atoms, s.groups, opts);
   EXPECT_FALSE(r.best);
@@ -281,7 +291,7 @@ TEST(Planner, NoPlanWithoutEnoughBlocks) {
   // Only two stone blocks left: three towers need three.
   for (auto& a : s.atoms)
     if (a.atom == "block(b0)" || a.atom == "block(b7)") a.p = 0;
-  Result r = plan(rules(), s.atoms, s.groups);
+  Result r = plan(rules(), s.atoms, s.groups, Opts());
   EXPECT_FALSE(r.best);
   EXPECT_FALSE(r.reason.empty());
 }
@@ -289,7 +299,7 @@ TEST(Planner, NoPlanWithoutEnoughBlocks) {
 TEST(Planner, SessionReevaluatesWhenOnlyWeightsChange) {
   std::mt19937 rng(5);
   Scene s = scene(0.9, 0.85, 0.9, &rng);
-  Session session(rules());
+  Session session(rules(), Opts());
   Result a = session.plan(s.atoms, s.groups);
   EXPECT_FALSE(a.stats.reused);
   ASSERT_TRUE(a.best);
@@ -299,7 +309,7 @@ TEST(Planner, SessionReevaluatesWhenOnlyWeightsChange) {
   Result b = session.plan(t.atoms, t.groups);
   EXPECT_TRUE(b.stats.reused);
   ASSERT_TRUE(b.best);
-  Result fresh = plan(rules(), t.atoms, t.groups);
+  Result fresh = plan(rules(), t.atoms, t.groups, Opts());
   ASSERT_TRUE(fresh.best);
   EXPECT_NEAR(b.best->probability, fresh.best->probability, 1e-12);
   EXPECT_GT(b.best->probability, a.best->probability);
@@ -309,7 +319,7 @@ TEST(Planner, SessionReevaluatesWhenOnlyWeightsChange) {
   t.atoms.push_back({"blocked(s21)", 0.1});
   Result c = session.plan(t.atoms, t.groups);
   EXPECT_FALSE(c.stats.reused);
-  Result cf = plan(rules(), t.atoms, t.groups);
+  Result cf = plan(rules(), t.atoms, t.groups, Opts());
   ASSERT_TRUE(c.best) << c.reason;
   ASSERT_TRUE(cf.best) << cf.reason;
   EXPECT_NEAR(c.best->probability, cf.best->probability, 1e-12);
@@ -324,7 +334,7 @@ TEST(Planner, SessionReevaluatesWhenOnlyWeightsChange) {
 TEST(Planner, StageProbabilitiesMatchProbLog) {
   std::mt19937 rng(9);
   Scene s = scene(0.9, 0.8, 0.9, &rng);
-  Result r = plan(rules(), s.atoms, s.groups);
+  Result r = plan(rules(), s.atoms, s.groups, Opts());
   ASSERT_TRUE(r.best);
   std::string t0 = "[";
   for (size_t j = 0; j < r.best->towers[0].blocks.size(); ++j) t0 += (j ? "," : "") + r.best->towers[0].blocks[j];
@@ -369,7 +379,7 @@ TEST(Planner, ParseAtomsAndJson) {
   EXPECT_NE(a.rest.find("goal_heights([2])"), std::string::npos);
   EXPECT_THROW(parse_atoms("1.5::a."), PlanError);
   Scene s = scene(1.0, 1.0, 1.0);
-  Result r = plan(rules(), s.atoms, s.groups);
+  Result r = plan(rules(), s.atoms, s.groups, Opts());
   std::string j = to_json(r);
   EXPECT_NE(j.find("\"actions\":[\"pick("), std::string::npos);
   EXPECT_NE(j.find("\"site\":\"s22\""), std::string::npos);
@@ -378,7 +388,7 @@ TEST(Planner, ParseAtomsAndJson) {
 TEST(Planner, LineageAndProbLogGroundingAgree) {
   std::mt19937 rng(17);
   Scene s = scene(0.9, 0.8, 0.9, &rng);
-  PlanOptions lo, po;
+  PlanOptions lo = Opts(), po = Opts();
   lo.grounding = "lineage";
   po.grounding = "problog";
   Result a = plan(rules(), s.atoms, s.groups, lo);
@@ -397,7 +407,7 @@ TEST(Planner, LineageAndProbLogGroundingAgree) {
   ASSERT_EQ(a.stages.atoms.size(), sb.size());
   for (const auto& x : a.stages.atoms) EXPECT_NEAR(x.p, sb[x.atom], 1e-12) << x.atom;
   // A program with its own probabilistic clause: auto falls back to ProbLog's grounder.
-  Result c = plan(rules() + "0.9::lit.\n", s.atoms, s.groups);
+  Result c = plan(rules() + "0.9::lit.\n", s.atoms, s.groups, Opts());
   EXPECT_EQ(c.stats.grounding, "problog");
   EXPECT_FALSE(c.stats.fallback.empty());
   ASSERT_TRUE(c.best);
@@ -425,7 +435,7 @@ TEST(Planner, LineageOfCyclicRulesEqualsProbLogGrounding) {
       {"link(s21,s22)", 0.8}, {"link(s22,s21)", 0.7}, {"link(s23,s21)", 0.9}, {"link(s21,s23)", 0.6},
       {"link(s12,s23)", 0.5}, {"link(s23,s12)", 0.5}, {"link(s32,s22)", 0.3}, {"link(s22,s32)", 0.95}};
   for (const auto& [a, p] : links) s.atoms.push_back({a, p});
-  PlanOptions lo, po;
+  PlanOptions lo = Opts(), po = Opts();
   lo.grounding = "lineage";
   po.grounding = "problog";
   Result a = plan(prog, s.atoms, s.groups, lo);
@@ -457,7 +467,7 @@ TEST(Planner, LineageOfCyclicRulesEqualsProbLogGrounding) {
   for (size_t i = 0; i < c.alternatives.size(); ++i)
     EXPECT_NEAR(c.alternatives[i].probability, b.alternatives[i].probability, 1e-12) << i;
   // A lineage query that takes more than lineage_steps hands the program to the ProbLog grounder.
-  PlanOptions ao;
+  PlanOptions ao = Opts();
   ao.lineage_steps = 1000;
   Result d = plan(prog, s.atoms, s.groups, ao);
   EXPECT_EQ(d.stats.grounding, "problog");
@@ -469,7 +479,7 @@ TEST(Planner, LineageOfCyclicRulesEqualsProbLogGrounding) {
 TEST(Planner, ErrorsKeepTheirSourceLocation) {
   // A syntax error in the rules, and one in a weighted atom: PlanError carries where it is.
   try {
-    Session s("ok.\np(X) :- q(X.\n", PlanOptions{}, "rules.pl");
+    Session s("ok.\np(X) :- q(X.\n", Opts(), "rules.pl");
     FAIL() << "expected PlanError";
   } catch (const PlanError& e) {
     ASSERT_TRUE(e.location().has_value()) << e.what();
@@ -479,7 +489,7 @@ TEST(Planner, ErrorsKeepTheirSourceLocation) {
   Scene s = scene(1.0, 1.0, 1.0);
   s.atoms.push_back({"block(b99", 0.5});
   try {
-    plan(rules(), s.atoms, s.groups);
+    plan(rules(), s.atoms, s.groups, Opts());
     FAIL() << "expected PlanError";
   } catch (const strata::Error& e) {  // the one base class of every layer's errors
     EXPECT_NE(dynamic_cast<const PlanError*>(&e), nullptr);

@@ -12,6 +12,10 @@
 
 #include "defaults.hpp"
 
+namespace strata::domain {
+struct World;
+}
+
 namespace strata::cli {
 
 /// A usage error: the CLI prints it with the command's usage and exits 2.
@@ -82,7 +86,7 @@ int cmd_batch(const std::vector<std::string>& args);
 int cmd_merge(const std::vector<std::string>& args);
 /// The rules learned from the embedded demonstrations, from the cache (learned and cached on
 /// first use); returns the cached file's path. Only in strata-perception.
-std::string learned_rules_cached(bool quiet);
+std::string learned_rules_cached(const strata::domain::World& world, bool quiet);
 int cmd_submit(const std::vector<std::string>& args);
 int cmd_robustness(const std::vector<std::string>& args);
 /// A robustness run's knobs (--noise K, or --knobs K1,K2,...|all, without repeats) and levels

@@ -15,6 +15,7 @@
 #include "strata/domain/metrics.hpp"
 #include "strata/domain/planner.hpp"
 #include "strata/domain/world.hpp"
+#include "task.hpp"
 #include "strata/domain/experiment.hpp"
 #include "strata/domain/staged.hpp"
 
@@ -24,12 +25,31 @@ namespace {
 
 using namespace strata::domain;
 
-const World& world_of(const Args& a, World& storage) {
-  if (auto d = a.get("world")) {
-    storage = load_world(*d);
-    return storage;
+bool is_task_index(const std::string& v) {
+  return v == "test" || (!v.empty() && v.size() < 6 && v.find_first_not_of("0123456789") == std::string::npos);
+}
+
+// --which T|test picks the generated task. `--task T|test` was its name before --task named the
+// task folder: still read so, with a note, when the value is no folder.
+Args with_which(const std::vector<std::string>& argv) {
+  Args a(argv, {});
+  if (auto t = a.get("task"); t && is_task_index(*t) && !std::filesystem::is_directory(*t)) {
+    if (a.has("which")) throw UsageError("--task " + *t + " is --which " + *t + " (--task names a task folder)");
+    std::fprintf(stderr, "strata: --task %s is now --which %s (--task names a task folder)\n", t->c_str(), t->c_str());
+    std::vector<std::string> v;
+    for (size_t i = 0; i < argv.size(); ++i) {
+      if (argv[i] == "--task" && i + 1 < argv.size()) {
+        v.push_back("--which");
+        v.push_back(argv[++i]);
+      } else if (argv[i] == "--task=" + *t) {
+        v.push_back("--which=" + *t);
+      } else {
+        v.push_back(argv[i]);
+      }
+    }
+    return Args(v, {});
   }
-  return embedded_world();
+  return a;
 }
 
 const Task& pick_task(const Repetition& r, const std::string& which) {
@@ -37,8 +57,14 @@ const Task& pick_task(const Repetition& r, const std::string& which) {
   char* end = nullptr;
   long k = std::strtol(which.c_str(), &end, 10);
   if (which.empty() || *end || k < 0 || size_t(k) >= r.train.size())
-    throw UsageError("--task needs 0.." + std::to_string(r.train.size() - 1) + " or 'test', got '" + which + "'");
+    throw UsageError("--which needs 0.." + std::to_string(r.train.size() - 1) + " or 'test', got '" + which + "'");
   return r.train[size_t(k)];
+}
+
+const Block& block_of(const World& w, const std::string& constant) {
+  for (const Block& b : w.catalogue.blocks)
+    if (b.constant == constant) return b;
+  throw std::runtime_error("the plan names " + constant + ", which is not in the catalogue");
 }
 
 void write_file(const std::string& path, const std::string& text) { write_file_atomic(path, text); }
@@ -52,12 +78,11 @@ std::string pct(double x) {
 }  // namespace
 
 int cmd_block_plan(const std::vector<std::string>& argv) {
-  Args a(argv, {});
-  a.check_known({"rules", "seed", "rep", "task", "world"});
-  World storage;
-  const World& w = world_of(a, storage);
-  Repetition r = generate_repetition(w.catalogue, a.get_u64("seed", 1), int(a.get_u64("rep", 0)));
-  const Task& t = pick_task(r, a.get_or("task", "test"));
+  Args a = with_which(argv);
+  a.check_known({"rules", "seed", "rep", "which", "task", "world", "data"});
+  const World& w = task_world(a);
+  Repetition r = generate_repetition(w, a.get_u64("seed", 1), int(a.get_u64("rep", 0)));
+  const Task& t = pick_task(r, a.get_or("which", "test"));
   std::string rules = a.has("rules") ? read_text(*a.get("rules")) : w.h_gt;
   Planner p(w, t, rules);
   auto plan = p.first();
@@ -73,8 +98,9 @@ int cmd_block_plan(const std::vector<std::string>& argv) {
   for (size_t i = 0; i < plan->towers.size(); ++i) {
     std::string line = "% tower at " + plan->towers[i].site + ":";
     for (const auto& b : plan->towers[i].blocks) {
-      const Block& blk = w.catalogue.at(std::stoi(b.substr(1)));
-      line += " " + b + "(" + (t.is_distractor(blk.id) ? std::string("?") : blk.material) + ")";
+      const Block& blk = block_of(w, b);
+      line += " " + b + "(" +
+              (t.is_distractor(blk.id) ? std::string("?") : w.catalogue.value(blk, w.spec.generator.class_attribute)) + ")";
     }
     std::printf("%s\n", line.c_str());
   }
@@ -86,16 +112,15 @@ int cmd_block_plan(const std::vector<std::string>& argv) {
 }
 
 int cmd_train(const std::vector<std::string>& argv) {
-  Args a(argv, {});
-  a.check_known({"seed", "rep", "task", "out", "export", "world", "timeout"});
+  Args a = with_which(argv);
+  a.check_known({"seed", "rep", "which", "task", "out", "export", "world", "data", "timeout"});
   if (!a.has("out")) throw UsageError("--out H.pl is required");
-  World storage;
-  const World& w = world_of(a, storage);
+  const World& w = task_world(a);
   uint64_t seed = a.get_u64("seed", 1);
   int rep = int(a.get_u64("rep", 0));
-  Repetition r = generate_repetition(w.catalogue, seed, rep);
-  std::string which = a.get_or("task", "0");
-  if (which == "test") throw UsageError("--task: the test task has no demonstrations to learn from");
+  Repetition r = generate_repetition(w, seed, rep);
+  std::string which = a.get_or("which", "0");
+  if (which == "test") throw UsageError("--which: the test task has no demonstrations to learn from");
   TrainOptions to;
   to.seed = seed;
   to.rep = rep;
@@ -114,11 +139,11 @@ int cmd_train(const std::vector<std::string>& argv) {
 
 int cmd_experiment(const std::vector<std::string>& argv) {
   Args a(argv, {"quiet"});
-  a.check_known({"reps", "seed", "out", "export", "jobs", "fractions", "world", "timeout", "quiet", "select", "shard"});
+  a.check_known({"reps", "seed", "out", "export", "jobs", "fractions", "task", "world", "data", "timeout", "quiet", "select",
+                 "shard"});
   if (a.positional().size() != 1 || a.positional()[0] != "paper")
     throw UsageError("expected the experiment's name: paper");
-  World storage;
-  const World& w = world_of(a, storage);
+  const World& w = task_world(a);
   ExperimentOptions o;
   o.reps = int(a.get_u64("reps", 10));
   o.seed = a.get_u64("seed", 1);
@@ -174,8 +199,9 @@ int finish_experiment(const std::string& out, const ExperimentOptions& o, const 
   for (const auto& c : r.example_rules) rules += c + "\n";
   write_file(out + "/learned_rules.pl", "% The rule set H learned from " + r.example_task + " (full budget).\n" + rules);
 
-  const auto& paper = paper_demos_needed();
-  std::printf("%-17s %8s %8s %8s %8s %8s %8s\n", "target", "goal-tr", "goal-te", "match", "syntax", "demos", "paper");
+  const auto& paper = r.reference;
+  const std::string ref_col = r.reference_name.empty() ? std::string("-") : r.reference_name;
+  std::printf("%-17s %8s %8s %8s %8s %8s %8s\n", "target", "goal-tr", "goal-te", "match", "syntax", "demos", ref_col.c_str());
   for (const auto& key : r.keys) {
     const Scores& s = r.full().at(key);
     auto need = r.demos_needed.at(key);

@@ -20,6 +20,7 @@
 #include "strata/domain/world.hpp"
 #if STRATA_CLI_PERCEPTION
 #include "strata/domain/robustness.hpp"
+#include "strata/perception/perception.hpp"
 #endif
 
 namespace strata::cli {
@@ -192,10 +193,28 @@ domain::ExperimentOptions experiment_options_from(const json& j, const std::stri
 std::string world_digest(const domain::World& w) {
   std::string key;
   for (const std::string* t : {&w.bk, &w.h_gt, &w.objective}) feed(key, *t);
-  for (const auto* v : {&w.catalogue.materials, &w.catalogue.colors, &w.catalogue.shapes, &w.levels, &w.sites})
+  for (const world::Attribute& a : w.catalogue.attributes) {
+    feed(key, a.name + (a.withheld_for_distractors ? "/withheld" : ""));
+    for (const std::string& x : a.values) feed(key, x);
+  }
+  for (const auto* v : {&w.levels, &w.sites})
     for (const std::string& x : *v) feed(key, x);
-  for (const world::Block& b : w.catalogue.blocks)
-    for (const std::string& x : {std::to_string(b.id), b.constant, b.material, b.color, b.shape}) feed(key, x);
+  for (const world::Block& b : w.catalogue.blocks) {
+    for (const std::string& x : {std::to_string(b.id), b.constant}) feed(key, x);
+    for (const std::string& x : b.values) feed(key, x);
+  }
+  // The manifest's parts the experiment reads: facts, example templates, rule match, generator.
+  const world::TaskSpec& t = w.spec;
+  for (const std::string& x : {t.name, t.object_pred, t.blocked_pred, t.goal_pred}) feed(key, x);
+  for (const auto& e : t.examples) feed(key, e.each + " " + e.atom);
+  for (const auto& q : t.rule_match) {
+    feed(key, q.atom);
+    for (const auto& v : q.vars) feed(key, v.name + " " + v.domain + " " + std::to_string(v.max_length));
+  }
+  for (const auto& [k, v] : t.negative_rate) feed(key, k + "=" + std::to_string(v));
+  feed(key, json(t.generator.classes).dump() + json(t.generator.place_choices).dump() + t.generator.class_attribute);
+  for (const auto* d : {&t.generator.train, &t.generator.test})
+    feed(key, std::to_string(d->tasks) + json(d->take).dump() + std::to_string(d->distractors) + json(d->goal).dump());
   for (const domain::Stage& st : w.stages) {
     for (const std::string& x : {st.target, st.bias_file, st.bias}) feed(key, x);
     for (const std::string& x : st.inject) feed(key, x);
@@ -226,11 +245,11 @@ std::string fnv1a_hex(std::string_view bytes) {
   return b;
 }
 
-std::string perception_data_digest(const std::string& data_dir) {
+std::string perception_data_digest(const std::string& task_dir) {
   std::string files;
   for (const char* f : {"world.json", "catalogue.json"}) {
     feed(files, f);
-    feed(files, read_text(data_dir + "/block_assembly/" + f));
+    feed(files, read_text(task_dir + "/" + f));
   }
   return fnv1a_hex(files);
 }
@@ -261,7 +280,8 @@ void write_experiment_shard(const std::string& dir, const ShardSpec& spec, const
                    {"reps", opts.reps},
                    {"reps_run", reps},
                    {"options", options},
-                   {"shape", {{"targets", shape.targets}, {"tasks_per_rep", shape.tasks_per_rep}}},
+                   {"shape", {{"targets", shape.targets}, {"tasks_per_rep", shape.tasks_per_rep},
+                              {"reference_name", shape.reference_name}, {"reference", shape.reference}}},
                    {"digest", {{"options", fnv1a_hex(options.dump())}, {"world", world_digest(world)}}}};
   write_shard_files(dir, lines, manifest);
 }
@@ -274,6 +294,8 @@ int merge_experiment_shards(const std::string& out_dir, const std::vector<std::s
   try {
     shape.targets = shards[0].manifest.at("shape").at("targets").get<std::vector<std::string>>();
     shape.tasks_per_rep = shards[0].manifest.at("shape").at("tasks_per_rep").get<size_t>();
+    shape.reference_name = shards[0].manifest.at("shape").at("reference_name").get<std::string>();
+    shape.reference = shards[0].manifest.at("shape").at("reference").get<std::map<std::string, double>>();
   } catch (const json::exception& e) {
     refuse(m0 + ": unusable \"shape\": " + e.what());
   }
@@ -353,11 +375,14 @@ domain::RobustnessOptions robustness_options_from(const json& j, const std::stri
 
 // The digests of what determines a robustness run's records, part by part.
 json robustness_digest(const domain::RobustnessOptions& o) {
-  const domain::World& w = domain::embedded_world();
-  const std::string data = o.data_dir.empty() ? world::default_data_dir() : o.data_dir;
+  const std::string data = perception::task_folder(o.data_dir.empty() ? world::default_data_dir() : o.data_dir);
+  std::error_code ec;
+  const bool own = fs::exists(fs::path(data) / "task.json", ec) && data != world::default_data_dir() + "/block_assembly";
+  const domain::World loaded = own ? domain::load_world(data) : domain::World{};
+  const domain::World& w = own ? loaded : domain::embedded_world();
   // the program every scene is planned under (bk, the rules, the objective)
   const std::string rules = w.bk + "\n" + (o.rules.empty() ? w.h_gt : o.rules) + "\n" + w.objective + "\n";
-  const std::string cal = o.calibration.empty() ? data + "/block_assembly/calibration.json" : o.calibration;
+  const std::string cal = o.calibration.empty() ? data + "/calibration.json" : o.calibration;
   return {{"options", fnv1a_hex(robustness_options_json(o).dump())},
           {"rules", fnv1a_hex(rules)},
           {"calibration", fnv1a_hex(read_text(cal))},

@@ -34,9 +34,9 @@ ShardSpec parse_shard(const std::string& value);
 /// The 64-bit FNV-1a hash of `bytes` (domain::stable_hash) as 16 lower-case hex digits.
 std::string fnv1a_hex(std::string_view bytes);
 
-/// The digest of what perception reads of a data folder besides the calibration (Perceiver:
-/// block_assembly/world.json and catalogue.json).
-std::string perception_data_digest(const std::string& data_dir);
+/// The digest of what perception reads of a task folder besides the calibration (Perceiver:
+/// world.json and catalogue.json).
+std::string perception_data_digest(const std::string& task_dir);
 
 /// Whether `input` is a folder holding a shard.json of that kind (a robustness run's shard, an
 /// experiment's shard). False for anything else, unreadable manifests included.

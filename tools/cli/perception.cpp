@@ -21,6 +21,7 @@
 #include "image.hpp"
 #include "output.hpp"
 #include "strata/domain/world.hpp"
+#include "task.hpp"
 #include "strata/perception/perception.hpp"
 
 namespace strata::cli {
@@ -31,7 +32,8 @@ using nlohmann::json;
 
 namespace {
 
-std::string data_dir(const Args& a) { return a.get_or("data", world::default_data_dir()); }
+// The task folder perception reads world.json, catalogue.json and calibration.json from.
+std::string data_dir(const Args& a) { return task_folder(a); }
 
 void write_file(const fs::path& p, const std::string& text) { write_file_atomic(p.string(), text); }
 
@@ -67,11 +69,11 @@ sp::Noise noise_arg(const Args& a) {
 
 int cmd_render(const std::vector<std::string>& argv) {
   Args a(argv, {});
-  a.check_known({"scene", "seed", "count", "noise", "out", "data", "spares"});
+  a.check_known({"scene", "seed", "count", "noise", "out", "data", "task", "spares"});
   if (!a.has("out")) throw UsageError("--out DIR is required");
   const std::string dir = data_dir(a);
-  sp::Table world = sp::Table::load(dir + "/block_assembly/world.json");
-  sp::Catalogue cat = sp::Catalogue::load(dir + "/block_assembly/catalogue.json");
+  sp::Table world = sp::Table::load(dir + "/world.json");
+  sp::Catalogue cat = sp::Catalogue::load(dir + "/catalogue.json");
   sp::SceneSpec spec;
   spec.kind = scene_kind(a.get_or("scene", "workspace"));
   spec.noise = noise_arg(a);
@@ -85,8 +87,7 @@ int cmd_render(const std::vector<std::string>& argv) {
   const bool tty = ::isatty(2) != 0;
   for (uint64_t i = 0; i < count; ++i) {
     if (spares > 0) {
-      const world::Catalogue& dcat = domain::embedded_world().catalogue;
-      spec.task = domain::generate_repetition(dcat, seed, int(i), spares).test;
+      spec.task = domain::generate_repetition(task_world(a), seed, int(i), spares).test;
     }
     sp::RenderedScene s = sp::render_scene(world, cat, spec, seed + i);
     std::string stem = a.get_or("scene", "workspace") + "_" + std::to_string(seed + i);
@@ -103,7 +104,7 @@ int cmd_render(const std::vector<std::string>& argv) {
 
 int cmd_perceive(const std::vector<std::string>& argv) {
   Args a(argv, {});
-  a.check_known({"calibration", "out", "max-pixels", "mode", "camera", "data", "emit", "decimate", "sigma", "refine",
+  a.check_known({"calibration", "out", "max-pixels", "mode", "camera", "data", "task", "emit", "decimate", "sigma", "refine",
                  "detector-threads", "population"});
   if (a.positional().size() != 1) throw UsageError("expected one IMAGE or DIR");
   sp::PerceiveOptions po;
@@ -200,11 +201,11 @@ std::function<void(int, int)> progress(const char* what) {
 
 int cmd_calibrate(const std::vector<std::string>& argv) {
   Args a(argv, {});
-  a.check_known({"out", "scenes", "seed", "report", "data", "max-level"});
+  a.check_known({"out", "scenes", "seed", "report", "data", "task", "max-level"});
   if (!a.has("out")) throw UsageError("--out C.json is required");
   const std::string dir = data_dir(a);
-  sp::Table world = sp::Table::load(dir + "/block_assembly/world.json");
-  sp::Catalogue cat = sp::Catalogue::load(dir + "/block_assembly/catalogue.json");
+  sp::Table world = sp::Table::load(dir + "/world.json");
+  sp::Catalogue cat = sp::Catalogue::load(dir + "/catalogue.json");
   sp::Detector det(world, cat);
   const int n = int(std::max<uint64_t>(3, a.get_u64("scenes", 900)));
   const uint64_t seed = a.get_u64("seed", 1);
@@ -284,7 +285,7 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
 
 int cmd_perception_report(const std::vector<std::string>& argv) {
   Args a(argv, {});
-  a.check_known({"calibration", "scenes", "levels", "seed", "out", "data", "knobs"});
+  a.check_known({"calibration", "scenes", "levels", "seed", "out", "data", "task", "knobs"});
   sp::Perceiver perc(data_dir(a), a.get_or("calibration", ""));
   const sp::Table& world = perc.world();
   const sp::Catalogue& cat = perc.catalogue();

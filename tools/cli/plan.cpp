@@ -25,6 +25,7 @@
 #include "batch_shard.hpp"
 #include "merge_kinds.hpp"
 #include "output.hpp"
+#include "task.hpp"
 #include "strata/logic/io.hpp"
 
 namespace strata::cli {
@@ -59,6 +60,9 @@ std::vector<int> parse_heights(const std::string& s) {
 // The options strata plan and strata batch share: goal, alternatives, floor, limits, grounding.
 plan::PlanOptions plan_options(const Args& a, size_t default_k) {
   plan::PlanOptions o;
+  const domain::World& w = task_world(a);
+  o.objective = w.spec.objective;
+  o.heights = w.spec.generator.test.goal;  // the task's test goal, unless --heights
   if (auto h = a.get("heights")) o.heights = parse_heights(*h);
   o.k = a.get_u64("k", default_k);
   o.min_prob = a.get_double("min-prob", 0);
@@ -76,15 +80,17 @@ plan::PlanOptions plan_options(const Args& a, size_t default_k) {
   return o;
 }
 
-// bk.pl / objective.pl: the option, else next to the rules, else the data directory.
-std::string companion(const Args& a, const std::string& opt, const std::string& file, const std::string& rules) {
+// The background knowledge / the objective (the task's files: bk.pl, objective.pl): the option,
+// else the file of that name next to the rules, else the task folder's.
+std::string companion(const Args& a, const std::string& opt, const std::string& rules) {
   if (auto v = a.get(opt)) return *v == "none" ? "" : *v;
+  const domain::World& w = task_world(a);
+  const std::string file = opt == "bk" ? w.spec.background : w.spec.objective_file;
   std::error_code ec;
-  fs::path next = fs::path(rules).parent_path() / file;
-  if (fs::exists(next, ec)) return next.string();
-  std::string data = a.get_or("data", world::default_data_dir());
-  fs::path p = fs::path(data) / "block_assembly" / file;
-  if (!data.empty() && fs::exists(p, ec)) return p.string();
+  fs::path next = fs::path(rules).parent_path() / fs::path(file).filename();
+  if (!a.has("task") && !a.has("world") && fs::exists(next, ec)) return next.string();
+  fs::path p = fs::path(task_folder(a)) / file;
+  if (fs::exists(p, ec)) return p.string();
   throw UsageError("cannot find " + file + " (give --" + opt + " FILE, or --" + opt + " none)");
 }
 
@@ -94,8 +100,7 @@ std::string companion(const Args& a, const std::string& opt, const std::string& 
 // The rules `strata train` learns from the embedded demonstrations, learned on first use and
 // cached in $XDG_CACHE_HOME/strata (or ~/.cache/strata) under a name that changes with the
 // world's data, so that a different world is never served stale rules.
-std::string learned_rules_cached(bool quiet) {  // (strata batch and submit)
-  const domain::World& w = domain::embedded_world();
+std::string learned_rules_cached(const domain::World& w, bool quiet) {  // (strata batch and submit)
   std::string key = w.bk + '\x1f' + w.h_gt + '\x1f' + w.objective;
   for (const auto& st : w.stages) key += '\x1f' + st.target + '\x1f' + st.bias;
   for (const auto& b : w.catalogue.blocks) key += '\x1f' + b.constant;
@@ -153,7 +158,7 @@ void print_towers(const plan::Plan& p) {
 int cmd_plan(const std::vector<std::string>& argv) {
   Args a(argv, {"json", "stages"});
   a.check_known({"rules", "atoms", "bk", "objective", "heights", "k", "min-prob", "json", "stages", "timeout",
-                 "max-expansions", "max-candidates", "max-steps", "lineage-steps", "data", "calibration", "explain",
+                 "max-expansions", "max-candidates", "max-steps", "lineage-steps", "data", "task", "calibration", "explain",
                  "grounding", "max-pixels", "max-memory", "population"});
   if (!a.positional().empty()) throw UsageError("unexpected argument " + a.positional()[0]);
   if (!a.has("rules")) throw UsageError("--rules H.pl is required");
@@ -163,8 +168,8 @@ int cmd_plan(const std::vector<std::string>& argv) {
   o.explain_atoms = a.get_u64("explain", o.explain_atoms);
 
   std::string program;
-  for (const std::string& f : {companion(a, "bk", "bk.pl", rules_path), rules_path,
-                               companion(a, "objective", "objective.pl", rules_path)})
+  for (const std::string& f : {companion(a, "bk", rules_path), rules_path,
+                               companion(a, "objective", rules_path)})
     if (!f.empty()) program += read_text(f) + "\n";
 
   std::string atoms_path = *a.get("atoms");
@@ -172,7 +177,7 @@ int cmd_plan(const std::vector<std::string>& argv) {
   std::string perceived_json;
   if (is_image_path(atoms_path)) {
 #if STRATA_CLI_PERCEPTION
-    perception::Perceiver perc(a.get_or("data", world::default_data_dir()), a.get_or("calibration", ""),
+    perception::Perceiver perc(task_folder(a), a.get_or("calibration", ""),
                                perceive_options(a));
     cv::Mat img = read_image(atoms_path, a.get_u64("max-pixels", kDefaultMaxPixels));
     perception::SceneResult sr = perc.perceive(img);
@@ -351,7 +356,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   }
   Args a(argv, {"resume", "strict", "quiet", "retry-errors"});
   a.check_known({"rules", "bk", "objective", "calibration", "out", "j", "resume", "strict", "shard", "heights", "k",
-                 "min-prob", "data", "quiet", "timeout", "max-candidates", "max-expansions", "max-steps", "lineage-steps",
+                 "min-prob", "data", "task", "quiet", "timeout", "max-candidates", "max-expansions", "max-steps", "lineage-steps",
                  "grounding", "max-pixels", "retry-errors", "max-memory", "population"});
   if (a.has("retry-errors") && !a.has("resume")) throw UsageError("--retry-errors goes with --resume");
   const uint64_t max_pixels = a.get_u64("max-pixels", kDefaultMaxPixels);
@@ -361,7 +366,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   if (auto r = a.get("rules")) {
     rules_path = *r;
   } else {
-    rules_path = learned_rules_cached(a.has("quiet"));
+    rules_path = learned_rules_cached(task_world(a), a.has("quiet"));
   }
   plan::PlanOptions o = plan_options(a, 1);
   size_t jobs = a.get_u64("j", std::max(1u, std::thread::hardware_concurrency()));
@@ -370,8 +375,8 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   const size_t shard = part.index, shards = part.count;
   std::string program;
   std::vector<std::string> inputs{a.get_or("calibration", "")};
-  for (const std::string& f : {companion(a, "bk", "bk.pl", rules_path), rules_path,
-                               companion(a, "objective", "objective.pl", rules_path)})
+  for (const std::string& f : {companion(a, "bk", rules_path), rules_path,
+                               companion(a, "objective", rules_path)})
     if (!f.empty()) {
       program += read_text(f) + "\n";
       inputs.push_back(f);
@@ -412,9 +417,9 @@ int cmd_batch(const std::vector<std::string>& argv0) {
   manifest.folder = dir.string();
   manifest.folder_images = all.size();
   {
-    const std::string data = a.get_or("data", world::default_data_dir());
-    const std::string calibration = a.get_or("calibration", data + "/block_assembly/calibration.json");
-    std::string task = perception_data_digest(data) + '\x1f';
+    const std::string task_dir = task_folder(a);
+    const std::string calibration = a.get_or("calibration", task_dir + "/calibration.json");
+    std::string task = perception_data_digest(task_dir) + '\x1f';
     for (int h : o.heights) task += std::to_string(h) + ",";
     task += '\x1f' + a.get_or("population", "spares");
     char opts[512];
@@ -457,7 +462,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
     files = std::move(rest);
   }
 
-  perception::Perceiver perc(a.get_or("data", world::default_data_dir()), a.get_or("calibration", ""),
+  perception::Perceiver perc(task_folder(a), a.get_or("calibration", ""),
                             perceive_options(a));
   const size_t n = files.size();
   const size_t window = 4 * jobs;  // results waiting in the reorder buffer at most

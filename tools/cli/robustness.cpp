@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "cli.hpp"
+#include "task.hpp"
 #include "merge_kinds.hpp"
 #include "output.hpp"
 #include "strata/domain/robustness.hpp"
@@ -94,7 +95,7 @@ RobustnessGrid robustness_grid(const Args& a) {
 
 int cmd_robustness(const std::vector<std::string>& argv) {
   Args a(argv, {});
-  a.check_known({"noise", "knobs", "levels", "scenes", "seed", "out", "rules", "calibration", "data", "j", "heights",
+  a.check_known({"noise", "knobs", "levels", "scenes", "seed", "out", "rules", "calibration", "data", "task", "j", "heights",
                  "mode", "spares", "shard"});
   if (!a.positional().empty()) throw UsageError("unexpected argument " + a.positional()[0]);
   auto out_dir = a.get("out");
@@ -124,7 +125,8 @@ int cmd_robustness(const std::vector<std::string>& argv) {
     std::string item;
     while (std::getline(ss, item, ',')) o.heights.push_back(std::atoi(item.c_str()));
   }
-  o.data_dir = a.get_or("data", world::default_data_dir());
+  o.data_dir = task_folder(a);
+  if (!a.has("heights")) o.heights = task_world(a).spec.generator.test.goal;
   o.calibration = a.get_or("calibration", "");
   o.summary = a.has("knobs");
   try {  // the knobs (one of noise_knobs() or a mixture K1+K2+...), levels, heights, ...
@@ -139,13 +141,13 @@ int cmd_robustness(const std::vector<std::string>& argv) {
     std::vector<size_t> cells;
     for (size_t c = 0; c < domain::robustness_cell_count(o); ++c)
       if (c % spec.count == spec.index) cells.push_back(c);
-    std::vector<domain::RobustnessCell> done = domain::run_robustness_cells(domain::embedded_world(), o, cells);
+    std::vector<domain::RobustnessCell> done = domain::run_robustness_cells(task_world(a), o, cells);
     write_robustness_shard(*out_dir, spec, o, done);
     std::printf("wrote shard %zu of %zu (%zu of %zu cells) in %s: shard.json, records.jsonl\n", spec.index, spec.count,
                 cells.size(), domain::robustness_cell_count(o), out_dir->c_str());
     return 0;
   }
-  domain::RobustnessResult res = domain::run_robustness(domain::embedded_world(), o, [&](const domain::RobustnessSweep& sw) {
+  domain::RobustnessResult res = domain::run_robustness(task_world(a), o, [&](const domain::RobustnessSweep& sw) {
     write_robustness_sweep(*out_dir, o, sw);
   });
   return finish_robustness(*out_dir, o, res, false);

@@ -21,6 +21,7 @@
 #include <set>
 
 #include "cli.hpp"
+#include "task.hpp"
 #include "output.hpp"
 
 namespace strata::cli {
@@ -137,8 +138,10 @@ int cmd_submit(const std::vector<std::string>& argv) {
       if (p.rfind("-", 0) != 0 && fs::is_directory(p, dir_ec)) has_dir = true;
     if (!has_dir) throw UsageError("expected the image folder (an existing directory): submit slurm batch DIR --out R.jsonl --shards N");
     if (!Args(pass, {"resume", "strict", "quiet", "retry-errors"}).has("rules")) {  // learned (or read from the cache) once, here, and handed to every task
+      const std::string learned =
+          fs::absolute(learned_rules_cached(task_world(Args(pass, {"resume", "strict", "quiet", "retry-errors"})), false)).string();
       pass.push_back("--rules");
-      pass.push_back(fs::absolute(learned_rules_cached(false)).string());
+      pass.push_back(learned);
     }
   } else if (verb == "robustness") {
     if (opt("shards")) throw UsageError("robustness runs one array task per knob and level: no --shards");

@@ -46,8 +46,10 @@ int main(int argc, char** argv) {
     const std::string rules = world.bk + "\n" + world.h_gt + "\n" + world.objective + "\n";
 
     // 3. Planning: the most probable plan under ProbLog semantics over the perceived atoms.
-    strata::plan::PlanOptions options;  // heights 2,3,4 (the block world's test task), 3 alternatives
-    options.k = 0;                      // the best plan only
+    strata::plan::PlanOptions options;
+    options.objective = world.spec.objective;         // what a plan is: the task's task.json "plan"
+    options.heights = world.spec.generator.test.goal;  // the test task's goal: heights 2, 3, 4
+    options.k = 0;                                     // the best plan only
     strata::plan::Session session(rules, options, "block_assembly");
     strata::plan::Result result = session.plan(scene.grounding.atoms, scene.grounding.groups);
     if (!result.best) {

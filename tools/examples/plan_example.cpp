@@ -14,6 +14,7 @@
 #include <string>
 
 #include "strata/plan/plan.hpp"
+#include "strata/world/task.hpp"
 
 namespace {
 
@@ -56,8 +57,11 @@ int main(int argc, char** argv) {
   std::string dir = data + "/block_assembly/";
   try {
     std::string rules = slurp(dir + "bk.pl") + slurp(dir + "h_gt.pl") + slurp(dir + "objective.pl");
+    // The planner knows no world: what a plan is comes from the task folder's task.json.
+    const strata::world::TaskSpec task = strata::world::TaskSpec::load(dir);
     strata::plan::PlanOptions opts;
-    opts.heights = {2, 3, 4};
+    opts.objective = task.objective;
+    opts.heights = task.generator.test.goal;  // 2, 3, 4
     opts.k = 2;
     strata::plan::Session session(rules, opts);
     std::vector<strata::logic::WeightedAtom> atoms;

@@ -2,11 +2,12 @@
 // export of a learning problem as a Popper task directory.
 //
 // Positive demonstrations are every plan the planner finds with H_GT; negative ones perturb each
-// positive plan: two blocks of different materials swapped, a block replaced by a distractor, a
-// tower moved to another site (any site the plan does not use) or the anchor tower swapped with
-// another; a perturbation is kept when its final state does not satisfy the goal. Examples are
-// extracted from every state after a place action and labelled with H_GT (see
-// datasets/block_assembly/README.md).
+// positive plan: two objects of different classes (task.json generator.class_attribute: the
+// block world's material) swapped, an object replaced by a distractor, a group moved to another
+// place (any place the plan does not use) or the first group's place swapped with another's; a
+// perturbation is kept when its final state does not satisfy the goal. Examples are read off
+// every state after a place action by task.json's "examples" templates and labelled with H_GT
+// (docs/tasks.md; the block world's: datasets/block_assembly/README.md).
 #pragma once
 
 #include <cstdint>
@@ -29,12 +30,12 @@ struct Demonstration {
 std::vector<Demonstration> make_demonstrations(const World& world, const Task& task);
 
 struct LabelledExample {
-  std::string atom;  ///< a ground atom, e.g. target_z(b3,z1)
+  std::string atom;  ///< a ground atom of a target
   bool positive = true;
 };
 
-/// The targets whose examples extract_examples() knows how to read off a state.
-const std::vector<std::string>& extractable_targets();
+/// The targets whose examples task.json's "examples" read off a state, in their order.
+std::vector<std::string> extractable_targets(const World& world);
 
 /// The distinct examples of each target in `targets` over every state of every demonstration,
 /// first-seen order, labelled with H_GT. Throws WorldError for a target it cannot extract.

@@ -26,9 +26,9 @@ namespace strata::domain {
 struct ExperimentOptions {
   int reps = 10;
   uint64_t seed = 1;
-  /// Fraction of each target's negatives kept by the stratified subsampling.
-  std::map<std::string, double> negative_rate = {
-      {"target_z", 1.0}, {"tower_from", 0.3}, {"anchor_neighbour", 1.0}, {"tower_site", 0.5}};
+  /// Fraction of each target's negatives kept by the stratified subsampling; a target not here
+  /// takes task.json's experiment.negative_rate, and 1 when that has none either.
+  std::map<std::string, double> negative_rate;
   /// Fractions of the subsampled examples for the sweep (the last should be 1: the full budget).
   std::vector<double> fractions = {0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0};
   std::string export_dir;  ///< when set: DIR/rep<R>/task<T>/<target>/ for the full budget
@@ -65,6 +65,11 @@ struct ExperimentResult {
   int reps = 0;
   uint64_t seed = 0;
   std::string select;
+  /// The task's published demonstrations needed (task.json experiment.reference; the block
+  /// world's: the paper's, keys <target> and <target>_hand_picked), written to results.json as
+  /// "<reference_name>_demos_needed" when reference_name is set.
+  std::string reference_name;
+  std::map<std::string, double> reference;
   struct Timing {
     std::vector<double> task_seconds;  ///< per training task: staged learning + planning the test task
     double total_seconds = 0;
@@ -107,6 +112,8 @@ struct ExperimentTaskRecord {
 struct ExperimentShape {
   std::vector<std::string> targets;
   size_t tasks_per_rep = 0;
+  std::string reference_name;              ///< task.json experiment.reference_name
+  std::map<std::string, double> reference; ///< published demonstrations needed, printed beside ours
 };
 ExperimentShape experiment_shape(const World& world, const ExperimentOptions& opts);
 
@@ -152,8 +159,7 @@ struct TrainResult {
 };
 TrainResult train_rules(const World& world, const TrainOptions& opts = {});
 
-/// The paper's reported demonstrations needed (random sampling): target_z 40, tower_from 166,
-/// tower_site 37, all 243; hand-picked (keys <target>_hand_picked): 13, 50, 14, 77 in all.
-const std::map<std::string, double>& paper_demos_needed();
+/// The negative rate of `target`: opts.negative_rate's, else the task's (task.json), else 1.
+double negative_rate_for(const World& world, const ExperimentOptions& opts, const std::string& target);
 
 }  // namespace strata::domain

@@ -30,10 +30,11 @@ struct RuleMatch {
   std::string example;     ///< one query on which they differ (empty when equal)
 };
 
-/// `rules` against H_GT on every ground query of the task: target_z(B,Z) for each block and
-/// level, tower_from(T,Z) for each list of 1..4 distinct blocks and each level, anchor_neighbour(S)
-/// for each site, tower_site(L) for each list of 1..3 distinct sites (the targets of world.stages;
-/// any other target: no queries).
+/// `rules` against H_GT on every ground query of the task: the queries of task.json's
+/// "rule_match" templates whose target is one of world.stages' (for the block world:
+/// target_z(B,Z) for each block and level, anchor_neighbour(S) for each site, tower_site(L) for
+/// each list of 1..3 distinct sites, tower_from(T,Z) for each list of 1..4 distinct blocks and
+/// each level); a target without a template: no queries.
 RuleMatch rule_match(const World& world, const Task& task, std::string_view rules);
 
 /// True when the clauses of `preds` in `learned` and in `reference` are the same sets up to

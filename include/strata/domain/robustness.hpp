@@ -54,7 +54,10 @@ struct RobustnessOptions {
   std::string rules;  ///< the rule set H (Prolog text); empty: the world's H_GT
   std::string rules_name = "H_GT (datasets/block_assembly/h_gt.pl)";
   std::vector<int> heights = {2, 3, 4};  ///< the goal's tower heights
-  std::string data_dir;                  ///< perception's data folder; empty: world::default_data_dir()
+  /// Perception's task folder (world.json, catalogue.json, calibration.json), or a data folder
+  /// holding block_assembly/ (perception::task_folder); empty: the world's folder, else
+  /// world::default_data_dir().
+  std::string data_dir;
   std::string calibration;               ///< calibration file; empty: the default calibration
   unsigned jobs = 1;                     ///< scenes perceived and planned in parallel
   /// Several knobs: a summary over knobs (summary_files) and each sweep in a folder of its own.

@@ -1,15 +1,15 @@
-// strata/domain/world.hpp — the block-assembly world: its data files, catalogue and tasks.
+// strata/domain/world.hpp — a task folder loaded: its data files, catalogue, stages and tasks.
 //
-// The world's data (datasets/block_assembly: bk.pl, h_gt.pl, objective.pl, catalogue.json,
-// stages.txt and the biases) is compiled into the library (embedded_world()), and can be read from
-// a directory instead (load_world()). A repetition of the paper's protocol deals the catalogue's
-// 60 blocks, disjointly, to 4 training tasks and 1 test task (generate_repetition()).
+// A task folder (docs/tasks.md) holds task.json and the files it names. The block world's
+// (datasets/block_assembly) is compiled into the library (embedded_world()), the default; any
+// folder can be read instead (load_world()). A repetition of the task's protocol deals the
+// catalogue's objects, disjointly, to training tasks and a test task (generate_repetition()).
 //
 // Example:
 //   using namespace strata::domain;
 //   World w = embedded_world();                                   // w.catalogue: world::Catalogue
-//   Repetition r = generate_repetition(w.catalogue, /*seed=*/1, /*rep=*/0);
-//   std::string facts = task_facts(r.train[0], w.catalogue);   // block/1, material/2, ... blocked/1
+//   Repetition r = generate_repetition(w, /*seed=*/1, /*rep=*/0);
+//   std::string facts = task_facts(r.train[0], w);   // block/1, color/2, ... blocked/1
 //   // program of the task under the ground truth: w.bk + facts + w.h_gt + w.objective
 //
 // Errors: load_world / parse_stages (and world::Catalogue::parse) throw WorldError (file and reason).
@@ -22,6 +22,7 @@
 #include <string_view>
 #include <vector>
 
+#include "strata/world/task.hpp"
 #include "strata/world/vocabulary.hpp"
 
 namespace strata::domain {
@@ -46,50 +47,62 @@ struct Stage {
 std::vector<Stage> parse_stages(std::string_view text, const std::string& file,
                                 const std::function<std::string(const std::string&)>& read_bias);
 
+/// A task folder, loaded: its Prolog texts, catalogue, stages and manifest (world::TaskSpec,
+/// task.json). Everything the domain layer does with a world it reads from here.
 struct World {
   std::string bk, h_gt, objective;  ///< Prolog texts
   Catalogue catalogue;
   std::vector<Stage> stages;
-  std::vector<std::string> levels = {"z1", "z2", "z3", "z4"};
-  std::vector<std::string> sites = {"s11", "s12", "s13", "s21", "s22", "s23", "s31", "s32", "s33"};
-  std::string anchor = "s22";
+  world::TaskSpec spec;             ///< task.json
+  std::vector<std::string> levels;  ///< spec.layout.levels
+  std::vector<std::string> sites;   ///< spec.layout.places
+  std::string anchor;               ///< spec.layout.anchor
+  std::string dir;                  ///< the folder ("" for the compiled-in block world)
 };
 
-/// The world compiled into the library (the repository's datasets/block_assembly).
+/// The block world compiled into the library (the repository's datasets/block_assembly), the
+/// default task.
 const World& embedded_world();
-/// Reads DIR/bk.pl, h_gt.pl, objective.pl, catalogue.json, stages.txt and the biases it names.
+/// Reads the task folder DIR: task.json and the files it names (the background knowledge, the
+/// ground truth, the objective, the catalogue, the layout, stages.txt and the biases it names).
+/// Throws WorldError naming the file.
 World load_world(const std::string& dir);
 
 struct Repetition {
   int index = 0;
-  std::vector<Task> train;  ///< 4 training tasks
+  std::vector<Task> train;  ///< the training tasks (generator.train.tasks)
   Task test;
-  std::string train_h, train_v;  ///< the horizontal and vertical anchor neighbours training uses
+  std::vector<std::string> train_places;  ///< per generator.place_choices entry, the place training uses
 };
 
-/// The paper's protocol, deterministic in (seed, rep): each material's blocks shuffled, training
-/// tasks of 3 stone, 3 brick, 2 glass and 4 distractors (heights 2,3,3), a test task of 3 stone,
-/// 3 brick, 2 glass, 1 wood and 3 distractors (heights 2,3,4), the distractors the blocks left
-/// over; training uses one horizontal and one vertical neighbour of the anchor and blocks the
-/// other two, the test task the reverse. Needs a catalogue of 15 blocks per material.
+/// The task generator of task.json (world::Generator; the paper's protocol for the block world),
+/// deterministic in (seed, rep): each class's objects shuffled (in the order of
+/// generator.classes), the training tasks and then the test task take their counts of each class
+/// in order, the objects left over are shuffled together and dealt as distractors; of each set
+/// of generator.place_choices one place is picked for training (the training tasks block the
+/// others of the set, the test task blocks the picked one). For the block world: training tasks
+/// of 3 stone, 3 brick, 2 glass and 4 distractors (heights 2,3,3), a test task of 3 stone,
+/// 3 brick, 2 glass, 1 wood and 3 distractors (heights 2,3,4); training uses one horizontal and
+/// one vertical neighbour of the anchor. Throws WorldError when the catalogue cannot supply the
+/// deal.
 ///
-/// `spares` > 0 makes the test task one where choosing blocks and sites is a decision under
-/// uncertainty (the training tasks and the spares = 0 deal are unchanged): per needed material
-/// `spares` extra blocks of it (the first half, rounded up, look-alikes: a colour and shape that
-/// a needed block of another material in the task has), `spares` look-alike distractors (plain
-/// blocks drawn with a faint texture, strength 0.25-0.5, of a needed material), and each blocked
-/// site's marker plain, faint (alpha 0.25-0.5) or partly hidden (40-75% under a card), one in
-/// three each. Spares may be blocks the same repetition's training tasks hold (the catalogue has
-/// 15 of each material); drawn from their own seed, so the same (seed, rep, spares) gives the same
-/// task.
-Repetition generate_repetition(const Catalogue& cat, uint64_t seed, int rep, int spares = 0);
+/// `spares` > 0 makes the test task one where choosing objects and places is a decision under
+/// uncertainty (the training tasks and the spares = 0 deal are unchanged): per needed class
+/// `spares` extra objects of it (the first half, rounded up, look-alikes: the other attributes'
+/// values that a needed object of another class in the task has), `spares` look-alike
+/// distractors (plain objects drawn with a faint texture, strength 0.25-0.5, of a needed class),
+/// and each blocked place's marker plain, faint (alpha 0.25-0.5) or partly hidden (40-75% under a
+/// card), one in three each. Spares may be objects the same repetition's training tasks hold;
+/// drawn from their own seed, so the same (seed, rep, spares) gives the same task.
+Repetition generate_repetition(const World& world, uint64_t seed, int rep, int spares = 0);
 
 /// Adds spares to a task as generate_repetition does (used by it; deterministic in its seed).
-void add_spares(Task& task, const Catalogue& cat, uint64_t seed, int spares);
+void add_spares(Task& task, const World& world, uint64_t seed, int spares);
 
-/// The task's facts: block/1, color/2, shape/2, material/2 (not for distractors), blocked/1,
-/// goal_heights/1, one clause a line, in a fixed order.
-std::string task_facts(const Task& task, const Catalogue& cat);
+/// The task's facts, one clause a line, in a fixed order: the object predicate for each object,
+/// then each object's attributes in the catalogue's order (an attribute withheld for
+/// distractors left out for them), the blocked places, the goal fact.
+std::string task_facts(const Task& task, const World& world);
 
 /// Deterministic pseudo-random numbers (splitmix64), the same on every platform.
 class Rng {

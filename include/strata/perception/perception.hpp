@@ -42,11 +42,16 @@ struct SceneResult {
   Grounding grounding;
 };
 
+/// The task folder `dir` names: `dir` itself when it holds world.json (a task folder), else
+/// dir/block_assembly (a data folder, such as world::default_data_dir()).
+std::string task_folder(const std::string& dir);
+
 class Perceiver {
  public:
-  /// Loads block_assembly/{catalogue,world}.json and block_assembly/calibration.json from
-  /// `data_dir`; `calibration_path` (when not empty) replaces the default calibration.
-  explicit Perceiver(const std::string& data_dir, const std::string& calibration_path = "",
+  /// Loads world.json, catalogue.json and calibration.json from the task folder `dir` names
+  /// (task_folder(): a task folder, or a data folder holding block_assembly/);
+  /// `calibration_path` (when not empty) replaces the folder's calibration.
+  explicit Perceiver(const std::string& dir, const std::string& calibration_path = "",
                      PerceiveOptions opts = {});
   Perceiver(Table world, Catalogue cat, Calibration cal, PerceiveOptions opts = {});
   Perceiver(const Perceiver&) = delete;

@@ -54,6 +54,7 @@
 
 #include "strata/logic/error.hpp"
 #include "strata/logic/weighted.hpp"
+#include "strata/world/task.hpp"
 #include "strata/world/vocabulary.hpp"
 
 namespace strata::plan {
@@ -87,9 +88,9 @@ struct StageProbability {
 
 /// Confidence propagated through the rules' stages.
 struct Stages {
-  std::vector<StageProbability> atoms;   ///< answers of PlanOptions::stage_queries (target_z(B,Z))
-  std::vector<StageProbability> towers;  ///< tower_from(T,z1) per candidate tower (tower_atom)
-  std::vector<StageProbability> sites;   ///< tower_site(R) per candidate site list (site_atom)
+  std::vector<StageProbability> atoms;   ///< answers of Objective::stage_queries
+  std::vector<StageProbability> towers;  ///< Objective::group_atom per candidate group
+  std::vector<StageProbability> sites;   ///< Objective::places_atom per candidate place list
 };
 
 struct SearchStats {
@@ -120,7 +121,9 @@ struct Result {
 };
 
 struct PlanOptions {
-  std::vector<int> heights = {2, 3, 4};  ///< the task's tower heights, in the objective's order
+  /// The group sizes (the block world's tower heights), in the objective's order: the task's goal
+  /// fact (task.json facts.goal). Required.
+  std::vector<int> heights;
   size_t k = 3;                          ///< alternatives besides the best plan
   double min_prob = 0;                   ///< plans below this probability are not returned
   size_t explain_atoms = 5;              ///< influences per plan
@@ -145,20 +148,10 @@ struct PlanOptions {
   /// With grounding "auto": the inference steps one lineage query may take before the ProbLog
   /// grounder takes over (stats.fallback says so); 0: max_steps.
   uint64_t lineage_steps = 20'000'000;
-  // The objective's vocabulary (objective.pl) and the stage atoms reported. In the templates,
-  // %T is a tower (list text), %H its height, %S the site list, %R the site list reversed.
-  std::string tower_goal = "objective_tower(%T,%H)";
-  std::string sites_goal = "objective_sites(%S)";
-  std::string distinct_goal = "objective_distinct(%S)";
-  /// Crisp generator of candidate towers (its answers are then checked by tower_goal); it
-  /// must bind T and is run in the union world.
-  std::string tower_generator = "length(%T,%H), tower_from(%T,z1)";
-  std::vector<std::string> stage_queries = {"target_z(_B,_Z)"};
-  std::string tower_atom = "tower_from(%T,z1)";
-  std::string site_atom = "tower_site(%R)";
-  /// Levels of the actions: the first level, and the successor relation (pred/2) for the next.
-  std::string base_level = "z1";
-  std::string level_successor = "succ_z";
+  /// The objective's vocabulary: what a plan is, the candidates' generator, the stage atoms
+  /// reported and the levels of actions (world::Objective; a task folder's task.json "plan",
+  /// read by world::TaskSpec::load). Required: the planner knows no world of its own.
+  world::Objective objective;
 };
 
 class Session {

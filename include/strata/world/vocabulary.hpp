@@ -41,22 +41,38 @@ class WorldError : public Error {
   std::string path;
 };
 
-/// One block of the catalogue.
-struct Block {
-  int id = 0;            ///< also the block's AprilTag (tag36h11) id
-  std::string constant;  ///< its Prolog constant, "b<id>"
-  std::string material, color, shape;
+/// One attribute of the catalogue's objects: its name (also the predicate of its task facts,
+/// name(Object, Value)), its values, and whether a distractor's value is withheld from the
+/// task's facts (the block world's material).
+struct Attribute {
+  std::string name;
+  std::vector<std::string> values;
+  bool withheld_for_distractors = false;
 };
 
-/// The blocks of the block world (60 in datasets/block_assembly/catalogue.json), indexed by id.
+/// One object of the catalogue.
+struct Block {
+  int id = 0;            ///< also the object's AprilTag id
+  std::string constant;  ///< its Prolog constant, "b<id>"
+  /// The block world's attributes by name, for perception (empty when the catalogue has no
+  /// attribute of that name).
+  std::string material, color, shape;
+  std::vector<std::string> values;  ///< per Catalogue::attributes, in order
+};
+
+/// The objects of a task folder's catalogue (60 blocks in datasets/block_assembly), by id.
 struct Catalogue {
-  std::vector<std::string> materials, colors, shapes;
+  std::vector<Attribute> attributes;  ///< in the order a task's facts list them
+  std::vector<std::string> materials, colors, shapes;  ///< the values of those attributes, if present
   std::vector<Block> blocks;  ///< in id order: blocks[i].id == i
 
-  /// Reads catalogue.json's text; `file` names it in errors. Valid: a JSON object with the
-  /// string arrays "materials", "colors", "shapes" and an array "blocks" of objects with an
-  /// integer "id" and strings "constant", "material", "color", "shape", the ids 0, 1, 2, ... in
-  /// the file's order. Throws WorldError(file, reason) otherwise.
+  /// Reads catalogue.json's text; `file` names it in errors. Valid: a JSON object with an array
+  /// "attributes" of objects {"name", "values" (strings), "withheld_for_distractors" (optional
+  /// boolean)} — or, the older form, the string arrays "colors", "shapes" and "materials"
+  /// (attributes color, shape and material, the last withheld) — and an array "blocks" of
+  /// objects with an integer "id", a string "constant" and a string value of every attribute,
+  /// the ids 0, 1, 2, ... in the file's order, every value one of its attribute's. Throws
+  /// WorldError(file, reason) otherwise.
   static Catalogue parse(std::string_view json, const std::string& file = "catalogue.json");
   /// Reads the file at `path` (at most 64 MB) and parses it; throws WorldError naming `path`.
   static Catalogue load(const std::string& path);
@@ -67,6 +83,10 @@ struct Catalogue {
   const Block* find(int id) const;
   /// Index of `value` in colors/materials/shapes (attr 0/1/2); -1 when absent.
   int index_of(int attr, const std::string& value) const;
+  /// Index of the attribute named `name` in `attributes`; -1 when absent.
+  int attribute(const std::string& name) const;
+  /// The value of attribute `name` of block `b`; throws WorldError when there is no such attribute.
+  const std::string& value(const Block& b, const std::string& name) const;
 };
 
 /// One task: its blocks (ids, ascending), which of them are distractors (no material/2 fact,

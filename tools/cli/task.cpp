@@ -1,0 +1,46 @@
+// The task folder a command works on.
+#include "task.hpp"
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+
+namespace strata::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::optional<std::string> given_folder(const Args& a) {
+  if (a.has("task") && a.has("world")) throw UsageError("give --task DIR or --world DIR (its older name), not both");
+  if (auto t = a.get("task")) return *t;
+  if (auto w = a.get("world")) return *w;
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::string task_folder(const Args& a) {
+  if (auto d = given_folder(a)) {
+    std::error_code ec;
+    if (!fs::is_directory(*d, ec)) throw UsageError("--task: " + *d + " is not a folder (a task folder holds task.json)");
+    if (!fs::exists(fs::path(*d) / "task.json", ec))
+      throw UsageError("--task: " + *d + " holds no task.json (see docs/tasks.md)");
+    return *d;
+  }
+  return a.get_or("data", world::default_data_dir()) + "/block_assembly";
+}
+
+const domain::World& task_world(const Args& a) {
+  static std::mutex mu;
+  static std::map<std::string, std::unique_ptr<domain::World>> loaded;
+  if (!given_folder(a) && !a.has("data")) return domain::embedded_world();
+  const std::string dir = task_folder(a);
+  std::lock_guard<std::mutex> lock(mu);
+  auto& w = loaded[dir];
+  if (!w) w = std::make_unique<domain::World>(domain::load_world(dir));
+  return *w;
+}
+
+}  // namespace strata::cli
