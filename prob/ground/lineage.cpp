@@ -401,7 +401,8 @@ std::vector<GroundProgram::Choice> LineageGrounder::add_choices(const WeightedTe
 }
 
 void LineageGrounder::proofs(const std::string& crisp, const std::string& goal, const std::string& var,
-                             const std::function<void(const logic::Engine::Query&, const Proof&)>& each) {
+                             const std::function<void(const logic::Engine::Query&, const Proof&)>& each,
+                             const std::vector<std::string>& also) {
   Impl& m = *impl_;
   // crisp, Q = Goal, Goal compiled for lineage with [] in and L out, as one clause body.
   logic::Ast g = parse_ast(goal, "goal " + goal);
@@ -412,7 +413,9 @@ void LineageGrounder::proofs(const std::string& crisp, const std::string& goal, 
       LineageCompiler::conj(std::move(c.goal), LineageCompiler::eq(logic::Ast::var("L"), std::move(c.out))));
   if (!crisp.empty()) run = LineageCompiler::conj(parse_ast(crisp, "generator " + crisp), std::move(run));
   try {
-    auto q = m.engine->query(logic::Ast::compound("$plan_q", {std::move(run)}), {var, "Q", "L"});
+    std::vector<std::string> names = {var, "Q", "L"};
+    names.insert(names.end(), also.begin(), also.end());
+    auto q = m.engine->query(logic::Ast::compound("$plan_q", {std::move(run)}), names);
     while (q.next()) {
       ++m.proofs;
       if (q.int_list("L", m.ids)) {  // a plain list of choice ids, read without building its term

@@ -75,7 +75,8 @@ std::vector<Demonstration> make_demonstrations(const World& world, const Task& t
         auto t = p.towers;
         std::string& a = t[cells[i].first][cells[i].second];
         std::string& b = t[cells[j].first][cells[j].second];
-        if (material(a) == material(b)) continue;
+        // Objects of one class swap only within a group (an order the objective may care about).
+        if (material(a) == material(b) && cells[i].first != cells[j].first) continue;
         std::swap(a, b);
         add(t, p.sites, "swap");
       }

@@ -167,7 +167,7 @@ ExperimentOptions normalized_experiment_options(const ExperimentOptions& given) 
   return opts;
 }
 
-ExperimentShape experiment_shape(const World& world, const ExperimentOptions& opts) {
+ExperimentShape experiment_shape(const World& world, const ExperimentOptions& /*opts*/) {
   ExperimentShape shape;
   shape.targets = stage_targets(world);
   shape.tasks_per_rep = world.spec.generator.train.tasks;
@@ -460,10 +460,10 @@ TrainResult train_rules(const World& w, const TrainOptions& o) {
   res.complete = true;
   for (const auto& st : res.staged.stages) res.complete = res.complete && st.found;
   std::ostringstream text;
-  text << "% The rule set H learned by `strata train --seed " << o.seed << " --rep " << o.rep << " --task " << o.task
-       << "` from the block world's demonstrations of " << t.name << ":\n"
+  text << "% The rule set H learned by `strata train --seed " << o.seed << " --rep " << o.rep << " --which " << o.task
+       << "` from the demonstrations of " << w.spec.name << "'s " << t.name << ":\n"
        << "% the learned clauses of each target, in stage order, and the injected prior knowledge.\n"
-       << "% Load after datasets/block_assembly/bk.pl and a task's facts.\n"
+       << "% Load after " << w.spec.name << "'s " << w.spec.background << " and a task's facts.\n"
        << res.staged.rules;
   res.text = text.str();
   return res;

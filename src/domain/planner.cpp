@@ -105,7 +105,7 @@ struct Planner::Impl {
     for (int h : task.heights) {
       if (by_height.count(h)) continue;
       by_height[h] = filter(blocks, size_t(h), "findall(B, " + world.spec.object_pred + "(B), P)",
-                            world::fill_template(world.spec.objective.group_goal, {{"T", "@"}, {"H", std::to_string(h)}}), st);
+                            world::fill_template(world.spec.objective.group_goal, {{"T", "@"}, {"H", std::to_string(h)}, {"P", "_"}}), st);
     }
     for (int h : task.heights) {
       cands.push_back(by_height[h]);

@@ -268,7 +268,29 @@ Repetition generate_repetition(const World& world, uint64_t seed, int rep, int s
     k.test = t + 1 == n_tasks;
     const world::Generator::Deal& d = k.test ? g.test : g.train;
     k.name = "rep" + std::to_string(rep) + (k.test ? "/test" : "/task" + std::to_string(t));
-    for (const auto& [c, n] : d.take) take(by[c], n, k.blocks);
+    for (const auto& [c, n] : d.take) {
+      if (d.distinct.empty()) {
+        take(by[c], n, k.blocks);
+        continue;
+      }
+      // n objects of class c that all differ in attribute d.distinct: the last ones of the
+      // shuffled pool that do, the rest of the pool kept in its order.
+      if (cat.attribute(d.distinct) < 0)
+        throw WorldError("generate_repetition: generator " + std::string(k.test ? "test" : "train") +
+                         ".distinct: the catalogue has no attribute \"" + d.distinct + "\"");
+      std::set<std::string> seen_values;
+      std::vector<int>& pool = by[c];
+      size_t got = 0;
+      for (size_t i = pool.size(); i-- > 0 && got < n;) {
+        if (!seen_values.insert(cat.value(cat.at(pool[i]), d.distinct)).second) continue;
+        k.blocks.push_back(pool[i]);
+        pool.erase(pool.begin() + long(i));
+        ++got;
+      }
+      if (got < n)
+        throw WorldError("generate_repetition: " + k.name + " needs " + std::to_string(n) + " objects of " + c +
+                         " that differ in " + d.distinct + ", the catalogue has " + std::to_string(got) + " left");
+    }
     k.heights = d.goal;
     k.blocked = k.test ? test_blocked : train_blocked;
   }

@@ -73,10 +73,11 @@ void Session::Impl::search(Structure& s, Result& res) {
     Bdd conj;
     double p;
     std::vector<uint64_t> used;
+    int sites = -1;  // the chosen site list (slot 0's candidate), below the root
   };
   std::vector<Node> nodes;
   const size_t words = (s.blocks.size() + 63) / 64;
-  nodes.push_back({-1, -1, -1, s.mgr->bdd_true(), 1.0, std::vector<uint64_t>(words, 0)});
+  nodes.push_back({-1, -1, -1, s.mgr->bdd_true(), 1.0, std::vector<uint64_t>(words, 0), -1});
   struct Entry {
     double key;
     uint64_t seq;
@@ -104,6 +105,8 @@ void Session::Impl::search(Structure& s, Result& res) {
         return;
       }
       if (slot > 0 && !disjoint(pn.used, c.mask)) continue;
+      // A group tied to a place goes only where the site list puts its slot.
+      if (slot > 0 && !c.place.empty() && c.place != s.slots[0][size_t(pn.sites)].items[size_t(slot - 1)]) continue;
       q.push({key, seq++, false, parent, slot, j});
       return;
     }
@@ -145,7 +148,7 @@ void Session::Impl::search(Structure& s, Result& res) {
         best_rejected = std::max(best_rejected, p);
         continue;
       }
-      Node nd{e.node, e.slot, e.j, std::move(conj), p, nodes[e.node].used};
+      Node nd{e.node, e.slot, e.j, std::move(conj), p, nodes[e.node].used, e.slot == 0 ? e.j : nodes[e.node].sites};
       if (e.slot > 0)
         for (size_t i = 0; i < words; ++i) nd.used[i] |= c.mask[i];
       nodes.push_back(std::move(nd));
@@ -225,6 +228,7 @@ void Session::Impl::search(Structure& s, Result& res) {
       Avoided a;
       a.block = b;
       a.best_tower = c.items;
+      a.place = c.place;
       a.height = opts.heights[u.second.first - 1];
       a.tower_probability = c.p;
       auto inf = explain(s, c.bdd, c.p, 1);
@@ -247,16 +251,18 @@ void Session::Impl::search(Structure& s, Result& res) {
   for (const auto& [a, f] : s.stage_atoms) res.stages.atoms.push_back({a, probability(s, f)});
   if (s.grounding == "lineage") {
     // The towers of the plans returned and of the avoided blocks' best towers.
-    std::vector<std::vector<std::string>> ts;
+    std::vector<std::pair<std::vector<std::string>, std::string>> ts;  // (group, its place)
     if (res.best)
-      for (const auto& t : res.best->towers) ts.push_back(t.blocks);
+      for (const auto& t : res.best->towers) ts.push_back({t.blocks, t.site});
     for (const auto& p : res.alternatives)
-      for (const auto& t : p.towers) ts.push_back(t.blocks);
-    for (const auto& a : res.avoided) ts.push_back(a.best_tower);
+      for (const auto& t : p.towers) ts.push_back({t.blocks, t.site});
+    for (const auto& a : res.avoided) ts.push_back({a.best_tower, a.place});
+    const bool placed_atom = opts.objective.group_atom.find("%P") != std::string::npos;
     std::set<std::string> seen;
-    for (const auto& t : ts) {
-      std::string atom = normalise(replace_all(replace_all(opts.objective.group_atom, "%T", list_text(t)), "%H",
-                                               std::to_string(t.size())), "tower atom");
+    for (const auto& [t, place] : ts) {
+      if (placed_atom && place.empty()) continue;
+      std::string atom = normalise(replace_all(replace_all(replace_all(opts.objective.group_atom, "%T", list_text(t)), "%H",
+                                                           std::to_string(t.size())), "%P", place), "tower atom");
       if (!seen.insert(atom).second) continue;
       auto it = s.lazy_towers.find(atom);
       if (it == s.lazy_towers.end()) it = s.lazy_towers.emplace(atom, lineage_of(s, atom)).first;

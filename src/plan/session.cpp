@@ -106,6 +106,12 @@ std::vector<std::string> list_items(const logic::Engine::Query& q, const std::st
 // Top-level queries are one goal: '$plan_q'((A, B, ...)) runs the conjunction from a clause.
 std::string one_goal(const std::string& conj) { return "'$plan_q'((" + conj + "))"; }
 
+// A group template with its list variable, size and place written in: %T -> t, %H -> h, %P -> p
+// (the variable P unless given).
+std::string group_text(const std::string& templ, const std::string& t, const std::string& h, const std::string& p = "P") {
+  return replace_all(replace_all(replace_all(templ, "%T", t), "%H", h), "%P", p);
+}
+
 }  // namespace
 
 std::string Session::Impl::options_key() const {
@@ -201,23 +207,24 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
     for (const auto& a : g.heads)
       if (a.p > 0) grounder->add_fact(a.term, g.condition);
   logic::Engine& engine = grounder->engine();
-  std::vector<std::vector<std::vector<std::string>>> towers(n);
+  std::vector<std::vector<std::pair<std::vector<std::string>, std::string>>> towers(n);  // (group, place)
+  const bool placed = opts.objective.group_goal.find("%P") != std::string::npos;
   auto generate = [&] {
    try {
     for (size_t i = 0; i < n; ++i) {
       std::string h = std::to_string(opts.heights[i]);
-      std::string goal = replace_all(replace_all(opts.objective.group_generator, "%T", "T"), "%H", h) + ", " +
-                         replace_all(replace_all(opts.objective.group_goal, "%T", "T"), "%H", h);
+      std::string goal = group_text(opts.objective.group_generator, "T", h) + ", " + group_text(opts.objective.group_goal, "T", h);
       std::set<std::string> seen;
       auto q = engine.query(one_goal(goal));
       while (q.next()) {
         std::vector<std::string> items = list_items(q.binding("T"));
         if (items.size() != size_t(opts.heights[i])) continue;
-        if (!seen.insert(list_text(items)).second) continue;
+        std::string place = placed ? logic::format_term(q.binding("P"), default_ops()) : std::string();
+        if (!seen.insert(list_text(items) + "@" + place).second) continue;
         if (seen.size() > opts.max_candidates)
           throw PlanError("limit max_candidates (" + std::to_string(opts.max_candidates) +
                           ") hit: too many candidate towers of height " + h);
-        towers[i].push_back(std::move(items));
+        towers[i].push_back({std::move(items), std::move(place)});
       }
     }
    } catch (const logic::LimitExceeded& e) {
@@ -337,11 +344,12 @@ void Session::Impl::lineage_candidates(Structure& s, const prob::WeightedTerms& 
   for (const auto& c : s.choices) s.choice_name.push_back(c.atom);
   // Every proof of a goal (after the crisp generator `crisp`), as a BDD.
   auto lineage = [&](const std::string& crisp, const std::string& goal, const std::string& var,
-                     const std::function<void(const logic::Engine::Query&, Bdd)>& each) {
+                     const std::function<void(const logic::Engine::Query&, Bdd)>& each,
+                     const std::vector<std::string>& also = {}) {
     try {
       grounder->proofs(crisp, goal, var, [&](const logic::Engine::Query& q, const prob::Proof& proof) {
         each(q, prob::proof_bdd(proof, s.choice_bdd, m));
-      });
+      }, also);
     } catch (const prob::LineageUnsupported&) {
       throw;
     } catch (const LimitExceeded& e) {
@@ -384,14 +392,17 @@ void Session::Impl::lineage_candidates(Structure& s, const prob::WeightedTerms& 
   }
   // Towers: one query per height generates them (crisp, union world) and collects each one's
   // lineage; likewise for the towers' stage atom.
+  // A group whose goal names its place (%P) is a candidate per place: its key is "T@P".
+  const bool placed = opts.objective.group_goal.find("%P") != std::string::npos;
   auto per_tower = [&](int height, const std::string& templ, std::vector<std::string>& order,
                        std::map<std::string, std::pair<std::vector<std::string>, Bdd>>& by) {
     std::string h = std::to_string(height);
-    lineage(replace_all(replace_all(opts.objective.group_generator, "%T", "T"), "%H", h),
-            replace_all(replace_all(templ, "%T", "T"), "%H", h), "T", [&](const logic::Engine::Query& q, Bdd c) {
+    lineage(group_text(opts.objective.group_generator, "T", h), group_text(templ, "T", h), "T",
+            [&](const logic::Engine::Query& q, Bdd c) {
       std::vector<std::string> items = list_items(q, "T");
       if (items.size() != size_t(height)) return;
       std::string key = list_text(items);
+      if (placed) key += "@" + logic::format_term(q.binding("P"), default_ops());
       auto it = by.find(key);
       if (it == by.end()) {
         if (by.size() >= opts.max_candidates)
@@ -402,7 +413,7 @@ void Session::Impl::lineage_candidates(Structure& s, const prob::WeightedTerms& 
       } else {
         it->second.second |= c;
       }
-    });
+    }, placed ? std::vector<std::string>{"P"} : std::vector<std::string>{});
   };
   std::map<int, std::pair<std::vector<std::string>, std::map<std::string, std::pair<std::vector<std::string>, Bdd>>>> made;
   for (size_t i = 0; i < n; ++i) {
@@ -419,6 +430,7 @@ void Session::Impl::lineage_candidates(Structure& s, const prob::WeightedTerms& 
       Candidate c;
       c.items = items;
       c.bdd = f;
+      if (placed) c.place = key.substr(key.rfind('@') + 1);
       s.slots[i + 1].push_back(std::move(c));
     }
   }
@@ -442,6 +454,7 @@ void Session::Impl::lineage_candidates(Structure& s, const prob::WeightedTerms& 
   }
   // (The towers' stage atoms are ground on demand: those of the plans returned, see search().)
   for (const auto& c : s.slots[0]) {
+    if (opts.objective.places_atom.empty()) break;  // (no stage atom of place lists)
     std::vector<std::string> r(c.items.rbegin(), c.items.rend());
     std::string t = normalise(replace_all(replace_all(opts.objective.places_atom, "%S", list_text(c.items)), "%R", list_text(r)),
                               "site atom");
@@ -465,18 +478,21 @@ Bdd Session::Impl::lineage_of(Structure& s, const std::string& goal) {
 }
 
 void Session::Impl::tabled_candidates(Structure& s, const prob::WeightedTerms& w,
-                                   const std::vector<std::vector<std::vector<std::string>>>& towers) {
+                                   const std::vector<std::vector<std::pair<std::vector<std::string>, std::string>>>& towers) {
   const size_t n = opts.heights.size();
   auto t0 = Clock::now();
   // 2. Ground the candidates' queries with the ProbLog layer.
   t0 = Clock::now();
   std::ostringstream extra;
-  extra << "\n'$plan_tower'(T, H) :- " << replace_all(replace_all(opts.objective.group_goal, "%T", "T"), "%H", "H") << ".\n";
+  const bool placed = opts.objective.group_goal.find("%P") != std::string::npos;
+  extra << "\n'$plan_tower'(T, H, P) :- " << group_text(opts.objective.group_goal, "T", "H") << ".\n";
   extra << "'$plan_sites'(S) :- length(S, " << n << "), " << replace_all(opts.objective.places_goal, "%S", "S") << ", "
         << replace_all(opts.objective.distinct_goal, "%S", "S") << ".\n";
   extra << "query('$plan_sites'(_S)).\n";
   for (size_t i = 0; i < n; ++i)
-    for (const auto& t : towers[i]) extra << "query('$plan_tower'(" << list_text(t) << "," << opts.heights[i] << ")).\n";
+    for (const auto& [t, p] : towers[i])
+      extra << "query('$plan_tower'(" << list_text(t) << "," << opts.heights[i] << "," << (placed ? p : std::string("none"))
+            << ")).\n";
   for (const auto& q : opts.objective.stage_queries) extra << "query(" << q << ").\n";
   prob::ProbLogOptions po;
   po.limits.max_steps = opts.max_steps;
@@ -521,10 +537,11 @@ void Session::Impl::tabled_candidates(Structure& s, const prob::WeightedTerms& w
       c.items = list_items(a.args[0]);
       c.bdd = atom_bdd[qa];
       if (c.items.size() == n && !c.bdd.is_false()) s.slots[0].push_back(std::move(c));
-    } else if (a.is_compound("$plan_tower", 2)) {
+    } else if (a.is_compound("$plan_tower", 3)) {
       Candidate c;
       c.items = list_items(a.args[0]);
       c.bdd = atom_bdd[qa];
+      if (placed) c.place = logic::format_term(a.args[2], default_ops());
       if (c.bdd.is_false()) continue;
       int h = int(a.args[1].ival);
       for (size_t i = 0; i < n; ++i)
@@ -537,12 +554,13 @@ void Session::Impl::tabled_candidates(Structure& s, const prob::WeightedTerms& w
   std::set<std::string> seen_tower;
   for (size_t i = 1; i <= n; ++i)
     for (const auto& c : s.slots[i]) {
-      std::string t = normalise(replace_all(replace_all(opts.objective.group_atom, "%T", list_text(c.items)), "%H",
-                                            std::to_string(c.items.size())), "tower atom");
+      std::string t = normalise(group_text(opts.objective.group_atom, list_text(c.items), std::to_string(c.items.size()),
+                                           c.place), "tower atom");
       auto it = atom_id.find(t);
       if (it != atom_id.end() && seen_tower.insert(t).second) s.tower_atoms.push_back({t, atom_bdd[it->second]});
     }
   for (const auto& c : s.slots[0]) {
+    if (opts.objective.places_atom.empty()) break;  // (no stage atom of place lists)
     std::vector<std::string> r(c.items.rbegin(), c.items.rend());
     std::string t = normalise(replace_all(replace_all(opts.objective.places_atom, "%S", list_text(c.items)), "%R", list_text(r)),
                               "site atom");

@@ -43,6 +43,7 @@ struct Candidate {
   uint32_t root = 0;               // its root in the slot's circuit
   double p = 0;
   std::vector<uint64_t> mask;      // blocks used (towers)
+  std::string place;               // groups whose goal names their place (%P): that place; else ""
 };
 
 /// A frame's compiled structure: reused while the next frame has the same atoms (then only the
@@ -96,7 +97,7 @@ struct Session::Impl {
 
   void build(const std::vector<logic::WeightedAtom>& atoms, const std::vector<logic::CategoricalGroup>& groups);
   void tabled_candidates(Structure& s, const prob::WeightedTerms& w,
-                      const std::vector<std::vector<std::vector<std::string>>>& towers);
+                      const std::vector<std::vector<std::pair<std::vector<std::string>, std::string>>>& towers);
   void lineage_candidates(Structure& s, const prob::WeightedTerms& w);
   /// Lineage mode: the BDD of a ground goal in the current frame (all its proofs).
   Bdd lineage_of(Structure& s, const std::string& goal);

@@ -264,6 +264,7 @@ TaskSpec TaskSpec::parse(std::string_view text, const std::string& file,
       out.take.push_back({cls, r.count(e[1], w)});
     }
     if (d.contains("distractors")) out.distractors = r.count(d.at("distractors"), where + ".distractors");
+    out.distinct = r.str(d, "distinct", where, false);
     if (!d.contains("goal") || !d.at("goal").is_array() || d.at("goal").empty())
       r.fail(where, "missing \"goal\" (the group sizes)");
     for (const json& x : d.at("goal")) {

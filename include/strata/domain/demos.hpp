@@ -2,8 +2,8 @@
 // export of a learning problem as a Popper task directory.
 //
 // Positive demonstrations are every plan the planner finds with H_GT; negative ones perturb each
-// positive plan: two objects of different classes (task.json generator.class_attribute: the
-// block world's material) swapped, an object replaced by a distractor, a group moved to another
+// positive plan: two objects swapped, of different classes (task.json
+// generator.class_attribute: the block world's material) or within one group, an object replaced by a distractor, a group moved to another
 // place (any place the plan does not use) or the first group's place swapped with another's; a
 // perturbation is kept when its final state does not satisfy the goal. Examples are read off
 // every state after a place action by task.json's "examples" templates and labelled with H_GT

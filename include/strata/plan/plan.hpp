@@ -75,6 +75,7 @@ using world::Tower;
 struct Avoided {
   std::string block;
   std::vector<std::string> best_tower;  ///< the most probable candidate tower that uses it
+  std::string place;                    ///< its place, when the objective ties groups to places (%P)
   int height = 0;
   double tower_probability = 0;         ///< P(objective_tower(best_tower, height))
   Influence limiting;                   ///< the atom with the largest gain in that tower

@@ -74,11 +74,12 @@ class LineageGrounder {
 
   /// Runs `crisp` (Prolog text, may be empty: a generator run natively first) and then every
   /// proof of `goal` (Prolog text), calling `each` with the query (whose bindings include `var`
-  /// and "Q", the instantiated goal) and the proof. Throws LineageUnsupported for a construct
-  /// outside the subset or a step limit hit; other limits throw strata::LimitExceeded; a bad goal
-  /// text throws ProbLogError.
+  /// and "Q", the instantiated goal, and those of `also`) and the proof. Throws
+  /// LineageUnsupported for a construct outside the subset or a step limit hit; other limits
+  /// throw strata::LimitExceeded; a bad goal text throws ProbLogError.
   void proofs(const std::string& crisp, const std::string& goal, const std::string& var,
-              const std::function<void(const logic::Engine::Query&, const Proof&)>& each);
+              const std::function<void(const logic::Engine::Query&, const Proof&)>& each,
+              const std::vector<std::string>& also = {});
   /// Proofs found so far in this frame.
   uint64_t proof_count() const;
 

@@ -40,7 +40,10 @@ namespace strata::world {
 /// What a plan is, in the objective's own words. A plan is a list of groups (each an ordered
 /// list of objects: a tower, a container's contents), one per entry of the task's goal fact
 /// (the group's size), and a list of places, one per group. In the templates %T is a group (a
-/// Prolog list), %H its size, %S the place list and %R the place list reversed.
+/// Prolog list), %H its size, %S the place list and %R the place list reversed. A group goal
+/// may also name %P, the group's place, when whether a group is right depends on where it goes
+/// (a container's contents): the planner then makes each group a candidate per place and puts it
+/// only where the place list puts its slot; the crisp planner checks it with the whole objective.
 struct Objective {
   std::string group_goal;       ///< a group of a size is acceptable: objective_tower(%T,%H)
   std::string places_goal;      ///< a place list is acceptable: objective_sites(%S)
@@ -50,7 +53,7 @@ struct Objective {
   /// group_goal): length(%T,%H), tower_from(%T,z1).
   std::string group_generator;
   std::string group_atom;       ///< the stage atom reported per candidate group: tower_from(%T,z1)
-  std::string places_atom;      ///< the stage atom reported per candidate place list: tower_site(%R)
+  std::string places_atom;      ///< the stage atom reported per candidate place list: tower_site(%R) ("": none)
   std::vector<std::string> stage_queries;  ///< further stage atoms reported: target_z(_B,_Z)
   /// The levels of place actions: the first, and the successor relation (name/2) for the next.
   std::string base_level, level_successor;
@@ -87,7 +90,8 @@ struct QueryTemplate {
 /// task take, in order, the counts of `take`; what is left over, of every class, is shuffled
 /// together and dealt as distractors (objects whose class attribute is withheld). Each entry of
 /// `place_choices` is a set of places from which a repetition picks one for training: training
-/// tasks block the others of the set, the test task blocks the one picked.
+/// tasks block the others of the set, the test task blocks the one picked. A deal's `distinct`
+/// names an attribute in which the objects it takes of one class all differ.
 struct Generator {
   std::string class_attribute;              ///< "material"
   std::vector<std::string> classes;         ///< shuffled in this order
@@ -98,6 +102,9 @@ struct Generator {
     std::vector<std::pair<std::string, size_t>> take;  ///< (class, count), in order
     size_t distractors = 0;
     std::vector<int> goal;                  ///< the group sizes (the goal fact)
+    /// When set, an attribute whose values the objects a task takes of one class all differ in
+    /// (so that every training task shows what the attribute decides); "" for none.
+    std::string distinct;
   };
   Deal train, test;
 };

@@ -1,0 +1,21 @@
+% Popper bias for fits/2: the items' attributes and the bins' labels.
+head_pred(fits,2).
+body_pred(category,2).
+body_pred(label,2).
+body_pred(color,2).
+body_pred(shape,2).
+body_pred(size,2).
+type(fits,(item,bin)).
+type(category,(item,category)).
+type(label,(bin,category)).
+type(color,(item,color)).
+type(shape,(item,shape)).
+type(size,(item,size)).
+direction(fits,(in,in)).
+direction(category,(in,out)).
+direction(label,(in,out)).
+direction(color,(in,out)).
+direction(shape,(in,out)).
+direction(size,(in,out)).
+max_vars(3).
+max_body(2).

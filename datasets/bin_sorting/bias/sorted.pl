@@ -1,0 +1,23 @@
+% Popper bias for sorted/2: list predicates, the size order and the learned fits/2.
+head_pred(sorted,2).
+body_pred(head,2).
+body_pred(tail,2).
+body_pred(empty,1).
+body_pred(fits,2).
+body_pred(not_smaller,2).
+type(sorted,(list,bin)).
+type(head,(list,item)).
+type(tail,(list,list)).
+type(empty,(list,)).
+type(fits,(item,bin)).
+type(not_smaller,(item,item)).
+direction(sorted,(in,in)).
+direction(head,(in,out)).
+direction(tail,(in,out)).
+direction(empty,(in,)).
+direction(fits,(in,in)).
+direction(not_smaller,(in,in)).
+enable_recursion.
+max_vars(5).
+max_body(6).
+max_clauses(2).
