@@ -300,11 +300,12 @@ TaskSpec TaskSpec::parse(std::string_view text, const std::string& file,
 
   std::string layout_text = read(t.layout_file);
   const size_t slash = file.rfind('/');
-  t.layout = parse_layout(layout_text, (slash == std::string::npos ? "" : file.substr(0, slash + 1)) + t.layout_file);
+  const std::string layout_path = (slash == std::string::npos ? "" : file.substr(0, slash + 1)) + t.layout_file;
+  t.layout = parse_layout(layout_text, layout_path);
   for (const auto& choice : gen.place_choices)
     for (const std::string& s : choice)
       if (std::find(t.layout.places.begin(), t.layout.places.end(), s) == t.layout.places.end())
-        r.fail("generator.place_choices", "`" + s + "` is not a site of " + t.layout_file);
+        r.fail("generator.place_choices", "`" + s + "` is not a site of " + layout_path);
   return t;
 }
 

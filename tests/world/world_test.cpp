@@ -62,6 +62,31 @@ TEST(Catalogue, ValidityRulesNameThePathAndTheReason) {
   EXPECT_EQ(e.rfind("/nonexistent/catalogue.json: cannot read", 0), 0u) << e;
 }
 
+TEST(Catalogue, AttributesAreData) {
+  const std::string doc = R"({"attributes": [{"name": "size", "values": ["small", "large"]},
+                                             {"name": "kind", "values": ["a", "b"], "withheld_for_distractors": true}],
+                             "blocks": [{"id": 0, "constant": "o0", "size": "large", "kind": "b"}]})";
+  Catalogue c = Catalogue::parse(doc, "c.json");
+  ASSERT_EQ(c.attributes.size(), 2u);
+  EXPECT_EQ(c.attribute("kind"), 1);
+  EXPECT_TRUE(c.attributes[1].withheld_for_distractors);
+  EXPECT_EQ(c.value(c.at(0), "size"), "large");
+  EXPECT_TRUE(c.materials.empty());  // no attribute of that name
+  EXPECT_NE(error_of([&] { (void)c.value(c.at(0), "weight"); }).find("no attribute \"weight\""), std::string::npos);
+  std::string e = error_of([&] {
+    Catalogue::parse(R"({"attributes": [{"name": "size", "values": ["small"]}], "blocks": [{"id": 0, "constant": "o0", "size": "huge"}]})", "c.json");
+  });
+  EXPECT_NE(e.find("block 0: size \"huge\" is not one of the attribute's values"), std::string::npos) << e;
+  e = error_of([&] { Catalogue::parse(R"({"attributes": [{"name": "size", "values": []}, {"name": "size", "values": []}], "blocks": []})", "c.json"); });
+  EXPECT_NE(e.find("attribute \"size\" twice"), std::string::npos) << e;
+  // The block world's file: color, shape, material (withheld), in that order.
+  Catalogue b = Catalogue::load(kCatalogue);
+  ASSERT_EQ(b.attributes.size(), 3u);
+  EXPECT_EQ(b.attributes[2].name, "material");
+  EXPECT_TRUE(b.attributes[2].withheld_for_distractors);
+  EXPECT_EQ(b.value(b.at(17), "material"), "brick");
+}
+
 TEST(Task, LookupsAndActions) {
   Task t;
   t.blocks = {1, 2, 3};

@@ -1,0 +1,23 @@
+% Popper bias for pile/2: list predicates, level succession and the learned rests/2.
+head_pred(pile,2).
+body_pred(head,2).
+body_pred(tail,2).
+body_pred(empty,1).
+body_pred(rests,2).
+body_pred(succ_l,2).
+type(pile,(list,level)).
+type(head,(list,box)).
+type(tail,(list,list)).
+type(empty,(list,)).
+type(rests,(box,level)).
+type(succ_l,(level,level)).
+direction(pile,(in,in)).
+direction(head,(in,out)).
+direction(tail,(in,out)).
+direction(empty,(in,)).
+direction(rests,(in,in)).
+direction(succ_l,(in,out)).
+enable_recursion.
+max_vars(5).
+max_body(5).
+max_clauses(2).
