@@ -33,7 +33,7 @@ using nlohmann::json;
 namespace {
 
 // The task folder perception reads world.json, catalogue.json and calibration.json from.
-std::string data_dir(const Args& a) { return task_folder(a); }
+std::string data_dir(const Args& a) { return perceivable_task_folder(a); }
 
 void write_file(const fs::path& p, const std::string& text) { write_file_atomic(p.string(), text); }
 

@@ -177,7 +177,7 @@ int cmd_plan(const std::vector<std::string>& argv) {
   std::string perceived_json;
   if (is_image_path(atoms_path)) {
 #if STRATA_CLI_PERCEPTION
-    perception::Perceiver perc(task_folder(a), a.get_or("calibration", ""),
+    perception::Perceiver perc(perceivable_task_folder(a), a.get_or("calibration", ""),
                                perceive_options(a));
     cv::Mat img = read_image(atoms_path, a.get_u64("max-pixels", kDefaultMaxPixels));
     perception::SceneResult sr = perc.perceive(img);
@@ -369,6 +369,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
     rules_path = learned_rules_cached(task_world(a), a.has("quiet"));
   }
   plan::PlanOptions o = plan_options(a, 1);
+  (void)perceivable_task_folder(a);  // refused before anything is written
   size_t jobs = a.get_u64("j", std::max(1u, std::thread::hardware_concurrency()));
   if (jobs == 0) throw UsageError("-j takes a positive number");
   const ShardSpec part = a.has("shard") ? parse_shard(*a.get("shard")) : ShardSpec{};
@@ -462,7 +463,7 @@ int cmd_batch(const std::vector<std::string>& argv0) {
     files = std::move(rest);
   }
 
-  perception::Perceiver perc(task_folder(a), a.get_or("calibration", ""),
+  perception::Perceiver perc(perceivable_task_folder(a), a.get_or("calibration", ""),
                             perceive_options(a));
   const size_t n = files.size();
   const size_t window = 4 * jobs;  // results waiting in the reorder buffer at most

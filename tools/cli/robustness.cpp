@@ -125,7 +125,7 @@ int cmd_robustness(const std::vector<std::string>& argv) {
     std::string item;
     while (std::getline(ss, item, ',')) o.heights.push_back(std::atoi(item.c_str()));
   }
-  o.data_dir = task_folder(a);
+  o.data_dir = perceivable_task_folder(a);
   if (!a.has("heights")) o.heights = task_world(a).spec.generator.test.goal;
   o.calibration = a.get_or("calibration", "");
   o.summary = a.has("knobs");

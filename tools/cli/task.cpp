@@ -32,6 +32,24 @@ std::string task_folder(const Args& a) {
   return a.get_or("data", world::default_data_dir()) + "/block_assembly";
 }
 
+std::string perceivable_task_folder(const Args& a) {
+  const std::string dir = task_folder(a);
+  const std::string path = dir + "/catalogue.json";
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return dir;  // (the reader names the missing file)
+  const world::Catalogue cat = world::Catalogue::load(path);
+  std::string missing, have;
+  for (const char* name : {"color", "shape", "material"})
+    if (cat.attribute(name) < 0) missing += std::string(missing.empty() ? "" : ", ") + name;
+  for (const auto& at : cat.attributes) have += (have.empty() ? "" : ", ") + at.name;
+  if (!missing.empty())
+    throw std::runtime_error(path + ": perception draws and classifies the attributes color, shape and material, "
+                             "and this catalogue lacks " + missing + " (it has " + have +
+                             "); a task with other attributes runs through train, experiment and plan with "
+                             "weighted atoms, not yet through images");
+  return dir;
+}
+
 const domain::World& task_world(const Args& a) {
   static std::mutex mu;
   static std::map<std::string, std::unique_ptr<domain::World>> loaded;

@@ -18,6 +18,12 @@ std::string task_folder(const Args& a);
 /// task folder.
 const domain::World& task_world(const Args& a);
 
+/// Refuses (std::runtime_error naming the catalogue) a task folder whose catalogue lacks an
+/// attribute perception draws and classifies; returns the folder. Perception reads the block
+/// world's attributes (color, shape, material) today: a task with other attributes runs through
+/// train, experiment and plan, not yet through images.
+std::string perceivable_task_folder(const Args& a);
+
 /// The options that name the task folder, for check_known lists.
 inline const char* const kTaskOptions[] = {"task", "world", "data"};
 
