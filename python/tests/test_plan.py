@@ -105,3 +105,23 @@ def test_task_folder(perceiver, bgr, h_gt, tmp_path):
         strata.Session(str(h_gt), task=empty)
     with pytest.raises(strata.Error, match="empty-task.*cannot open"):
         strata.Perceiver(task=empty)
+
+
+def test_a_second_world_from_its_task_folder(cli, source_dir, tmp_path):
+    # datasets/bin_sorting: groups tied to their bins (task.json "plan"), heights from its test goal.
+    task = source_dir / "datasets" / "bin_sorting"
+    text = (task / "atoms_example.pl").read_text()
+    lines = [l.split("%")[0].strip() for l in text.splitlines()]
+    crisp = "\n".join(l for l in lines if l.startswith("size("))
+    weighted = "\n".join(l for l in lines if l and not l.startswith("size("))
+    rules = tmp_path / "rules.pl"
+    rules.write_text((task / "h_gt.pl").read_text() + "\n" + crisp + "\n")
+    s = strata.Session(str(rules), task=str(task))
+    r = s.plan(weighted)
+    assert r.best is not None, r.reason
+    out = subprocess.run([cli, "plan", "--json", "--task", str(task), "--rules", str(task / "h_gt.pl"),
+                          "--atoms", str(task / "atoms_example.pl")], capture_output=True, text=True)
+    ref = json.loads(out.stdout)["plan"]
+    assert abs(r.best.probability - ref["probability"]) <= 1e-9
+    assert r.best.towers == [{"site": t["site"], "blocks": t["blocks"]} for t in ref["towers"]]
+    assert [len(t["blocks"]) for t in r.best.towers] == [4, 2, 2]

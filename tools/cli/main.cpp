@@ -86,31 +86,31 @@ static const Command kCommands[] = {
     {"learn", "learn [--noisy] [--json] [--stats] [--quiet] [--timeout S] [--max-tested N] [--max-steps N] "
               "[--max-depth N] [--max-body N] [--max-vars N] [--max-memory MB] [--ignore-unsupported] [--strict] DIR",
      "learn a program from a Popper task directory (bk.pl, exs.pl, bias.pl)", cmd_learn},
-    {"render", "render [--scene workspace|state] [--seed S] [--count N] [--noise KNOB=LEVEL,...] [--spares N] --out DIR",
+    {"render", "render [--task DIR] [--scene workspace|state] [--seed S] [--count N] [--noise KNOB=LEVEL,...] [--spares N] --out DIR",
      "render block-world scenes with AprilTags and their ground-truth JSON", STRATA_PCMD(cmd_render)},
-    {"perceive", "perceive [--calibration C.json] [--mode perceived|catalogue] [--max-pixels N] [--camera CAM.json] "
+    {"perceive", "perceive [--task DIR] [--calibration C.json] [--mode perceived|catalogue] [--max-pixels N] [--camera CAM.json] "
                  "[--emit problog] [--out atoms.jsonl] [--decimate F] [--sigma F] [--refine 0|1] [--detector-threads N] "
                  "[--population spares|plain] IMAGE|DIR",
      "detect tagged blocks in images and ground them into weighted atoms (one JSON line per image)", STRATA_PCMD(cmd_perceive)},
-    {"calibrate", "calibrate [--scenes N] [--seed S] [--max-level L] [--report DIR] --out C.json",
+    {"calibrate", "calibrate [--task DIR] [--scenes N] [--seed S] [--max-level L] [--report DIR] --out C.json",
      "render calibration sets, fit detection and attribute confidences (Ceres), report NLL and ECE", STRATA_PCMD(cmd_calibrate)},
-    {"perception-report", "perception-report [--calibration C.json] [--scenes N] [--levels 0,1,2,3] [--knobs K,...] [--out DIR]",
+    {"perception-report", "perception-report [--task DIR] [--calibration C.json] [--scenes N] [--levels 0,1,2,3] [--knobs K,...] [--out DIR]",
      "recall, wrong ids, attribute accuracy and calibration per noise knob and level, and timings", STRATA_PCMD(cmd_perception_report)},
-    {"block-plan", "block-plan [--rules H.pl] [--seed S] [--rep R] [--task T|test] [--world DIR]",
-     "the block world's crisp plan for a generated task under a rule set (default H_GT), as pick/place actions",
+    {"block-plan", "block-plan [--task DIR] [--rules H.pl] [--seed S] [--rep R] [--which T|test]",
+     "the crisp plan for a generated task of a task folder under a rule set (default H_GT), as pick/place actions",
      cmd_block_plan},
-    {"train", "train [--seed S] [--rep R] [--task T] [--export DIR] [--timeout S] [--world DIR] --out H.pl",
-     "learn the block world's rule set H (every stage of stages.txt) from generated demonstrations", cmd_train},
+    {"train", "train [--task DIR] [--seed S] [--rep R] [--which T] [--export DIR] [--timeout S] --out H.pl",
+     "learn a task's rule set H (every stage of stages.txt) from generated demonstrations", cmd_train},
     {"experiment", "experiment paper [--reps N] [--seed S] [--out DIR] [--export DIR] [--jobs J] "
-                   "[--fractions F,...] [--select random|informative] [--timeout S] [--world DIR] [--quiet] [--shard I/N]",
+                   "[--fractions F,...] [--select random|informative] [--timeout S] [--task DIR] [--quiet] [--shard I/N]",
      "the paper's experiment: goal satisfaction, rule match and demonstrations needed; results.json/csv/svg",
      cmd_experiment},
-    {"plan", "plan --rules H.pl --atoms ATOMS.pl|IMAGE [--heights 2,3,4] [--k N] [--min-prob P] [--json] [--stages] "
+    {"plan", "plan --rules H.pl --atoms ATOMS.pl|IMAGE [--task DIR] [--heights 2,3,4] [--k N] [--min-prob P] [--json] [--stages] "
              "[--bk FILE|none] [--objective FILE|none] [--calibration C.json] [--timeout S] [--max-expansions N] "
              "[--max-candidates N] [--max-steps N] [--lineage-steps N] [--explain N] [--grounding auto|lineage|problog] "
              "[--max-pixels N] [--max-memory MB] [--population spares|plain]",
      "the most probable plan whose towers satisfy the objective, its pick/place actions and why", cmd_plan},
-    {"batch", "batch DIR [--rules H.pl] --out results.jsonl [--calibration C.json] [-j N] [--resume] [--strict] "
+    {"batch", "batch DIR [--task DIR] [--rules H.pl] --out results.jsonl [--calibration C.json] [-j N] [--resume] [--strict] "
               "[--shard I/N] [--heights 2,3,4] [--k N] [--min-prob P] [--timeout S] [--max-candidates N] "
               "[--max-expansions N] [--max-steps N] [--lineage-steps N] [--grounding auto|lineage|problog] [--quiet] "
               "[--retry-errors] [--max-pixels N] [--max-memory MB] [--population spares|plain]",
@@ -122,7 +122,7 @@ static const Command kCommands[] = {
                "[--cpus-per-task C] [--mem M] [--account A] [--qos Q] [--work DIR] [--strata PATH] [--dry-run]",
      "run a batch, a robustness sweep or the paper's experiment as a Slurm array job and a dependent merge job",
      STRATA_PCMD(cmd_submit)},
-    {"robustness", "robustness --noise KNOB[+KNOB...]|--knobs K1,K2+K3,...|all --out DIR [--levels 0,1,2,3] [--scenes N] [--seed S] "
+    {"robustness", "robustness --noise KNOB[+KNOB...]|--knobs K1,K2+K3,...|all --out DIR [--task DIR] [--levels 0,1,2,3] [--scenes N] [--seed S] "
                    "[--spares N] [--rules H.pl] [--mode catalogue|perceived] [--calibration C.json] [--heights 2,3,4] [-j N] "
                    "[--shard I/N]",
      "goal satisfaction against a noise knob's levels for the probabilistic planner, a crisp baseline and an oracle, "
