@@ -512,6 +512,9 @@ SceneResult Perceiver::perceive_detections(const cv::Mat& image, const Camera& c
   go.blocked_prior = cal_.blocked_prior;
   go.catalogue = &cat_;
   go.distractors = world_.default_task.distractors;
+  go.object_predicate = opts_.object_predicate;
+  go.blocked_predicate = opts_.blocked_predicate;
+  go.levels = world_.levels;
   r.grounding = ground(r.blocks, r.sites, go);
   return r;
 }

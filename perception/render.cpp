@@ -251,7 +251,7 @@ std::string RenderedScene::truth_json() const {
   for (const TrueBlock& b : blocks) {
     json c = json::array();
     for (auto& p : b.tag_corners) c.push_back({p[0], p[1]});
-    bs.push_back({{"id", b.id}, {"constant", std::string("b").append(std::to_string(b.id))},
+    bs.push_back({{"id", b.id}, {"constant", b.constant},
                   {"site", b.site.empty() ? json(nullptr) : json(b.site)},
                   {"level", b.level ? json(b.level) : json(nullptr)}, {"center", b.center}, {"yaw", b.yaw},
                   {"tag_corners", c}, {"tag_visible", b.tag_visible}, {"distractor", b.distractor}});
@@ -438,21 +438,22 @@ RenderedScene render_scene(const Table& world, const Catalogue& cat, const Scene
     Panel p = make_panel(pl.x, pl.y, zc, bs);
     p.face = cv::Mat(fs, fs, CV_8UC3, bgr(world.rgb(info.color)));
     if (!distractor) {
-      texture(p.face, info.material, rng);
+      texture(p.face, cat.texture_pattern(info.material), rng);
     } else if (const Task::LookAlike* la = task.lookalike(pl.id)) {
       // A look-alike: the plain face with a faint texture of another material over it.
       cv::Mat textured = p.face.clone();
-      texture(textured, la->material, rng);
+      texture(textured, cat.texture_pattern(la->material), rng);
       const double st = std::clamp(la->strength, 0.0, 1.0);
       cv::addWeighted(textured, st, p.face, 1 - st, 0, p.face);
     }
     draw_tag(p.face, detail::tag_cells(pl.id), world.tag_center, world.tag_fraction);
-    auto ol = outline(info.shape, fs, world.corner_cut);
+    auto ol = outline(cat.outline_pattern(info.shape), fs, world.corner_cut);
     p.alpha = cv::Mat(fs, fs, CV_8UC1, cv::Scalar(0));
     cv::fillPoly(p.alpha, std::vector<std::vector<cv::Point>>{ol}, cv::Scalar(255), cv::LINE_AA);
     cv::polylines(p.face, std::vector<std::vector<cv::Point>>{ol}, true, bgr(world.rgb(info.color), 0.35), 3, cv::LINE_AA);
     TrueBlock tb;
     tb.id = pl.id;
+    tb.constant = info.constant;
     tb.site = pl.site;
     tb.level = pl.level;
     tb.center = {pl.x, pl.y, zc};
@@ -556,14 +557,22 @@ RenderedScene render_scene(const Table& world, const Catalogue& cat, const Scene
   // Gamma(x) of the scene.
   for (const TrueBlock& b : out.blocks) {
     const Block& info = *cat.find(b.id);
-    out.true_atoms.push_back("block(" + info.constant + ")");
-    if (!b.distractor) out.true_atoms.push_back("material(" + info.constant + "," + info.material + ")");
-    out.true_atoms.push_back("color(" + info.constant + "," + info.color + ")");
-    out.true_atoms.push_back("shape(" + info.constant + "," + info.shape + ")");
+    out.true_atoms.push_back(spec.object_predicate + "(" + info.constant + ")");
+    // The attributes drawn as texture, colour and outline (the block world's material, color,
+    // shape, in that order), then those not drawn; a withheld one not for a distractor.
+    std::vector<size_t> order;
+    for (const std::string* name : {&cat.texture_attribute, &cat.colour_attribute, &cat.outline_attribute})
+      if (int i = cat.attribute(*name); !name->empty() && i >= 0) order.push_back(size_t(i));
+    for (size_t i = 0; i < cat.attributes.size(); ++i)
+      if (cat.attributes[i].drawn_as.empty()) order.push_back(i);
+    for (size_t i : order) {
+      if (b.distractor && cat.attributes[i].withheld_for_distractors) continue;
+      out.true_atoms.push_back(cat.attributes[i].name + "(" + info.constant + "," + info.values.at(i) + ")");
+    }
     if (spec.kind == SceneKind::state && !b.site.empty())
       out.true_atoms.push_back("at(" + info.constant + "," + b.site + "," + world.levels.at(size_t(b.level - 1)) + ")");
   }
-  for (const std::string& s : out.blocked) out.true_atoms.push_back("blocked(" + s + ")");
+  for (const std::string& s : out.blocked) out.true_atoms.push_back(spec.blocked_predicate + "(" + s + ")");
   return out;
 }
 

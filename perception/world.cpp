@@ -98,7 +98,7 @@ Table Table::load(const std::string& path) {
     w.site_pitch = j.at("site_pitch").get<double>();
     w.site_size = j.at("site_size").get<double>();
     w.levels = j.at("levels").get<std::vector<std::string>>();
-    w.anchor = j.at("anchor").get<std::string>();
+    if (j.contains("anchor")) w.anchor = j.at("anchor").get<std::string>();
     for (const json& s : j.at("sites"))
       w.sites.push_back({s.at("name").get<std::string>(), s.at("row").get<int>(), s.at("col").get<int>(),
                          {s.at("center").at(0).get<double>(), s.at("center").at(1).get<double>()}});
@@ -117,12 +117,14 @@ Table Table::load(const std::string& path) {
       w.marker_rgb[size_t(i)] = j.at("marker_rgb").at(i).get<int>();
     }
     w.camera = camera_from(j.at("camera"));
-    const json& t = j.at("default_task");
-    w.default_task.blocks = t.at("blocks").get<std::vector<int>>();
-    w.default_task.distractors = t.at("distractors").get<std::vector<int>>();
-    w.default_task.blocked = t.at("blocked").get<std::vector<std::string>>();
-    for (const json& tw : t.at("state"))
-      w.default_task.state.push_back({tw.at("site").get<std::string>(), tw.at("blocks").get<std::vector<int>>()});
+    if (j.contains("default_task")) {  // optional: a scene to render when none is given
+      const json& t = j.at("default_task");
+      w.default_task.blocks = t.at("blocks").get<std::vector<int>>();
+      w.default_task.distractors = t.at("distractors").get<std::vector<int>>();
+      w.default_task.blocked = t.at("blocked").get<std::vector<std::string>>();
+      for (const json& tw : t.at("state"))
+        w.default_task.state.push_back({tw.at("site").get<std::string>(), tw.at("blocks").get<std::vector<int>>()});
+    }
   } catch (const json::exception& e) {
     throw PerceptionError(path, std::string("bad world file: ") + e.what());
   } catch (const std::invalid_argument& e) {

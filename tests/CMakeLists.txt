@@ -51,6 +51,11 @@ if(TARGET strata_plan AND TARGET strata_perception AND TARGET strata_domain)
   add_test(NAME cli.merge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/merge_check.sh $<TARGET_FILE:strata>
            ${CMAKE_CURRENT_BINARY_DIR}/merge-test)
   set_tests_properties(cli.merge PROPERTIES TIMEOUT 600)
+  # A third task folder, written from docs/tasks.md alone, through block-plan, train, experiment,
+  # render, batch and robustness.
+  add_test(NAME tasks.shelf COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tasks/shelf_check.sh $<TARGET_FILE:strata>
+           ${CMAKE_CURRENT_BINARY_DIR}/tasks-shelf)
+  set_tests_properties(tasks.shelf PROPERTIES TIMEOUT 600)
   # strata submit slurm on a one-node Slurm cluster the test starts and stops (needs root, and
   # slurm-wlm and munge, which tools/run setup installs; fails saying why when they cannot start)
   add_test(NAME cli.slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/slurm_check.sh $<TARGET_FILE:strata>

@@ -132,17 +132,32 @@ std::vector<std::pair<std::string, Prediction>> plan_events(const std::vector<To
                                                       const std::map<std::string, double>& p,
                                                       const std::set<std::string>& truth, const World& world) {
   std::vector<std::pair<std::string, Prediction>> out;
-  const auto& mats = world.catalogue.materials;
+  // task.json robustness.level_values: the attribute whose k-th value the object at level k
+  // needs (the block world's material: stone z1, brick z2, glass z3, wood z4); without it an
+  // object's event is its presence alone.
+  const std::string& level_attr = world.spec.level_values;
+  const int li = level_attr.empty() ? -1 : world.catalogue.attribute(level_attr);
+  static const std::vector<std::string> none;
+  const auto& vals = li >= 0 ? world.catalogue.attributes[size_t(li)].values : none;
+  const std::string& obj = world.spec.object_pred;
+  const std::string& blocked = world.spec.blocked_pred;
   for (const Tower& t : towers) {
-    auto it = p.find("blocked(" + t.site + ")");
-    out.push_back({"\\+blocked(" + t.site + ")",
-                   {it == p.end() ? 1.0 : 1 - it->second, int(!truth.count("blocked(" + t.site + ")"))}});
-    for (size_t k = 0; k < t.blocks.size() && k < mats.size(); ++k) {
+    auto it = p.find(blocked + "(" + t.site + ")");
+    out.push_back({"\\+" + blocked + "(" + t.site + ")",
+                   {it == p.end() ? 1.0 : 1 - it->second, int(!truth.count(blocked + "(" + t.site + ")"))}});
+    for (size_t k = 0; k < t.blocks.size() && (li < 0 || k < vals.size()); ++k) {
       const std::string& b = t.blocks[k];
-      const std::string blk = "block(" + b + ")", mat = "material(" + b + "," + mats[k] + ")";
-      auto pb = p.find(blk), pm = p.find(mat);
+      const std::string blk = obj + "(" + b + ")";
+      auto pb = p.find(blk);
       // absent from the atoms: not perceived at all
-      double pe = (pb == p.end() ? 0.0 : pb->second) * (pm == p.end() ? 0.0 : pm->second);
+      double pe = pb == p.end() ? 0.0 : pb->second;
+      if (li < 0) {
+        out.push_back({blk, {pe, int(truth.count(blk))}});
+        continue;
+      }
+      const std::string mat = level_attr + "(" + b + "," + vals[k] + ")";
+      auto pm = p.find(mat);
+      pe *= pm == p.end() ? 0.0 : pm->second;
       out.push_back({blk + "&" + mat, {pe, int(truth.count(blk) && truth.count(mat))}});
     }
   }
@@ -157,13 +172,15 @@ void score_atoms(SceneRecord& rec, const perception::Grounding& g, const plan::R
   std::set<std::string> truth(true_atoms.begin(), true_atoms.end());
   for (const auto& a : g.atoms) {
     const std::string f = functor(a.atom);
-    if (f == "block") rec.atoms[0].push_back({a.p, int(truth.count(a.atom))});
-    if (f == "blocked") rec.atoms[4].push_back({a.p, int(truth.count(a.atom))});
+    if (f == world.spec.object_pred) rec.atoms[0].push_back({a.p, int(truth.count(a.atom))});
+    if (f == world.spec.blocked_pred) rec.atoms[4].push_back({a.p, int(truth.count(a.atom))});
   }
   for (const auto& grp : g.groups) {
     if (grp.atoms.empty()) continue;
     const std::string f = functor(grp.atoms[0].atom);
-    int kind = f == "color" ? 1 : f == "material" ? 2 : f == "shape" ? 3 : -1;
+    // The attributes drawn as colour, texture and outline (kinds "color", "material", "shape").
+    const world::Catalogue& cat = world.catalogue;
+    int kind = f == cat.colour_attribute ? 1 : f == cat.texture_attribute ? 2 : f == cat.outline_attribute ? 3 : -1;
     if (kind < 0 || (!grp.condition.empty() && !truth.count(grp.condition))) continue;
     const logic::WeightedAtom* best = nullptr;
     double none = 1;
@@ -309,6 +326,8 @@ void run_scene(const Setup& st, const std::string& knob, plan::Session& session,
   perception::SceneSpec spec;
   spec.kind = perception::SceneKind::workspace;
   spec.task = task;
+  spec.object_predicate = world.spec.object_pred;
+  spec.blocked_predicate = world.spec.blocked_pred;
   perception::set_noise(spec.noise, knob, st.levels[size_t(rec.level_index)]);
   uint64_t scene_seed = derive_seed(st.seed, 0x5ce9e, uint64_t(rec.scene));
   perception::RenderedScene scene = perception::render_scene(perc.world(), perc.catalogue(), spec, scene_seed);
@@ -321,6 +340,9 @@ void run_scene(const Setup& st, const std::string& knob, plan::Session& session,
     go.catalogue = &perc.catalogue();
     go.distractors = task.distractors;
     go.blocked_prior = perc.calibration().blocked_prior;
+    go.object_predicate = world.spec.object_pred;
+    go.blocked_predicate = world.spec.blocked_pred;
+    go.levels = world.levels;
     sr.grounding = perception::ground(sr.blocks, sr.sites, go);
   }
   // (a) the probabilistic planner on the calibrated atoms
@@ -393,6 +415,8 @@ void init_setup(Setup& st, const World& world, const RobustnessOptions& opts) {
 // look-alike distractors, plain tasks none (PerceiveOptions::population).
 perception::Perceiver make_perceiver(const World& world, const RobustnessOptions& opts) {
   perception::PerceiveOptions popts;
+  popts.object_predicate = world.spec.object_pred;
+  popts.blocked_predicate = world.spec.blocked_pred;
   popts.population = opts.spares > 0 ? perception::Population::spares : perception::Population::plain;
   const std::string dir = !opts.data_dir.empty() ? opts.data_dir : !world.dir.empty() ? world.dir : strata::world::default_data_dir();
   return perception::Perceiver(dir, opts.calibration, popts);

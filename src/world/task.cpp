@@ -298,6 +298,12 @@ TaskSpec TaskSpec::parse(std::string_view text, const std::string& file,
     if (!t.reference.empty() && t.reference_name.empty()) r.fail("experiment", "\"reference\" needs a \"reference_name\"");
   }
 
+  if (j.contains("robustness")) {
+    const json& rb = j.at("robustness");
+    if (!rb.is_object()) r.fail("robustness", "expected an object");
+    t.level_values = r.str(rb, "level_values", "robustness", false);
+  }
+
   std::string layout_text = read(t.layout_file);
   const size_t slash = file.rfind('/');
   const std::string layout_path = (slash == std::string::npos ? "" : file.substr(0, slash + 1)) + t.layout_file;

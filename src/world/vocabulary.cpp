@@ -28,20 +28,36 @@ Catalogue Catalogue::parse(std::string_view text, const std::string& file) {
         at.name = a.at("name").get<std::string>();
         at.values = a.at("values").get<std::vector<std::string>>();
         if (a.contains("withheld_for_distractors")) at.withheld_for_distractors = a.at("withheld_for_distractors").get<bool>();
+        if (a.contains("drawn_as")) {
+          at.drawn_as = a.at("drawn_as").get<std::string>();
+          if (at.drawn_as != "colour" && at.drawn_as != "texture" && at.drawn_as != "outline" && at.drawn_as != "")
+            throw WorldError(file, "attribute \"" + at.name + "\": drawn_as must be colour, texture, outline or \"\"");
+        } else {
+          at.drawn_as = at.name == "color" ? "colour" : at.name == "material" ? "texture" : at.name == "shape" ? "outline" : "";
+        }
+        if (a.contains("patterns")) {
+          at.patterns = a.at("patterns").get<std::vector<std::string>>();
+          if (at.patterns.size() != at.values.size())
+            throw WorldError(file, "attribute \"" + at.name + "\": patterns needs one pattern per value");
+        }
         if (at.name.empty() || at.name == "id" || at.name == "constant")
           throw WorldError(file, "bad attribute name \"" + at.name + "\"");
         if (c.attribute(at.name) >= 0) throw WorldError(file, "attribute \"" + at.name + "\" twice");
         c.attributes.push_back(std::move(at));
       }
     } else {
-      c.attributes = {{"color", j.at("colors").get<std::vector<std::string>>(), false},
-                      {"shape", j.at("shapes").get<std::vector<std::string>>(), false},
-                      {"material", j.at("materials").get<std::vector<std::string>>(), true}};
+      c.attributes = {{"color", j.at("colors").get<std::vector<std::string>>(), false, "colour", {}},
+                      {"shape", j.at("shapes").get<std::vector<std::string>>(), false, "outline", {}},
+                      {"material", j.at("materials").get<std::vector<std::string>>(), true, "texture", {}}};
     }
-    for (const Attribute& a : c.attributes) {
-      if (a.name == "material") c.materials = a.values;
-      if (a.name == "color") c.colors = a.values;
-      if (a.name == "shape") c.shapes = a.values;
+    for (Attribute& a : c.attributes) {
+      if (a.patterns.empty()) a.patterns = a.values;
+      std::string* slot = a.drawn_as == "colour" ? &c.colour_attribute : a.drawn_as == "texture" ? &c.texture_attribute
+                          : a.drawn_as == "outline" ? &c.outline_attribute : nullptr;
+      if (!slot) continue;
+      if (!slot->empty()) throw WorldError(file, "attributes \"" + *slot + "\" and \"" + a.name + "\" are both drawn as " + a.drawn_as);
+      *slot = a.name;
+      (a.drawn_as == "colour" ? c.colors : a.drawn_as == "texture" ? c.materials : c.shapes) = a.values;
     }
     for (const json& b : j.at("blocks")) {
       Block blk;
@@ -52,9 +68,9 @@ Catalogue Catalogue::parse(std::string_view text, const std::string& file) {
         std::string v = b.at(a.name).get<std::string>();
         if (std::find(a.values.begin(), a.values.end(), v) == a.values.end())
           throw WorldError(file, "block " + std::to_string(blk.id) + ": " + a.name + " \"" + v + "\" is not one of the attribute's values");
-        if (a.name == "material") blk.material = v;
-        if (a.name == "color") blk.color = v;
-        if (a.name == "shape") blk.shape = v;
+        if (a.drawn_as == "texture") blk.material = v;
+        if (a.drawn_as == "colour") blk.color = v;
+        if (a.drawn_as == "outline") blk.shape = v;
         blk.values.push_back(std::move(v));
       }
       c.blocks.push_back(std::move(blk));
@@ -102,6 +118,21 @@ const std::string& Catalogue::value(const Block& b, const std::string& name) con
   if (i < 0 || size_t(i) >= b.values.size()) throw WorldError("", "catalogue: no attribute \"" + name + "\"");
   return b.values[size_t(i)];
 }
+
+namespace {
+const std::string& pattern_of(const Catalogue& c, const std::string& attr, const std::string& value) {
+  int i = c.attribute(attr);
+  if (i >= 0) {
+    const Attribute& a = c.attributes[size_t(i)];
+    for (size_t k = 0; k < a.values.size(); ++k)
+      if (a.values[k] == value) return a.patterns[k];
+  }
+  return value;
+}
+}  // namespace
+
+const std::string& Catalogue::texture_pattern(const std::string& value) const { return pattern_of(*this, texture_attribute, value); }
+const std::string& Catalogue::outline_pattern(const std::string& value) const { return pattern_of(*this, outline_attribute, value); }
 
 bool Task::is_distractor(int id) const {
   for (int d : distractors)

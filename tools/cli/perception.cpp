@@ -76,6 +76,8 @@ int cmd_render(const std::vector<std::string>& argv) {
   sp::Catalogue cat = sp::Catalogue::load(dir + "/catalogue.json");
   sp::SceneSpec spec;
   spec.kind = scene_kind(a.get_or("scene", "workspace"));
+  spec.object_predicate = task_world(a).spec.object_pred;
+  spec.blocked_predicate = task_world(a).spec.blocked_pred;
   spec.noise = noise_arg(a);
   const uint64_t seed = a.get_u64("seed", 1), count = a.get_u64("count", 1);
   fs::path out = *a.get("out");
@@ -86,7 +88,8 @@ int cmd_render(const std::vector<std::string>& argv) {
   if (spares > 0 && spec.kind != sp::SceneKind::workspace) throw UsageError("--spares goes with --scene workspace");
   const bool tty = ::isatty(2) != 0;
   for (uint64_t i = 0; i < count; ++i) {
-    if (spares > 0) {
+    // A layout without a default scene: the task's generated test tasks.
+    if (spares > 0 || world.default_task.blocks.empty()) {
       spec.task = domain::generate_repetition(task_world(a), seed, int(i), spares).test;
     }
     sp::RenderedScene s = sp::render_scene(world, cat, spec, seed + i);
@@ -108,6 +111,8 @@ int cmd_perceive(const std::vector<std::string>& argv) {
                  "detector-threads", "population"});
   if (a.positional().size() != 1) throw UsageError("expected one IMAGE or DIR");
   sp::PerceiveOptions po;
+  po.object_predicate = task_world(a).spec.object_pred;
+  po.blocked_predicate = task_world(a).spec.blocked_pred;
   std::string mode = a.get_or("mode", "perceived");
   if (mode == "catalogue") po.mode = sp::GroundingMode::catalogue;
   else if (mode != "perceived") throw UsageError("--mode must be perceived or catalogue");

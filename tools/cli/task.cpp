@@ -38,15 +38,15 @@ std::string perceivable_task_folder(const Args& a) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return dir;  // (the reader names the missing file)
   const world::Catalogue cat = world::Catalogue::load(path);
-  std::string missing, have;
-  for (const char* name : {"color", "shape", "material"})
-    if (cat.attribute(name) < 0) missing += std::string(missing.empty() ? "" : ", ") + name;
-  for (const auto& at : cat.attributes) have += (have.empty() ? "" : ", ") + at.name;
+  std::string missing;
+  for (auto [name, how] : {std::pair<const std::string*, const char*>{&cat.colour_attribute, "colour"},
+                           {&cat.texture_attribute, "texture"},
+                           {&cat.outline_attribute, "outline"}})
+    if (name->empty()) missing += std::string(missing.empty() ? "" : ", ") + how;
   if (!missing.empty())
-    throw std::runtime_error(path + ": perception draws and classifies the attributes color, shape and material, "
-                             "and this catalogue lacks " + missing + " (it has " + have +
-                             "); a task with other attributes runs through train, experiment and plan with "
-                             "weighted atoms, not yet through images");
+    throw std::runtime_error(path + ": perception needs one attribute drawn as each of colour, texture and outline "
+                             "(\"drawn_as\", docs/tasks.md), and none is drawn as " + missing +
+                             "; without images the task runs through train, experiment and plan with weighted atoms");
   return dir;
 }
 

@@ -18,10 +18,9 @@ std::string task_folder(const Args& a);
 /// task folder.
 const domain::World& task_world(const Args& a);
 
-/// Refuses (std::runtime_error naming the catalogue) a task folder whose catalogue lacks an
-/// attribute perception draws and classifies; returns the folder. Perception reads the block
-/// world's attributes (color, shape, material) today: a task with other attributes runs through
-/// train, experiment and plan, not yet through images.
+/// Refuses (std::runtime_error naming the catalogue) a task folder whose catalogue draws no
+/// attribute as one of colour, texture and outline (world::Attribute::drawn_as), which the
+/// renderer draws and perception classifies; returns the folder.
 std::string perceivable_task_folder(const Args& a);
 
 /// The options that name the task folder, for check_known lists.

@@ -45,8 +45,14 @@ struct GroundOptions {
   /// made planning a scene with spares 1.3x slower, with the same plans and probabilities to 3
   /// digits on the acceptance sweeps).
   double min_attribute_p = 0.02;
-  const Catalogue* catalogue = nullptr;     ///< needed in catalogue mode
+  /// The catalogue: the objects' constants and attribute names (perceived mode too), every
+  /// attribute's value in catalogue mode, the attributes not drawn (read through the tag id) in
+  /// both. Without it, the block world's names (b<id>, color, material, shape).
+  const Catalogue* catalogue = nullptr;
   std::vector<int> distractors;    ///< catalogue mode: no material for these
+  /// The predicates of the atoms: an object's presence, a blocked place's (task.json facts).
+  std::string object_predicate = "block", blocked_predicate = "blocked";
+  std::vector<std::string> levels;  ///< state atoms' level names, bottom first (empty: z1, z2, ...)
 };
 
 struct Grounding {

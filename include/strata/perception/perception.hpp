@@ -34,6 +34,9 @@ struct PerceiveOptions {
   bool state = true;
   DetectorOptions detector;
   Population population = Population::spares;
+  /// The predicates of the atoms of an object's presence and of a blocked place (a task folder's
+  /// task.json facts.object and facts.blocked).
+  std::string object_predicate = "block", blocked_predicate = "blocked";
 };
 
 struct SceneResult {

@@ -52,11 +52,15 @@ struct SceneSpec {
   Task task;  ///< empty blocks: the world's default task
   Noise noise;
   int supersample = 2;  ///< render at this factor and downsample (antialiasing)
+  /// The predicates of the scene's true atoms: an object's, a blocked place's (a task folder's
+  /// task.json facts.object and facts.blocked).
+  std::string object_predicate = "block", blocked_predicate = "blocked";
 };
 
 /// Ground truth of one block in a rendered scene.
 struct TrueBlock {
   int id = 0;
+  std::string constant;  ///< its catalogue constant
   std::string site;  ///< "" when on the staging area
   int level = 0;     ///< 1.. on a site, 0 on the staging area
   std::array<double, 3> center{};  ///< table frame

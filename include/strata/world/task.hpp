@@ -134,6 +134,9 @@ struct TaskSpec {
   /// beside strata's; may be empty.
   std::map<std::string, double> reference;
   std::string reference_name;  ///< what `reference` is ("paper")
+  /// robustness.level_values: the attribute whose k-th value an object at level k needs (the
+  /// block world's material), for the robustness report's plan events; "" for none.
+  std::string level_values;
 
   /// Parses task.json's text; `read(name)` returns the text of a file of the folder (the
   /// layout is read through it). Throws WorldError(file, reason).

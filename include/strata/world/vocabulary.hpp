@@ -48,14 +48,21 @@ struct Attribute {
   std::string name;
   std::vector<std::string> values;
   bool withheld_for_distractors = false;
+  /// How images show it, for rendering and perception: "colour" (the face's colour: world.json
+  /// colors_rgb), "texture" (a pattern over the face: stone, brick, glass or wood), "outline" (the
+  /// face's shape: cube, cylinder or prism), or "" (not drawn: perception reads it from the
+  /// catalogue through the object's tag id). Default: color, material and shape by their names.
+  std::string drawn_as;
+  /// For texture and outline: the built-in pattern each value is drawn with (default: the value).
+  std::vector<std::string> patterns;
 };
 
 /// One object of the catalogue.
 struct Block {
   int id = 0;            ///< also the object's AprilTag id
   std::string constant;  ///< its Prolog constant, "b<id>"
-  /// The block world's attributes by name, for perception (empty when the catalogue has no
-  /// attribute of that name).
+  /// The values of the attributes drawn as colour, texture and outline (Attribute::drawn_as), for
+  /// perception: the block world's color, material and shape ("" when no attribute is so drawn).
   std::string material, color, shape;
   std::vector<std::string> values;  ///< per Catalogue::attributes, in order
 };
@@ -63,7 +70,12 @@ struct Block {
 /// The objects of a task folder's catalogue (60 blocks in datasets/block_assembly), by id.
 struct Catalogue {
   std::vector<Attribute> attributes;  ///< in the order a task's facts list them
-  std::vector<std::string> materials, colors, shapes;  ///< the values of those attributes, if present
+  /// The values of the attributes drawn as texture, colour and outline (the block world's
+  /// material, color and shape), for perception; empty when none is so drawn.
+  std::vector<std::string> materials, colors, shapes;
+  /// The names of the attributes drawn as colour, texture and outline (the block world's color,
+  /// material, shape): perception's atoms are name(Object, Value). "" when none is so drawn.
+  std::string colour_attribute, texture_attribute, outline_attribute;
   std::vector<Block> blocks;  ///< in id order: blocks[i].id == i
 
   /// Reads catalogue.json's text; `file` names it in errors. Valid: a JSON object with an array
@@ -87,6 +99,9 @@ struct Catalogue {
   int attribute(const std::string& name) const;
   /// The value of attribute `name` of block `b`; throws WorldError when there is no such attribute.
   const std::string& value(const Block& b, const std::string& name) const;
+  /// The built-in pattern a texture or outline value is drawn with (the value itself by default).
+  const std::string& texture_pattern(const std::string& value) const;
+  const std::string& outline_pattern(const std::string& value) const;
 };
 
 /// One task: its blocks (ids, ascending), which of them are distractors (no material/2 fact,
