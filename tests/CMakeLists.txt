@@ -56,6 +56,10 @@ if(TARGET strata_plan AND TARGET strata_perception AND TARGET strata_domain)
   add_test(NAME tasks.shelf COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tasks/shelf_check.sh $<TARGET_FILE:strata>
            ${CMAKE_CURRENT_BINARY_DIR}/tasks-shelf)
   set_tests_properties(tasks.shelf PROPERTIES TIMEOUT 600)
+  # The second shipped world, datasets/bin_sorting, through images (render, perceive, batch, robustness).
+  add_test(NAME tasks.bins COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tasks/bins_check.sh $<TARGET_FILE:strata>
+           ${CMAKE_CURRENT_BINARY_DIR}/tasks-bins)
+  set_tests_properties(tasks.bins PROPERTIES TIMEOUT 600)
   # strata submit slurm on a one-node Slurm cluster the test starts and stops (needs root, and
   # slurm-wlm and munge, which tools/run setup installs; fails saying why when they cannot start)
   add_test(NAME cli.slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/slurm_check.sh $<TARGET_FILE:strata>
