@@ -1,6 +1,7 @@
 // python/src/perception.cpp — strata.Perceiver: image -> detections -> weighted atoms
 // (strata/perception/perception.hpp). Images are numpy uint8 arrays, wrapped as a cv::Mat over
 // the array's own buffer (no copy).
+#include <filesystem>
 #include <cmath>
 #include <memory>
 
@@ -10,6 +11,7 @@
 #include "bindings.hpp"
 #include "perceived.hpp"
 #include "strata/perception/perception.hpp"
+#include "strata/world/task.hpp"
 
 namespace strata::python {
 
@@ -122,7 +124,8 @@ void bind_perception(py::module_& m) {
       "data_dir holds block_assembly/{catalogue,world,calibration}.json (default: $STRATA_DATA, the installed\n"
       "or the source tree's datasets/); calibration replaces the default calibration file; population:\n"
       "'spares' or 'plain', the scenes the calibration is for; task: a task folder (such as\n"
-      "datasets/block_assembly) holding world.json, catalogue.json and calibration.json, instead of data_dir.\n"
+      "datasets/bin_sorting) holding world.json, catalogue.json and calibration.json, instead of data_dir;\n"
+      "its task.json names the atoms' predicates (facts.object, facts.blocked).\n"
       "A Perceiver is thread-safe: perceive releases\n"
       "the GIL, so threads perceiving frames run in parallel.")
       .def(py::init([](py::object data_dir, py::object calibration, const std::string& population, py::object task) {
@@ -136,6 +139,17 @@ void bind_perception(py::module_& m) {
              if (!task.is_none()) {
                if (!data_dir.is_none()) throw py::value_error("give task or data_dir, not both");
                const std::string t = path_arg(task, "task");
+               // The task's predicates for the atoms (task.json facts), when it has a task.json.
+               std::error_code ec;
+               if (std::filesystem::exists(t + "/task.json", ec)) {
+                 try {
+                   const strata::world::TaskSpec spec = strata::world::TaskSpec::load(t);
+                   o.object_predicate = spec.object_pred;
+                   o.blocked_predicate = spec.blocked_pred;
+                 } catch (const strata::world::WorldError& e) {
+                   throw py::value_error(e.what());
+                 }
+               }
                py::gil_scoped_release nogil;
                return std::make_shared<Perceiver>(Table::load(t + "/world.json"), Catalogue::load(t + "/catalogue.json"),
                                                   Calibration::load(c.empty() ? t + "/calibration.json" : c), o);

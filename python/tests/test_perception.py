@@ -97,3 +97,23 @@ def test_perceiver_options(source_dir):
         strata.Perceiver("/nonexistent")
     assert "/nonexistent" in ei.value.path
     assert strata.default_data_dir()
+
+
+def test_a_task_folders_predicates_and_attributes(source_dir, cli, tmp_path):
+    # datasets/bin_sorting: items, its catalogue's constants, category from the texture, size read
+    # from the catalogue through the tag id; the same atoms as `strata perceive --task`.
+    import subprocess
+    cv2 = pytest.importorskip("cv2")
+    task = source_dir / "datasets" / "bin_sorting"
+    subprocess.run([cli, "render", "--task", str(task), "--seed", "2", "--out", str(tmp_path)], check=True,
+                   capture_output=True)
+    image = tmp_path / "workspace_2.png"
+    p = strata.Perceiver(task=str(task))
+    seen = p.perceive(cv2.imread(str(image)))
+    names = {a.split("(")[0] for a in seen.atoms}
+    assert "item" in names and "block" not in names, names
+    groups = {g["name"].split("(")[0] for g in seen.groups}
+    assert {"category", "color", "shape", "size"} <= groups, groups
+    out = subprocess.run([cli, "perceive", "--task", str(task), str(image), "--emit", "problog",
+                          "--out", str(tmp_path / "a.jsonl")], capture_output=True, text=True, check=True)
+    assert "::item(o" in out.stdout and "::size(o" in out.stdout and "::category(o" in out.stdout
