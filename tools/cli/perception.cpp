@@ -204,6 +204,16 @@ std::function<void(int, int)> progress(const char* what) {
 
 }  // namespace
 
+namespace {
+// A reliability target as the task names it: the attribute drawn as colour, texture or outline
+// (perception's models "color", "material", "shape"; the block world's own names).
+std::string target_label(const sp::Catalogue& cat, const std::string& target) {
+  const std::string& n = target == "color" ? cat.colour_attribute : target == "material" ? cat.texture_attribute
+                         : target == "shape" ? cat.outline_attribute : target;
+  return n.empty() ? target : n;
+}
+}  // namespace
+
 int cmd_calibrate(const std::vector<std::string>& argv) {
   Args a(argv, {});
   a.check_known({"out", "scenes", "seed", "report", "data", "task", "max-level"});
@@ -240,11 +250,12 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   std::printf("%-10s %6s %10s %10s %10s %10s\n", "target", "n", "NLL before", "ECE before", "NLL after", "ECE after");
   for (const sp::Reliability& r : sp::reliability(c, test)) {
     Fig f = figures(r);
-    std::printf("%-10s %6zu %10.4f %10.4f %10.4f %10.4f\n", r.target.c_str(), f.n, f.nll_b, f.ece_b, f.nll_a, f.ece_a);
+    const std::string name = target_label(cat, r.target);
+    std::printf("%-10s %6zu %10.4f %10.4f %10.4f %10.4f\n", name.c_str(), f.n, f.nll_b, f.ece_b, f.nll_a, f.ece_a);
     if (a.has("report")) {
       fs::create_directories(*a.get("report"));
-      write_png(fs::path(*a.get("report")) / ("reliability_" + r.target + ".png"),
-                sp::reliability_diagram(r.target + " (held-out, mixed noise)", r.p_raw, r.p_cal, r.y));
+      write_png(fs::path(*a.get("report")) / ("reliability_" + name + ".png"),
+                sp::reliability_diagram(name + " (held-out, mixed noise)", r.p_raw, r.p_cal, r.y));
     }
   }
   std::printf("(ECE: equal-mass bins, 10; detection 'before' = trusting the detector: 0.99 - 0.2 * hamming;\n"
@@ -253,7 +264,7 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   // level (0-1, 1-2, 2-3): calibration that holds pooled need not hold within each.
   std::printf("\nheld-out, scenes with one knob: mean p / accuracy / ECE after calibration\n%-10s %-6s", "knob", "level");
   const auto rel = sp::reliability(c, test);
-  for (const sp::Reliability& r : rel) std::printf(" %-22s", r.target.c_str());
+  for (const sp::Reliability& r : rel) std::printf(" %-22s", target_label(cat, r.target).c_str());
   std::printf("\n");
   for (const std::string& k : sp::noise_knobs()) {
     if (k == "clutter") continue;
