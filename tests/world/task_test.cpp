@@ -4,23 +4,16 @@
 #include <map>
 #include <string>
 
+#include "world/error_of.hpp"
 #include "strata/world/task.hpp"
 
 using namespace strata::world;
+using strata::world::test::error_of;
 
 namespace {
 
 const std::string kData = std::string(STRATA_SOURCE_DIR) + "/datasets";
 
-template <class F>
-std::string error_of(F f) {
-  try {
-    f();
-  } catch (const WorldError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 // A valid manifest to break one entry at a time (its layout: two places, two levels).
 const char* kGood = R"J({

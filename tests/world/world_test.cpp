@@ -3,24 +3,16 @@
 
 #include <string>
 
+#include "world/error_of.hpp"
 #include "strata/world/vocabulary.hpp"
 
 using namespace strata::world;
+using strata::world::test::error_of;
 
 namespace {
 
 const std::string kCatalogue = std::string(STRATA_SOURCE_DIR) + "/datasets/block_assembly/catalogue.json";
 
-// The message of the WorldError `f` throws ("" when it throws none).
-template <class F>
-std::string error_of(F f) {
-  try {
-    f();
-  } catch (const WorldError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 }  // namespace
 
