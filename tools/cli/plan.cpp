@@ -144,11 +144,11 @@ std::string learned_rules_cached(const domain::World& w, bool quiet) {  // (stra
     if (!whole && !quiet) std::fprintf(stderr, "strata batch: the cached rules %s are damaged: learning them again\n", path.c_str());
   }
   if (whole) {
-    if (!quiet) std::fprintf(stderr, "strata batch: rules learned from the embedded demonstrations (cached: %s)\n",
+    if (!quiet) std::fprintf(stderr, "strata batch: rules learned from the task's generated demonstrations (cached: %s)\n",
                              path.c_str());
     return path.string();
   }
-  if (!quiet) std::fprintf(stderr, "strata batch: no --rules: learning them from the embedded demonstrations...\n");
+  if (!quiet) std::fprintf(stderr, "strata batch: no --rules: learning them from the task's generated demonstrations...\n");
   domain::TrainResult tr = domain::train_rules(w);
   if (!tr.complete) throw std::runtime_error("learning the default rules failed: a target was not learned");
   fs::create_directories(dir, ec);
