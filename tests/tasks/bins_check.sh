@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # tests/tasks/bins_check.sh — the second shipped world, datasets/bin_sorting, through images:
-# render its generated test tasks, perceive them (its own atoms: item/1, category from the
+# render its generated test tasks (and a goal state: at/3 atoms up to position p4), perceive them (its own atoms: item/1, category from the
 # texture, size from the catalogue through the tag id), plan them in batch, and a short
 # robustness sweep in which the probabilistic planner does at least as well as the crisp one.
 #
@@ -23,6 +23,11 @@ grep -q '::item(o' "$out/atoms.pl" || fail "perceive: no item/1 atoms in $out/at
 grep -q '::category(o' "$out/atoms.pl" || fail "perceive: no category/2 atoms"
 grep -q '::size(o' "$out/atoms.pl" || fail "perceive: no size/2 atoms (read from the catalogue)"
 grep -q 'block(\|material(' "$out/atoms.pl" && fail "perceive: the block world's names in $out/atoms.pl"
+"$strata" render --task "$task" --scene state --seed 2 --out "$out/state" 2>"$out/state.log" ||
+  fail "render --scene state: $(cat "$out/state.log")"
+"$strata" perceive --task "$task" "$out/state/state_2.png" --out "$out/state.jsonl" --emit problog \
+  >"$out/state.pl" 2>/dev/null || fail "perceive of a state scene"
+grep -q '::at(o[0-9]*,c[12][123],p4)' "$out/state.pl" || fail "perceive: no item at position p4 of a bin in the goal state"
 "$strata" batch "$out/render" --task "$task" --rules "$task/h_gt.pl" --out "$out/batch.jsonl" -j 1 --quiet \
   2>"$out/batch.log" || fail "batch: $(cat "$out/batch.log")"
 python3 - "$out/batch.jsonl" <<'PY' || fail "batch: a scene without a plan"

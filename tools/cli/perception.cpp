@@ -20,6 +20,7 @@
 #include "cli.hpp"
 #include "image.hpp"
 #include "output.hpp"
+#include "strata/domain/planner.hpp"
 #include "strata/domain/world.hpp"
 #include "task.hpp"
 #include "strata/perception/perception.hpp"
@@ -88,9 +89,23 @@ int cmd_render(const std::vector<std::string>& argv) {
   if (spares > 0 && spec.kind != sp::SceneKind::workspace) throw UsageError("--spares goes with --scene workspace");
   const bool tty = ::isatty(2) != 0;
   for (uint64_t i = 0; i < count; ++i) {
-    // A layout without a default scene: the task's generated test tasks.
+    // A layout without a default scene: the task's generated test tasks; a state scene shows the
+    // test task's goal state, its H_GT plan built.
     if (spares > 0 || world.default_task.blocks.empty()) {
-      spec.task = domain::generate_repetition(task_world(a), seed, int(i), spares).test;
+      const domain::World& w = task_world(a);
+      spec.task = domain::generate_repetition(w, seed, int(i), spares).test;
+      if (spec.kind == sp::SceneKind::state) {
+        domain::Planner planner(w, spec.task, w.h_gt);
+        const auto plan = planner.first();
+        if (!plan) throw std::runtime_error(spec.task.name + ": H_GT has no plan to show as a state scene");
+        for (const auto& t : plan->towers) {
+          world::Task::Stack stack{t.site, {}};
+          for (const std::string& c : t.blocks)
+            for (const world::Block& b : w.catalogue.blocks)
+              if (b.constant == c) stack.blocks.push_back(b.id);
+          spec.task.state.push_back(std::move(stack));
+        }
+      }
     }
     sp::RenderedScene s = sp::render_scene(world, cat, spec, seed + i);
     std::string stem = a.get_or("scene", "workspace") + "_" + std::to_string(seed + i);
