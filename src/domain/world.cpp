@@ -2,7 +2,6 @@
 #include "strata/domain/world.hpp"
 
 #include <algorithm>
-#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -12,14 +11,6 @@
 namespace strata::domain {
 
 namespace {
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw WorldError(path + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::string trim(std::string s) {
   size_t a = s.find_first_not_of(" \t\r\n");
@@ -110,7 +101,7 @@ const World& embedded_world() {
 }
 
 World load_world(const std::string& dir) {
-  World x = make_world(dir + "/", [&](const std::string& name) { return read_text(dir + "/" + name); });
+  World x = make_world(dir + "/", [&](const std::string& name) { return world::read_task_file(dir + "/" + name); });
   x.spec.dir = dir;
   x.dir = dir;
   return x;

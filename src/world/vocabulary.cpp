@@ -7,8 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "strata/logic/engine.hpp"
-#include "strata/logic/io.hpp"
+#include "strata/world/task.hpp"
 
 namespace strata::world {
 
@@ -82,13 +81,7 @@ Catalogue Catalogue::parse(std::string_view text, const std::string& file) {
 }
 
 Catalogue Catalogue::load(const std::string& path) {
-  std::string text;
-  try {
-    text = logic::read_file(path, size_t(64) << 20);  // capped: the catalogue is a few KB
-  } catch (const logic::IoError& e) {
-    throw WorldError(path, std::string("cannot read: ") + e.what());
-  }
-  return parse(text, path);
+  return parse(read_task_file(path), path);  // capped: the catalogue is a few KB
 }
 
 const Block& Catalogue::at(int id) const {
