@@ -189,7 +189,8 @@ domain::ExperimentOptions experiment_options_from(const json& j, const std::stri
   return o;
 }
 
-// Everything of the world the experiment reads: its texts, catalogue and stages.
+}  // namespace
+
 std::string world_digest(const domain::World& w) {
   std::string key;
   for (const std::string* t : {&w.bk, &w.h_gt, &w.objective}) feed(key, *t);
@@ -214,7 +215,8 @@ std::string world_digest(const domain::World& w) {
   for (const auto& [k, v] : t.negative_rate) feed(key, k + "=" + std::to_string(v));
   feed(key, json(t.generator.classes).dump() + json(t.generator.place_choices).dump() + t.generator.class_attribute);
   for (const auto* d : {&t.generator.train, &t.generator.test})
-    feed(key, std::to_string(d->tasks) + json(d->take).dump() + std::to_string(d->distractors) + json(d->goal).dump());
+    feed(key, std::to_string(d->tasks) + json(d->take).dump() + std::to_string(d->distractors) + json(d->goal).dump() +
+                  d->distinct);
   for (const domain::Stage& st : w.stages) {
     for (const std::string& x : {st.target, st.bias_file, st.bias}) feed(key, x);
     for (const std::string& x : st.inject) feed(key, x);
@@ -222,8 +224,6 @@ std::string world_digest(const domain::World& w) {
   feed(key, w.anchor);
   return fnv1a_hex(key);
 }
-
-}  // namespace
 
 ShardSpec parse_shard(const std::string& value) {
   const auto slash = value.find('/');

@@ -34,6 +34,12 @@ ShardSpec parse_shard(const std::string& value);
 /// The 64-bit FNV-1a hash of `bytes` (domain::stable_hash) as 16 lower-case hex digits.
 std::string fnv1a_hex(std::string_view bytes);
 
+/// The digest (FNV-1a, hex) of everything of a task the experiment and the staged learner read:
+/// its Prolog texts, catalogue, layout, stages and task.json's facts, examples, rule match,
+/// negative rates and generator. Shards of one experiment and an entry of batch's rules cache
+/// are keyed by it.
+std::string world_digest(const domain::World& w);
+
 /// The digest of what perception reads of a task folder besides the calibration (Perceiver:
 /// world.json and catalogue.json).
 std::string perception_data_digest(const std::string& task_dir);

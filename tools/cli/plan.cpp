@@ -99,36 +99,16 @@ std::string companion(const Args& a, const std::string& opt, const std::string& 
 }  // namespace
 
 #if STRATA_CLI_PERCEPTION
-// The rules `strata train` learns from the embedded demonstrations, learned on first use and
-// cached in $XDG_CACHE_HOME/strata (or ~/.cache/strata) under a name that changes with the
-// world's data, so that a different world is never served stale rules.
+// The rules `strata train` learns from the task's generated demonstrations, learned on first use
+// and cached in $XDG_CACHE_HOME/strata (or ~/.cache/strata) under the task's world_digest, so
+// that a different task, or a changed one, is never served stale rules.
 std::string learned_rules_cached(const domain::World& w, bool quiet) {  // (strata batch and submit)
-  std::string key = w.bk + '\x1f' + w.h_gt + '\x1f' + w.objective;
-  for (const auto& st : w.stages) key += '\x1f' + st.target + '\x1f' + st.bias;
-  for (const auto& b : w.catalogue.blocks) key += '\x1f' + b.constant;
-  // What else of the task decides the learned rules (task.json): its name, how examples are
-  // read, the negative rates and the generator; any change names another entry.
-  const world::TaskSpec& t = w.spec;
-  key += '\x1f' + t.name;
-  for (const auto& e : t.examples) key += '\x1f' + e.each + ' ' + e.atom;
-  for (const auto& [target, rate] : t.negative_rate) key += '\x1f' + target + '=' + std::to_string(rate);
-  const world::Generator& g = t.generator;
-  key += '\x1f' + g.class_attribute;
-  for (const auto& c : g.classes) key += ',' + c;
-  for (const auto& ch : g.place_choices)
-    for (const auto& p : ch) key += ';' + p;
-  for (const world::Generator::Deal* d : {&g.train, &g.test}) {
-    key += '\x1f' + std::to_string(d->tasks) + '/' + std::to_string(d->distractors) + '/' + d->distinct;
-    for (const auto& [c, n] : d->take) key += ',' + c + ':' + std::to_string(n);
-    for (int x : d->goal) key += ',' + std::to_string(x);
-  }
-  const uint64_t h = domain::stable_hash(key);  // FNV-1a: the same name on every run and platform
+  const std::string digest = world_digest(w);  // every part of the task the learned rules depend on
   fs::path dir;
   if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) dir = fs::path(x) / "strata";
   else if (const char* home = std::getenv("HOME"); home && *home) dir = fs::path(home) / ".cache" / "strata";
   else dir = fs::temp_directory_path() / "strata-cache";
-  char name[64];
-  std::snprintf(name, sizeof name, "rules-seed1-%016llx.pl", (unsigned long long)h);
+  const std::string name = "rules-seed1-" + digest + ".pl";
   fs::path path = dir / name;
   std::error_code ec;
   // An entry is whole when it ends with kEnd (written last, and atomically renamed into place);
