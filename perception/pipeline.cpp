@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "strata/perception/perception.hpp"
+#include "strata/world/task.hpp"
 
 namespace strata::perception {
 
@@ -15,10 +16,26 @@ std::string task_folder(const std::string& dir) {
   return dir + "/block_assembly";
 }
 
+namespace {
+// The task folder's predicates for the atoms (its task.json facts), when it has a task.json.
+PerceiveOptions with_task_predicates(const std::string& folder, PerceiveOptions opts) {
+  std::error_code ec;
+  if (!std::filesystem::exists(std::filesystem::path(folder) / "task.json", ec)) return opts;
+  try {
+    const world::TaskSpec spec = world::TaskSpec::load(folder);
+    opts.object_predicate = spec.object_pred;
+    opts.blocked_predicate = spec.blocked_pred;
+  } catch (const world::WorldError& e) {
+    throw PerceptionError(e.path, e.what());
+  }
+  return opts;
+}
+}  // namespace
+
 Perceiver::Perceiver(const std::string& dir, const std::string& calibration_path, PerceiveOptions opts)
     : Perceiver(Table::load(task_folder(dir) + "/world.json"), Catalogue::load(task_folder(dir) + "/catalogue.json"),
                 Calibration::load(calibration_path.empty() ? task_folder(dir) + "/calibration.json" : calibration_path),
-                opts) {}
+                with_task_predicates(task_folder(dir), opts)) {}
 
 Perceiver::Perceiver(Table world, Catalogue cat, Calibration cal, PerceiveOptions opts)
     : world_(std::move(world)), cat_(std::move(cat)), cal_(std::move(cal)), opts_(opts),

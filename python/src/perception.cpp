@@ -1,7 +1,6 @@
 // python/src/perception.cpp — strata.Perceiver: image -> detections -> weighted atoms
 // (strata/perception/perception.hpp). Images are numpy uint8 arrays, wrapped as a cv::Mat over
 // the array's own buffer (no copy).
-#include <filesystem>
 #include <cmath>
 #include <memory>
 
@@ -11,7 +10,6 @@
 #include "bindings.hpp"
 #include "perceived.hpp"
 #include "strata/perception/perception.hpp"
-#include "strata/world/task.hpp"
 
 namespace strata::python {
 
@@ -139,20 +137,8 @@ void bind_perception(py::module_& m) {
              if (!task.is_none()) {
                if (!data_dir.is_none()) throw py::value_error("give task or data_dir, not both");
                const std::string t = path_arg(task, "task");
-               // The task's predicates for the atoms (task.json facts), when it has a task.json.
-               std::error_code ec;
-               if (std::filesystem::exists(t + "/task.json", ec)) {
-                 try {
-                   const strata::world::TaskSpec spec = strata::world::TaskSpec::load(t);
-                   o.object_predicate = spec.object_pred;
-                   o.blocked_predicate = spec.blocked_pred;
-                 } catch (const strata::world::WorldError& e) {
-                   throw py::value_error(e.what());
-                 }
-               }
                py::gil_scoped_release nogil;
-               return std::make_shared<Perceiver>(Table::load(t + "/world.json"), Catalogue::load(t + "/catalogue.json"),
-                                                  Calibration::load(c.empty() ? t + "/calibration.json" : c), o);
+               return std::make_shared<Perceiver>(t, c, o);  // (its task.json names the atoms' predicates)
              }
              std::string d = data_dir.is_none() ? strata::world::default_data_dir() : path_arg(data_dir, "data_dir");
              py::gil_scoped_release nogil;

@@ -415,8 +415,6 @@ void init_setup(Setup& st, const World& world, const RobustnessOptions& opts) {
 // look-alike distractors, plain tasks none (PerceiveOptions::population).
 perception::Perceiver make_perceiver(const World& world, const RobustnessOptions& opts) {
   perception::PerceiveOptions popts;
-  popts.object_predicate = world.spec.object_pred;
-  popts.blocked_predicate = world.spec.blocked_pred;
   popts.population = opts.spares > 0 ? perception::Population::spares : perception::Population::plain;
   const std::string dir = !opts.data_dir.empty() ? opts.data_dir : !world.dir.empty() ? world.dir : strata::world::default_data_dir();
   return perception::Perceiver(dir, opts.calibration, popts);

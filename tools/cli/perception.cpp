@@ -126,8 +126,6 @@ int cmd_perceive(const std::vector<std::string>& argv) {
                  "detector-threads", "population"});
   if (a.positional().size() != 1) throw UsageError("expected one IMAGE or DIR");
   sp::PerceiveOptions po;
-  po.object_predicate = task_world(a).spec.object_pred;
-  po.blocked_predicate = task_world(a).spec.blocked_pred;
   std::string mode = a.get_or("mode", "perceived");
   if (mode == "catalogue") po.mode = sp::GroundingMode::catalogue;
   else if (mode != "perceived") throw UsageError("--mode must be perceived or catalogue");

@@ -38,8 +38,6 @@ namespace {
 // --population: the scenes the attribute probabilities are calibrated for (PerceiveOptions).
 perception::PerceiveOptions perceive_options(const Args& a) {
   perception::PerceiveOptions po;
-  po.object_predicate = task_world(a).spec.object_pred;
-  po.blocked_predicate = task_world(a).spec.blocked_pred;
   po.population = population_option(a.get_or("population", "spares"));
   return po;
 }

@@ -35,7 +35,7 @@ struct PerceiveOptions {
   DetectorOptions detector;
   Population population = Population::spares;
   /// The predicates of the atoms of an object's presence and of a blocked place (a task folder's
-  /// task.json facts.object and facts.blocked).
+  /// task.json facts.object and facts.blocked: Perceiver(dir) sets them from the folder).
   std::string object_predicate = "block", blocked_predicate = "blocked";
 };
 
@@ -53,7 +53,8 @@ class Perceiver {
  public:
   /// Loads world.json, catalogue.json and calibration.json from the task folder `dir` names
   /// (task_folder(): a task folder, or a data folder holding block_assembly/);
-  /// `calibration_path` (when not empty) replaces the folder's calibration.
+  /// `calibration_path` (when not empty) replaces the folder's calibration. When the folder has
+  /// a task.json, its facts name the atoms' predicates (opts' object and blocked predicates).
   explicit Perceiver(const std::string& dir, const std::string& calibration_path = "",
                      PerceiveOptions opts = {});
   Perceiver(Table world, Catalogue cat, Calibration cal, PerceiveOptions opts = {});
