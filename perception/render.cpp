@@ -554,18 +554,18 @@ RenderedScene render_scene(const Table& world, const Catalogue& cat, const Scene
     img = decode_image(encode_jpeg(img, q));
   }
   out.image = img;
-  // Gamma(x) of the scene.
+  // Gamma(x) of the scene: per block its presence, then the attributes drawn as texture, colour
+  // and outline (the block world's material, color, shape, in that order), then those not drawn;
+  // a withheld one not for a distractor.
+  std::vector<size_t> attr_order;
+  for (const std::string* name : {&cat.texture_attribute, &cat.colour_attribute, &cat.outline_attribute})
+    if (int i = cat.attribute(*name); !name->empty() && i >= 0) attr_order.push_back(size_t(i));
+  for (size_t i = 0; i < cat.attributes.size(); ++i)
+    if (cat.attributes[i].drawn_as.empty()) attr_order.push_back(i);
   for (const TrueBlock& b : out.blocks) {
     const Block& info = *cat.find(b.id);
     out.true_atoms.push_back(spec.object_predicate + "(" + info.constant + ")");
-    // The attributes drawn as texture, colour and outline (the block world's material, color,
-    // shape, in that order), then those not drawn; a withheld one not for a distractor.
-    std::vector<size_t> order;
-    for (const std::string* name : {&cat.texture_attribute, &cat.colour_attribute, &cat.outline_attribute})
-      if (int i = cat.attribute(*name); !name->empty() && i >= 0) order.push_back(size_t(i));
-    for (size_t i = 0; i < cat.attributes.size(); ++i)
-      if (cat.attributes[i].drawn_as.empty()) order.push_back(i);
-    for (size_t i : order) {
+    for (size_t i : attr_order) {
       if (b.distractor && cat.attributes[i].withheld_for_distractors) continue;
       out.true_atoms.push_back(cat.attributes[i].name + "(" + info.constant + "," + info.values.at(i) + ")");
     }

@@ -208,7 +208,7 @@ void Session::Impl::build(const std::vector<logic::WeightedAtom>& atoms,
       if (a.p > 0) grounder->add_fact(a.term, g.condition);
   logic::Engine& engine = grounder->engine();
   std::vector<std::vector<std::pair<std::vector<std::string>, std::string>>> towers(n);  // (group, place)
-  const bool placed = opts.objective.group_goal.find("%P") != std::string::npos;
+  const bool placed = groups_placed(opts);
   auto generate = [&] {
    try {
     for (size_t i = 0; i < n; ++i) {
@@ -393,7 +393,7 @@ void Session::Impl::lineage_candidates(Structure& s, const prob::WeightedTerms& 
   // Towers: one query per height generates them (crisp, union world) and collects each one's
   // lineage; likewise for the towers' stage atom.
   // A group whose goal names its place (%P) is a candidate per place: its key is "T@P".
-  const bool placed = opts.objective.group_goal.find("%P") != std::string::npos;
+  const bool placed = groups_placed(opts);
   auto per_tower = [&](int height, const std::string& templ, std::vector<std::string>& order,
                        std::map<std::string, std::pair<std::vector<std::string>, Bdd>>& by) {
     std::string h = std::to_string(height);
@@ -484,7 +484,7 @@ void Session::Impl::tabled_candidates(Structure& s, const prob::WeightedTerms& w
   // 2. Ground the candidates' queries with the ProbLog layer.
   t0 = Clock::now();
   std::ostringstream extra;
-  const bool placed = opts.objective.group_goal.find("%P") != std::string::npos;
+  const bool placed = groups_placed(opts);
   extra << "\n'$plan_tower'(T, H, P) :- " << group_text(opts.objective.group_goal, "T", "H") << ".\n";
   extra << "'$plan_sites'(S) :- length(S, " << n << "), " << replace_all(opts.objective.places_goal, "%S", "S") << ", "
         << replace_all(opts.objective.distinct_goal, "%S", "S") << ".\n";

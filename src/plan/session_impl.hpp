@@ -33,6 +33,8 @@ inline double ms_since(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
 }
 std::string replace_all(std::string s, const std::string& from, const std::string& to);
+/// Whether the objective's groups depend on their place (its group goal names %P).
+inline bool groups_placed(const PlanOptions& o) { return o.objective.group_goal.find("%P") != std::string::npos; }
 std::string list_text(const std::vector<std::string>& xs);
 /// The text the grounder gives an atom (print/1 style); PlanError naming `what` when unreadable.
 std::string normalise(const std::string& atom, const std::string& what);
