@@ -11,6 +11,8 @@
 
 #include <pybind11/pybind11.h>
 
+#include "strata/world/task.hpp"
+
 #include "strata/logic/weighted.hpp"
 
 namespace strata::python {
@@ -56,9 +58,11 @@ std::string path_arg(const py::handle& p, const char* what);
 
 /// The program of a Session: bk.pl + rules + objective.pl, as `strata plan` puts it together
 /// (plan.cpp; see strata.Session's docstring). `name` is set to the rules' file name for diagnostics.
-/// `task` (None, or a task folder): its bk.pl and objective.pl instead of data_dir's.
+/// `task` (None, or a task folder, `spec` its task.json or null): the background and objective
+/// files task.json names (bk.pl and objective.pl without one) instead of data_dir's.
 std::string session_program(const py::handle& rules, const py::handle& bk, const py::handle& objective,
-                            const py::handle& data_dir, std::string& name, const py::handle& task = py::none());
+                            const py::handle& data_dir, std::string& name, const world::TaskSpec* spec,
+                            const py::handle& task);
 
 /// world::default_data_dir() ($STRATA_DATA, the installed or the source tree's datasets/);
 /// defined in perception.cpp.

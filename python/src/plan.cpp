@@ -1,6 +1,7 @@
 // python/src/plan.cpp — strata.Session: the most probable plans under perceived uncertainty
 // (strata/plan/plan.hpp). The program is put together as `strata plan` does it: bk.pl + the
 // rules + objective.pl.
+#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <atomic>
@@ -72,7 +73,7 @@ std::string companion(const py::handle& arg, const char* file, const std::string
   }
   fs::path d = fs::path(data_dir) / "block_assembly" / file;
   if (fs::exists(d, ec)) return read_text_file(d.string());
-  throw py::value_error(std::string("cannot find ") + file + " (give " + (std::string(file) == "bk.pl" ? "bk" : "objective") +
+  throw py::value_error(std::string("cannot find ") + file + " (give " + (std::string(file).find("bk") != std::string::npos ? "bk" : "objective") +
                         "=PATH, or False for none)");
 }
 
@@ -144,8 +145,22 @@ std::string plan_repr(const plan::Plan& p) {
 
 }  // namespace
 
+// The task folder (task) or the data folder's block_assembly/ (data_dir, default
+// strata.default_data_dir()), loaded: its task.json.
+world::TaskSpec load_task_spec(const py::handle& data_dir, const py::handle& task) {
+  std::string dir = !task.is_none() ? path_arg(task, "task")
+                                    : (data_dir.is_none() ? default_data_dir_text() : path_arg(data_dir, "data_dir")) +
+                                          "/block_assembly";
+  try {
+    return world::TaskSpec::load(dir);
+  } catch (const world::WorldError& e) {
+    throw py::value_error(e.what());
+  }
+}
+
 std::string session_program(const py::handle& rules, const py::handle& bk, const py::handle& objective,
-                            const py::handle& data_dir, std::string& name, const py::handle& task) {
+                            const py::handle& data_dir, std::string& name, const world::TaskSpec* spec,
+                            const py::handle& task) {
   std::string rules_path, rules_text;
   if (is_file_arg(rules, rules_path)) rules_text = read_text_file(rules_path);
   else rules_text = rules.cast<std::string>();
@@ -158,27 +173,20 @@ std::string session_program(const py::handle& rules, const py::handle& bk, const
     if (!fs::is_directory(task_dir, ec)) throw py::value_error(task_dir + ": not a folder (task: a task folder such as "
                                                                           "datasets/block_assembly)");
   }
+  // A task folder's files are the names its task.json gives; else bk.pl and objective.pl.
+  const std::string bk_file = task_dir.empty() || !spec ? "bk.pl" : spec->background;
+  const std::string objective_file = task_dir.empty() || !spec ? "objective.pl" : spec->objective_file;
   std::string program;
-  for (const std::string& part : {companion(bk, "bk.pl", rules_path, data, task_dir), rules_text,
-                                  companion(objective, "objective.pl", rules_path, data, task_dir)})
+  for (const std::string& part : {companion(bk, bk_file.c_str(), rules_path, data, task_dir), rules_text,
+                                  companion(objective, objective_file.c_str(), rules_path, data, task_dir)})
     if (!part.empty()) program += part + "\n";
   name = rules_path.empty() ? "rules.pl" : rules_path;
   return program;
 }
 
-// The planner's options for the task folder (task) or the data folder's block_assembly/
-// (data_dir, default strata.default_data_dir()): the objective's vocabulary, and the task's test
-// goal as the default heights.
-PlanOptions task_plan_options(const py::handle& data_dir, const py::handle& task) {
-  std::string dir = !task.is_none() ? path_arg(task, "task")
-                                    : (data_dir.is_none() ? default_data_dir_text() : path_arg(data_dir, "data_dir")) +
-                                          "/block_assembly";
-  world::TaskSpec spec;
-  try {
-    spec = world::TaskSpec::load(dir);
-  } catch (const world::WorldError& e) {
-    throw py::value_error(e.what());
-  }
+// The planner's options for a task: the objective's vocabulary, and its test goal as the
+// default heights.
+PlanOptions task_plan_options(const world::TaskSpec& spec) {
   PlanOptions o;
   o.objective = spec.objective;
   o.heights = spec.generator.test.goal;
@@ -259,8 +267,16 @@ void bind_plan(py::module_& m) {
                        std::optional<uint64_t> max_steps, std::optional<uint64_t> max_memory_mb,
                        std::optional<std::string> grounding, py::object task) {
              auto s = std::make_unique<PySession>();
-             std::string program = session_program(rules, bk, objective, data_dir, s->name, task);
-             PlanOptions o = task_plan_options(data_dir, task);
+             // task.json first when there is one (it names the files); a folder without it is
+             // refused for its missing files first, then for task.json.
+             if (!task.is_none() && !data_dir.is_none()) throw py::value_error("give task or data_dir, not both");
+             std::optional<world::TaskSpec> spec;
+             std::error_code ec;
+             if (task.is_none() || fs::exists(fs::path(path_arg(task, "task")) / "task.json", ec))
+               spec = load_task_spec(data_dir, task);
+             std::string program = session_program(rules, bk, objective, data_dir, s->name, spec ? &*spec : nullptr, task);
+             if (!spec) spec = load_task_spec(data_dir, task);
+             PlanOptions o = task_plan_options(*spec);
              OptionArgs{heights, k, explain_atoms, max_expansions, max_candidates, min_prob, timeout, max_steps,
                         max_memory_mb, grounding}.apply(o);
              py::gil_scoped_release nogil;
@@ -366,8 +382,9 @@ void bind_batch(py::module_& m) {
             std::sort(paths.begin(), paths.end());
           }
           std::string name;
-          std::string program = session_program(rules, bk, objective, data_dir, name);
-          PlanOptions o = task_plan_options(data_dir, py::none());
+          const world::TaskSpec spec = load_task_spec(data_dir, py::none());
+          std::string program = session_program(rules, bk, objective, data_dir, name, &spec, py::none());
+          PlanOptions o = task_plan_options(spec);
           o.k = k;
           OptionArgs{heights, std::nullopt, std::nullopt, std::nullopt, std::nullopt, min_prob, timeout, std::nullopt,
                      std::nullopt, std::nullopt}.apply(o);
