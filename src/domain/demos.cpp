@@ -52,7 +52,6 @@ std::vector<Demonstration> make_demonstrations(const World& world, const Task& t
   std::map<std::string, std::string> class_of;
   for (int id : task.blocks)
     class_of[cat.at(id).constant] = task.is_distractor(id) ? std::string() : cat.value(cat.at(id), world.spec.generator.class_attribute);
-  auto material = [&](const std::string& c) -> const std::string& { return class_of.at(c); };
   std::vector<std::string> distractors;
   for (int id : task.distractors) distractors.push_back(cat.at(id).constant);
   Simulator sim(world, task);
@@ -76,7 +75,7 @@ std::vector<Demonstration> make_demonstrations(const World& world, const Task& t
         std::string& a = t[cells[i].first][cells[i].second];
         std::string& b = t[cells[j].first][cells[j].second];
         // Objects of one class swap only within a group (an order the objective may care about).
-        if (material(a) == material(b) && cells[i].first != cells[j].first) continue;
+        if (class_of.at(a) == class_of.at(b) && cells[i].first != cells[j].first) continue;
         std::swap(a, b);
         add(t, p.sites, "swap");
       }
