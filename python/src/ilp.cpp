@@ -88,6 +88,8 @@ void bind_ilp(py::module_& m) {
 
   py::class_<ilp::LearnResult>(m, "LearnResult", "What learn() found: the program and how the search went.")
       .def_readonly("found", &ilp::LearnResult::found, "A program was found (noisy: a non-empty one).")
+      .def_readonly("partial", &ilp::LearnResult::partial,
+                    "Not found: `program` is the consistent one covering the most positives instead.")
       .def_readonly("complete_search", &ilp::LearnResult::complete_search,
                     "No limit was hit: the program is optimal, or no program exists.")
       .def_property_readonly("optimal", [](const ilp::LearnResult& r) { return r.found && r.complete_search; },

@@ -38,7 +38,7 @@ StageResult learn_stage(const World& world, const Task& task, const Stage& stage
   ilp::LearnResult lr = ilp::learn(t, opts.learn);
   r.found = lr.found;
   r.complete = lr.complete_search;
-  r.clauses = lr.program;
+  if (lr.found) r.clauses = lr.program;  // a partial program (LearnResult::partial) is not the target's rule
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

@@ -1363,18 +1363,46 @@ class Search {
 
   // ---- the result ----
 
+  /// No program covers every positive: the consistent units that together cover the most
+  /// positives, and among those the smallest (as Popper reports its best program at a limit).
+  /// Each positive weighs more than every unit together, so that min_mdl maximises coverage
+  /// first; the units are consistent, so a selection covers a negative only by a recursive
+  /// program's new base cases, which accept() rejects. Its work is bounded (kCombineWork), so the
+  /// result is deterministic and the time the limit left is not exceeded by much.
+  std::vector<Clause> best_partial(bool* covers_all) {
+    std::vector<CoverItem> items;
+    double total = 1;
+    for (const Unit& u : units_) {
+      items.push_back({u.pos, u.neg, u.size});
+      total += u.size;
+    }
+    std::vector<double> pw(npos_, total), nw(nneg_, total * (npos_ + 1));
+    AcceptFn acc = [this](const std::vector<int>& sel) { return accept(sel); };
+    CombineResult r = min_mdl(items, pw, nw, total * (npos_ + 1), acc, nullptr, kCombineWork);
+    if (!r.found) return {};
+    *covers_all = r.cost < total;  // each uncovered positive costs `total`, the units' sizes less
+    return program_of(r.items, nullptr);
+  }
+
   void finish(bool complete) {
     finishing_ = true;
     tester_.clear_deadline();
     res_.complete_search = complete;
     res_.limit = limit_;
     std::vector<Clause> prog = best_prog_;
+    if (!opts_.noisy && prog.empty() && npos_ > 0 && !units_.empty()) {
+      bool covers_all = false;
+      prog = best_partial(&covers_all);
+      // Units found after the last combination (the limit came first) may cover every positive
+      // together: that is a program, not proved the smallest.
+      res_.partial = !prog.empty() && !covers_all;
+    }
     std::stable_sort(prog.begin(), prog.end(), [&](const Clause& a, const Clause& b) {
       bool ra = lang_.is_recursive(a), rb = lang_.is_recursive(b);
       if (ra != rb) return !ra;
       return a.size() < b.size();
     });
-    res_.found = !prog.empty() || (npos_ == 0 && !opts_.noisy);
+    res_.found = (!prog.empty() && !res_.partial) || (npos_ == 0 && !opts_.noisy);
     int size = 0;
     for (const Clause& c : prog) {
       size += c.size();

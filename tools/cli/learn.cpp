@@ -36,6 +36,7 @@ void print_json(const ilp::LearnResult& r, bool noisy) {
   nlohmann::ordered_json j;
   j["found"] = r.found;
   j["optimal"] = r.found && r.complete_search;
+  j["partial"] = r.partial;
   j["complete_search"] = r.complete_search;
   j["limit"] = r.limit.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.limit);
   j["program"] = r.program;
@@ -151,9 +152,10 @@ int cmd_learn(const std::vector<std::string>& argv) {
                  (unsigned long long)r.stats.errors, r.stats.first_error.c_str());
   if (!quiet) {
     if (!r.found)
-      std::fprintf(stderr, "strata learn: %s\n",
+      std::fprintf(stderr, "strata learn: %s%s\n",
                    r.complete_search ? "no program within the bias covers the positive examples and no negative one"
-                                     : "no program found before the limit was hit");
+                                     : "no program found before the limit was hit",
+                   r.partial ? "; printed: the consistent program covering the most positives" : "");
     if (!r.complete_search)
       std::fprintf(stderr, "strata learn: warning: limit '%s' hit: %s\n", r.limit.c_str(),
                    r.found ? "the best program found is printed; it may not be optimal" : "the search is incomplete");

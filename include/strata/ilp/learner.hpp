@@ -135,6 +135,10 @@ struct LearnStats {
 struct LearnResult {
   bool found = false;           ///< a program was found (for noisy learning: a non-empty one)
   bool complete_search = false; ///< no limit was hit: the program is optimal / no program exists
+  /// Not noisy, not found: no program covering every positive was found, and `program` is the
+  /// best consistent one seen instead (the most positives covered, then the smallest), as Popper
+  /// prints its best program at a limit. `train` says how much it covers. Empty when none was seen.
+  bool partial = false;
   std::string limit;            ///< the limit that stopped the search ("timeout", "max-tested", "memory"), or empty
   std::vector<logic::Ast> clauses;   ///< the program, body literals in execution order
   std::vector<std::string> program;  ///< the same, one clause per element, standard syntax ending in '.'
