@@ -152,7 +152,7 @@ const std::set<std::string> kGeneratorPreds = {
 const std::set<std::string> kSettings = {"head_pred/2",    "body_pred/2",   "type/2",
                                          "direction/2",    "max_vars/1",    "max_body/1",
                                          "max_clauses/1",  "enable_recursion/0", "non_datalog/0",
-                                         "allow_singletons/0"};
+                                         "allow_singletons/0", "enable_pi/0"};
 
 class Interpreter {
  public:
@@ -400,10 +400,6 @@ class Interpreter {
     for (auto& [key, atoms] : facts_) {
       if (kSettings.count(key)) continue;
       std::string name = key.substr(0, key.find('/'));
-      if (name == "enable_pi") {
-        unsupported(origin(key), "predicate invention (enable_pi)", &b);
-        continue;
-      }
       if (referenced_.count(key)) continue;
       unsupported(origin(key), "bias fact " + key + " (not a Popper setting strata knows, and not used by a rule)",
                   &b);
@@ -474,6 +470,7 @@ class Interpreter {
     b.recursion = facts_.count("enable_recursion/0") > 0;
     b.non_datalog = facts_.count("non_datalog/0") > 0;
     b.allow_singletons = facts_.count("allow_singletons/0") > 0;
+    b.invention = facts_.count("enable_pi/0") > 0;
     return b;
   }
 

@@ -11,6 +11,7 @@ namespace strata::ilp {
 
 LearnResult learn(const Task& task, const LearnOptions& opts) {
   task.bias.validate();
+  if (task.bias.invention) return detail::learn_with_invention(task, opts);
   return detail::run_search(task, opts);
 }
 

@@ -199,8 +199,9 @@ struct PairState {
 
 class Search {
  public:
-  Search(const Task& task, const LearnOptions& opts)
-      : task_(task), opts_(opts), lang_(task.bias), t0_(Clock::now()), tester_(task, lang_, opts, res_.stats) {
+  Search(const Task& task, const LearnOptions& opts, const SearchBounds& bounds)
+      : task_(task), opts_(opts), bounds_(bounds), lang_(task.bias), t0_(Clock::now()),
+        tester_(task, lang_, opts, res_.stats) {
     res_.stats.t_load = seconds_since(t0_);
     res_.warnings = task.warnings;
     for (const std::string& w : tester_.warnings()) res_.warnings.push_back(w);
@@ -212,7 +213,7 @@ class Search {
     for (double w : pos_w_) total_pos_w_ += w;
     all_pos_ = ExSet::all(npos_, &meter_);
     all_neg_ = ExSet::all(nneg_, &meter_);
-    best_score_ = opts_.noisy ? total_pos_w_ : 1e300;
+    best_score_ = std::min(opts_.noisy ? total_pos_w_ : 1e300, bounds_.max_score);
     for (const LPred& p : lang_.preds) max_arity_ = std::max(max_arity_, p.arity);
     rss0_ = resident_bytes();
   }
@@ -280,6 +281,7 @@ class Search {
  private:
   const Task& task_;
   LearnOptions opts_;
+  SearchBounds bounds_;
   ExSet::Meter meter_;  ///< bytes of the example sets held (declared before every set)
   Lang lang_;
   Clock::time_point t0_;
@@ -866,23 +868,30 @@ class Search {
 
   // ---- combining ----
 
-  std::vector<Clause> program_of(const std::vector<int>& sel, int* size) const {
+  /// The clauses of the selected units, each once; with `count`, only their number.
+  std::vector<Clause> program_of(const std::vector<int>& sel, int* size, int* count = nullptr) const {
     std::vector<Clause> prog;
     std::unordered_set<std::string> seen;
     int sz = 0;
     for (int k : sel)
       for (size_t i = 0; i < units_[k].clauses.size(); ++i)
         if (seen.insert(units_[k].keys[i]).second) {
-          prog.push_back(units_[k].clauses[i]);
+          if (!count) prog.push_back(units_[k].clauses[i]);
           sz += units_[k].clauses[i].size();
         }
     if (size) *size = sz;
+    if (count) *count = int(seen.size());
     return prog;
   }
 
   /// A selection mixing a recursive program with other units must be tested whole: the other
   /// clauses may give the recursion new base cases.
   bool accept(const std::vector<int>& sel) {
+    if (bounds_.max_clauses > 0) {
+      int n = 0;
+      program_of(sel, nullptr, &n);
+      if (n > bounds_.max_clauses) return false;
+    }
     bool rec = false;
     for (int k : sel) rec |= units_[k].recursive;
     if (!rec || sel.size() < 2) return true;
@@ -923,9 +932,10 @@ class Search {
     if (opts_.noisy) {
       uint64_t budget = final ? 0 : std::max<uint64_t>(kCombineWork, kCombineWorkPerTest * res_.stats.tested);
       StopFn stop = [this]() { return limited(); };
-      // Every selection is accepted in noisy mode (accept tests nothing there): none is passed,
+      // Every selection is accepted in noisy mode (accept tests nothing there) unless the
+      // program's clauses are bounded (SearchBounds::max_clauses): none is passed otherwise,
       // which lets min_mdl drop dominated items.
-      r = min_mdl(items, pos_w_, neg_w_, best_score_, nullptr, stop, budget);
+      r = min_mdl(items, pos_w_, neg_w_, best_score_, bounds_.max_clauses > 0 ? acc : nullptr, stop, budget);
       combine_unfinished_ = !r.complete;
       if (r.budget_hit) ++res_.stats.combine_budget_hits;
     } else {
@@ -1432,6 +1442,8 @@ class Search {
 
 }  // namespace
 
-LearnResult run_search(const Task& task, const LearnOptions& opts) { return Search(task, opts).run(); }
+LearnResult run_search(const Task& task, const LearnOptions& opts, const SearchBounds& bounds) {
+  return Search(task, opts, bounds).run();
+}
 
 }  // namespace strata::ilp::detail

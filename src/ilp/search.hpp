@@ -30,7 +30,19 @@
 
 namespace strata::ilp::detail {
 
+/// Bounds a caller (predicate invention, invent.cpp) puts on the programs a search may return.
+struct SearchBounds {
+  /// Only programs scoring below it (size; noisy: MDL) are returned.
+  double max_score = 1e300;
+  /// Clauses of the whole program, non-recursive combinations included (0: none; recursive
+  /// programs are bounded by Bias::max_clauses as always).
+  int max_clauses = 0;
+};
+
 /// Runs the search for `task` and returns the result (see learner.hpp).
-LearnResult run_search(const Task& task, const LearnOptions& opts);
+LearnResult run_search(const Task& task, const LearnOptions& opts, const SearchBounds& bounds = {});
+
+/// learn() with Bias::invention (invent.cpp).
+LearnResult learn_with_invention(const Task& task, const LearnOptions& opts);
 
 }  // namespace strata::ilp::detail

@@ -334,7 +334,11 @@ void Tester::load_background(const Task& task) {
     }
   }, &warnings_);
   for (const Ast& c : task.background_clauses) {
-    facts_[pred_key(c.is_compound(":-", 2) ? c.args[0] : c)] = -1;
+    // Ground facts count as bk.pl's do (an invented predicate's extension is given so).
+    bool rule = c.is_compound(":-", 2);
+    int64_t& n = facts_[pred_key(rule ? c.args[0] : c)];
+    if (rule || !is_ground(c) || n < 0) n = -1;
+    else ++n;
     try {
       e.add_clause(c);
     } catch (const logic::ParseError& err) {

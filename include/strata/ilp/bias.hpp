@@ -17,7 +17,7 @@
 //   b.head.name == "f", b.body[0].types == {"t"}
 //
 // Errors: BiasError naming file:line and the construct; constructs strata does not implement
-// (predicate invention, arbitrary ASP constraints, choice rules, #script...) are a BiasError with
+// (arbitrary ASP constraints, choice rules, #script...) are a BiasError with
 // unsupported() true, unless BiasReadOptions::ignore_unsupported, which records them in
 // Bias::notes instead (the learner then searches without them).
 #pragma once
@@ -76,8 +76,12 @@ struct Bias {
   std::vector<PredSpec> body;
   int max_vars = 6;       ///< variables per clause, head variables included
   int max_body = 10;      ///< body literals per clause (Popper 5's default)
-  int max_clauses = 2;    ///< clauses of a recursive program (Popper's max_clauses)
+  int max_clauses = 2;    ///< clauses of a recursive program (Popper's max_clauses); with
+                          ///< invention, of the whole program, invented clauses included
   bool recursion = false; ///< enable_recursion: the head predicate may be called in a body
+  /// enable_pi: the program may define one invented predicate, `inv1`, and call it (see
+  /// learner.hpp, "Predicate invention").
+  bool invention = false;
   bool non_datalog = false;       ///< head variables need not occur in the body
   bool allow_singletons = false;  ///< body-only variables may occur once
   std::vector<CountConstraint> count_constraints;

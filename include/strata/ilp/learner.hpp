@@ -24,6 +24,15 @@
 //   LearnResult r = learn(t);
 //   // r.found, r.program == {"p(A,B):-edge(A,B)."}, r.complete_search
 //
+// Predicate invention (Bias::invention, Popper's enable_pi): the program may also define one
+// invented predicate, named inv1 as Popper names its first, by clauses over the body predicates
+// (not recursive, not calling the target), and call it in the target's clauses; max_clauses then
+// bounds the whole program, invented clauses included, and the result is the smallest program of
+// that space when the search completes. Its arity is 1 up to the head's (at most 3); with types,
+// each argument has one of the bias's types, with directions the first is an input and the rest
+// outputs. The invented clauses come last in LearnResult::program. A bias or background
+// knowledge already using the name inv1 is an error. How it is searched: src/ilp/invent.cpp.
+//
 // Errors: read_task/parse_examples throw TaskError (path and reason), logic::ParseError
 // (file:line:col) and BiasError; learn() throws TaskError when the background knowledge does not
 // load or a body predicate is not defined by it.
@@ -101,6 +110,10 @@ struct LearnOptions {
   /// poll past the limit; what it then finishes (the final combination, the result) may take a
   /// little more. The engine's own per-proof limits are separate.
   uint64_t max_memory_mb = 4096;
+  /// With Bias::invention: the inventions (definitions of inv1) the target is searched with,
+  /// each one search; beyond it the search stops (limit "max-inventions"), as it does when the
+  /// clauses that may define inv1 number more than 50 times it. 0: no limit.
+  uint64_t max_inventions = 20000;
 };
 
 struct Confusion {
