@@ -719,7 +719,7 @@ TEST(BadInput, MalformedExamples) {
 }
 
 TEST(BadInput, UnsupportedBiasConstructNamesFileLineColumn) {
-  std::string text = "head_pred(f,1).\nbody_pred(a,1).\n  enable_pi.\n";
+  std::string text = "head_pred(f,1).\nbody_pred(a,1).\n  { body_literal(0,a,1,(0,)) }.\n";
   try {
     parse_bias(text, "bias.pl");
     FAIL() << "no error";
@@ -787,7 +787,7 @@ TEST(Cli, LearnPrintsOnlyTheProgram) {
   EXPECT_EQ(none.out, "");
   // An unsupported bias line: file:line:col, unless --ignore-unsupported.
   write(d + "/exs.pl", "pos(f(1)). pos(f(2)). neg(f(3)).\n");
-  write(d + "/bias.pl", "head_pred(f,1).\nbody_pred(a,1).\nbody_pred(b,1).\nenable_pi.\n");
+  write(d + "/bias.pl", "head_pred(f,1).\nbody_pred(a,1).\nbody_pred(b,1).\n{ body_literal(0,a,1,(0,)) }.\n");
   CliRun un = run_cli("learn " + d);
   EXPECT_NE(un.rc, 0);
   EXPECT_NE(un.err.find("bias.pl:4:1: error:"), std::string::npos) << un.err;
