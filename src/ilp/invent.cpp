@@ -11,14 +11,18 @@
 //
 // What makes it cheap:
 //   - the search needs only what inv1 entails, its extension: clauses and inventions are compared
-//     by extension (computed once per clause by the engine, the union for several clauses) and
-//     only the smallest invention of each extension is searched with, and none whose extension
-//     is empty or that of a body predicate (calling that one instead is smaller);
+//     by extension and only the smallest invention of each extension is searched with, and none
+//     whose extension is empty or that of a body predicate (calling that one instead is smaller).
+//     With types and directions the extension is taken over the values the search can call inv1
+//     with (the examples' arguments closed under the body predicates' outputs: the lists an
+//     example reaches, not every list), else over inv1's free answers;
 //   - an invention with a known extension is given to the search as ground facts, which keeps the
 //     tester's one-query coverage (Tester::cover) for it;
-//   - without a program to beat (no program of the plain space), the bound grows in rounds
-//     (iterative deepening over the total size), so that a small program is found by small
-//     searches.
+//   - inventions of more clauses go first: they leave the target fewer clauses, so their searches
+//     are cheap, and a program they find bounds the searches of the one-clause inventions, which
+//     leave the target the most (their cost about doubles with each unit of the bound);
+//   - without a program of the plain space to beat, a first round bounds the total size at 8 (a
+//     small program is found by small searches), a second one at the largest size the bias allows.
 // A clause whose extension the engine cannot list (non-ground answers, a limit, an error) keeps
 // its clauses as rules and is compared by its syntax alone.
 //
@@ -90,7 +94,7 @@ bool ground(const Ast& t) {
 /// finite set of ground tuples within the step bound (or more than kMaxTuples).
 constexpr size_t kMaxTuples = 1u << 20;
 bool list_extension(logic::Engine& e, const Ast& body, const std::vector<Ast>& vars, Signature& sig,
-                    std::vector<uint32_t>& out, uint64_t steps) {
+                    std::vector<uint32_t>& out, uint64_t steps, const std::vector<Ast>* inputs = nullptr) {
   std::vector<std::string> names;
   for (const Ast& v : vars) names.push_back(v.name);
   logic::Limits& lim = e.options().limits;
@@ -98,8 +102,12 @@ bool list_extension(logic::Engine& e, const Ast& body, const std::vector<Ast>& v
   lim.max_steps = steps;
   bool ok = true;
   out.clear();
+  // With `inputs`, the answers with the first argument bound to each of them in turn.
+  size_t rounds = inputs ? inputs->size() : 1;
+  for (size_t round = 0; round < rounds && ok; ++round)
   try {
-    auto query = e.query(body, names);
+    Ast goal = inputs ? Ast::compound(",", {Ast::compound("=", {vars[0], (*inputs)[round]}), body}) : body;
+    auto query = e.query(goal, names);
     while (ok && query.next()) {
       std::vector<Ast> args;
       for (const std::string& n : names) {
@@ -187,19 +195,19 @@ class Inventor {
     bool have = best_.found;
     double best_score = have ? best_.score : (opts_.noisy ? best_.score : 1e300);
     if (b.max_clauses < 2 || !complete_) return finish();
+    compute_domains();
     build_signatures();
     if (stopped()) return finish();
     enumerate_inventions(b.max_clauses - 1);
     if (stopped()) return finish();
     // A program with inv1 has at least one clause calling it (size >= 2) besides inv1's clauses.
     int max_total = b.max_clauses * (1 + b.max_body);
-    double cap = best_score < 1e299 ? best_score : std::min<double>(max_total, 6);
-    std::set<size_t> done;  // inventions searched with the final bound of their round
+    double cap = best_score < 1e299 ? best_score : std::min<double>(max_total, 8);
     for (;;) {
       for (size_t i = 0; i < inventions_.size(); ++i) {
         const Invention& inv = inventions_[i];
         double bound = std::min(best_score, cap + 1) - inv.size;  // the target's programs score < bound
-        if (bound <= 2) break;  // inventions are by size: none after it is small enough either
+        if (bound <= 2) continue;  // too large to take part in a smaller program
         if (opts_.max_inventions > 0 && searched_ >= opts_.max_inventions) {
           complete_ = false;
           limit_ = "max-inventions";
@@ -221,7 +229,7 @@ class Inventor {
         if (!complete_) return finish();
       }
       if (have || opts_.noisy || cap >= max_total) break;
-      cap = std::min<double>(max_total, cap + 4);
+      cap = max_total;
     }
     return finish();
   }
@@ -286,6 +294,110 @@ class Inventor {
       }
     }
     e.options().unknown_fails = true;
+  }
+
+  /// The values each type takes in the calls a search makes (typed, directed biases): the
+  /// examples' arguments, closed under the outputs of the body predicates called with inputs
+  /// among them. An invented predicate whose first argument is an input is only ever called with
+  /// these, so its extension over them is all the search can tell apart (a list type is
+  /// infinite; the lists the examples reach are not). Empty `ok` when they are unbounded.
+  struct Domains {
+    bool ok = false;
+    std::map<std::string, std::vector<Ast>> values;
+    std::map<std::string, std::set<std::string>> keys;
+  } dom_;
+  static constexpr size_t kMaxDomain = 20000, kMaxCalls = 200000;
+
+  void compute_domains() {
+    const Bias& b = task_.bias;
+    bool dirs = false;
+    for (const PredSpec& p : b.body) dirs |= !p.directions.empty();
+    if (b.head.types.empty() || !dirs) return;
+    logic::Engine& e = engine();
+    size_t total = 0;
+    bool ok = true;
+    auto add = [&](const std::string& type, const Ast& v) {
+      if (!ground(v)) {
+        ok = false;
+        return false;
+      }
+      if (!dom_.keys[type].insert(fact_key(v)).second) return false;
+      dom_.values[type].push_back(v);
+      if (++total > kMaxDomain) ok = false;
+      return true;
+    };
+    for (const Example& ex : task_.examples)
+      for (size_t i = 0; i < ex.atom.args.size() && i < b.head.types.size(); ++i) add(b.head.types[i], ex.atom.args[i]);
+    std::set<std::string> done;  // calls made: pred and input values
+    size_t calls = 0;
+    uint64_t steps = std::max<uint64_t>(opts_.max_steps, 100000);
+    for (bool changed = true; changed && ok;) {
+      changed = false;
+      for (const PredSpec& p : b.body) {
+        if (p.name == b.head.name || !ok) continue;
+        std::vector<size_t> in;
+        for (size_t i = 0; i < p.directions.size(); ++i)
+          if (p.directions[i] == Direction::in) in.push_back(i);
+        // Every combination of input values (odometer over their domains).
+        std::vector<size_t> at(in.size(), 0);
+        bool empty = false;
+        for (size_t i : in) empty |= dom_.values[p.types[i]].empty();
+        if (empty) continue;
+        for (;;) {
+          std::vector<Ast> args;
+          std::vector<std::string> outs;
+          std::string key = p.name;
+          for (int i = 0, k = 0; i < p.arity; ++i) {
+            if (k < int(in.size()) && in[size_t(k)] == size_t(i)) {
+              const Ast& v = dom_.values[p.types[size_t(i)]][at[size_t(k)]];
+              args.push_back(v);
+              key += "|" + fact_key(v);
+              ++k;
+            } else {
+              outs.push_back("O" + std::to_string(i));
+              args.push_back(Ast::var(outs.back()));
+            }
+          }
+          if (done.insert(key).second) {
+            if (++calls > kMaxCalls) {
+              ok = false;
+              break;
+            }
+            logic::Limits& lim = e.options().limits;
+            uint64_t saved = lim.max_steps;
+            lim.max_steps = steps;
+            try {
+              auto q = e.query(p.arity ? Ast::compound(p.name, args) : Ast::atom(p.name), outs);
+              while (ok && q.next())
+                for (const std::string& o : outs)
+                  changed |= add(p.types[size_t(std::stoi(o.substr(1)))], q.binding(o));
+            } catch (const logic::LimitExceeded&) {
+              ok = false;
+            } catch (const logic::PrologError&) {
+            } catch (const logic::HaltRequest&) {
+              ok = false;
+            }
+            lim.max_steps = saved;
+          }
+          // Next combination.
+          size_t k = 0;
+          for (; k < in.size(); ++k) {
+            if (++at[k] < dom_.values[p.types[in[k]]].size()) break;
+            at[k] = 0;
+          }
+          if (k == in.size()) break;
+        }
+      }
+    }
+    dom_.ok = ok;
+    if (!ok) dom_ = Domains();
+  }
+
+  /// The input values of argument 0 of signature `s` when its extension is taken over the
+  /// domains, else null (free queries).
+  const std::vector<Ast>* inputs_of(const Signature& s) {
+    if (!dom_.ok || s.spec.directions.empty() || s.spec.types.empty()) return nullptr;
+    return &dom_.values[s.spec.types[0]];
   }
 
   std::unique_ptr<logic::Engine> engine_;
@@ -377,12 +489,17 @@ class Inventor {
     uint64_t steps = std::max<uint64_t>(opts_.max_steps, 100000);
     // The extensions of the body predicates with this signature's types (calling one of them is
     // smaller than any invention with its extension).
+    const std::vector<Ast>* inputs = inputs_of(s);
     for (const PredSpec& p : s.bias.body) {
       if (p.arity != s.spec.arity || (!s.spec.types.empty() && p.types != s.spec.types)) continue;
+      // It may stand where inv1 stands only if it needs no more inputs.
+      bool fits = true;
+      for (size_t i = 1; i < p.directions.size(); ++i) fits &= p.directions[i] == Direction::out;
+      if (!fits) continue;
       std::vector<Ast> vars;
       for (int i = 0; i < p.arity; ++i) vars.push_back(Ast::var("V" + std::to_string(i)));
       std::vector<uint32_t> ext;
-      if (list_extension(e, Ast::compound(p.name, vars), vars, s, ext, steps)) s.body_exts.insert(ext);
+      if (list_extension(e, Ast::compound(p.name, vars), vars, s, ext, steps, inputs)) s.body_exts.insert(ext);
     }
     for (int size = 2; size <= 1 + lang.max_body && !level.empty(); ++size) {
       std::vector<Clause> next;
@@ -411,7 +528,7 @@ class Inventor {
         d.text = logic::format_term(d.ast, ops) + ".";
         std::vector<Ast> vars;
         for (int i = 0; i < lang.head_arity; ++i) vars.push_back(d.ast.args[0].args[size_t(i)]);
-        d.known = list_extension(e, d.ast.args[1], vars, s, d.ext, steps);
+        d.known = list_extension(e, d.ast.args[1], vars, s, d.ext, steps, inputs);
         if (d.known) {
           if (d.ext.empty() || !seen_ext.insert(d.ext).second) continue;
         }
@@ -477,9 +594,13 @@ class Inventor {
         if (stopped()) return;
       }
     }
+    // Most clauses first, then the smallest: an invention of many clauses leaves the target few
+    // (its searches are the cheap ones), and a program found by them bounds the searches of the
+    // inventions of one clause, which leave the target the most (their cost grows about twofold
+    // with each unit of the bound).
     std::stable_sort(inventions_.begin(), inventions_.end(), [](const Invention& a, const Invention& b) {
-      if (a.size != b.size) return a.size < b.size;
-      return a.defs.size() < b.defs.size();
+      if (a.defs.size() != b.defs.size()) return a.defs.size() > b.defs.size();
+      return a.size < b.size;
     });
     if (enumeration_cut_) {
       complete_ = false;
