@@ -171,6 +171,7 @@ class Mdl {
     std::vector<int> cand(it_.size());
     std::iota(cand.begin(), cand.end(), 0);
     greedy();
+    if (!accept_) improve();
     if (!stopped_) dfs(cand, false, Bits(uint32_t(pw_c_.size())), Bits(uint32_t(nw_c_.size())), 0, 0);
     std::vector<int> out;
     for (int k : best_items_) out.push_back(keep_[size_t(k)]);
@@ -192,7 +193,7 @@ class Mdl {
   std::vector<CoverItem> it_;            // the kept items over merged examples
   std::vector<double> pw_c_, nw_c_;      // weights of the merged examples
   double best_ = 0;
-  std::vector<int> best_items_, chosen_;
+  std::vector<int> best_items_, chosen_, greedy_sel_;
   bool found_ = false, stopped_ = false;
   uint64_t nodes_ = 0, work_ = 0;
 
@@ -340,7 +341,102 @@ class Mdl {
       chosen_.push_back(bk);
       take(reach_w_ - cw + csn);
     }
+    greedy_sel_ = chosen_;
     chosen_.clear();
+  }
+
+  // Improves the incumbent by local search before the branch and bound (a better first bound
+  // prunes more, and a search stopped at its budget returns at least this). First a greedy fill
+  // from each item alone, the best kept; then moves: a move drops one or
+  // two chosen items and then adds, greedily, the item lowering the cost most while one does (so
+  // a general clause can give way to several precise ones in one move); the best move is taken
+  // while it lowers the cost. Each greedy step costs one evaluation per item, counted in the work
+  // budget. Only without `accept` (every selection is a program).
+  void improve() {
+    std::vector<int> sel = found_ ? best_items_ : greedy_sel_;
+    std::vector<bool> in(it_.size(), false);
+    auto refill = [&](std::vector<int> base, double& cost) {
+      Bits P(uint32_t(pw_c_.size())), N(uint32_t(nw_c_.size()));
+      double size = 0;
+      std::fill(in.begin(), in.end(), false);
+      for (int k : base) {
+        P |= it_[size_t(k)].pos;
+        N |= it_[size_t(k)].neg;
+        size += it_[size_t(k)].size;
+        in[size_t(k)] = true;
+      }
+      Bits none(uint32_t(pw_c_.size())), nn(uint32_t(nw_c_.size()));
+      cost = reach_w_ - weight_minus(P, none, pw_c_) + weight_minus(N, nn, nw_c_) + size;
+      for (;;) {
+        work_ += it_.size();
+        if (max_work_ && work_ > max_work_) {
+          stopped_ = budget_hit_ = true;
+          return base;
+        }
+        int bk = -1;
+        double bg = kEps;
+        for (size_t k = 0; k < it_.size(); ++k) {
+          if (in[k]) continue;
+          const CoverItem& c = it_[k];
+          double g = weight_minus(c.pos, P, pw_c_) - c.size - weight_minus(c.neg, N, nw_c_);
+          if (g > bg) {
+            bg = g;
+            bk = int(k);
+          }
+        }
+        if (bk < 0) return base;
+        P |= it_[size_t(bk)].pos;
+        N |= it_[size_t(bk)].neg;
+        in[size_t(bk)] = true;
+        base.push_back(bk);
+        cost -= bg;
+      }
+    };
+    double cur = 0;
+    sel = refill(sel, cur);
+    // Multi-start: a greedy fill from each item alone (the greedy's first choice, the most
+    // covering item, is often a general clause that more precise ones should replace).
+    // At most half the work budget goes to it, so that the branch and bound keeps the rest.
+    for (size_t k = 0; k < it_.size() && !stopped_; ++k) {
+      if (max_work_ && work_ > max_work_ / 2) break;
+      if (stop_ && (k & 15) == 0 && stop_()) {
+        stopped_ = true;
+        break;
+      }
+      double c = 0;
+      std::vector<int> cand = refill({int(k)}, c);
+      if (c < cur - kEps) {
+        cur = c;
+        sel = std::move(cand);
+      }
+    }
+
+    for (int pass = 0; pass < 100 && !stopped_; ++pass) {
+      double best_cost = cur - kEps;
+      std::vector<int> best_sel;
+      bool better = false;
+      if (stop_ && stop_()) stopped_ = true;
+      // Drop sel[r1] and sel[r2] (r2 == r1: sel[r1] alone), then refill.
+      for (size_t r1 = 0; r1 < sel.size() && !stopped_; ++r1)
+        for (size_t r2 = r1; r2 < sel.size() && !stopped_; ++r2) {
+          std::vector<int> base;
+          for (size_t q = 0; q < sel.size(); ++q)
+            if (q != r1 && q != r2) base.push_back(sel[q]);
+          double c = 0;
+          std::vector<int> cand = refill(base, c);
+          if (c < best_cost) {
+            best_cost = c;
+            best_sel = std::move(cand);
+            better = true;
+          }
+        }
+      if (!better) break;
+      sel = std::move(best_sel);
+      cur = best_cost;
+      chosen_ = sel;
+      take(cur);
+      chosen_.clear();
+    }
   }
 
   // cand: the undecided items, by increasing a_k when `sorted` (a_k changes only when an item
