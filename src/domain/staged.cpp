@@ -1,6 +1,8 @@
 // The staged learner.
 #include "strata/domain/staged.hpp"
 
+#include <cctype>
+
 #include <chrono>
 
 #include "strata/domain/metrics.hpp"
@@ -21,6 +23,30 @@ std::string stage_background(const World& world, const Task& task, const std::st
   return s;
 }
 
+namespace {
+// A stage's invented predicate (the learner names it inv1, as Popper does) renamed after the
+// target, <target>_inv1: the next stages' background then holds it under a name no other
+// stage's invention takes.
+std::vector<std::string> rename_invented(const std::vector<std::string>& program, const std::string& target) {
+  const std::string from = "inv1", to = target + "_inv1";
+  std::vector<std::string> out;
+  for (const std::string& c : program) {
+    std::string r;
+    for (size_t i = 0; i < c.size();) {
+      bool word_start = i == 0 || !(std::isalnum(static_cast<unsigned char>(c[i - 1])) || c[i - 1] == '_');
+      if (word_start && c.compare(i, from.size(), from) == 0 && i + from.size() < c.size() && c[i + from.size()] == '(') {
+        r += to;
+        i += from.size();
+      } else {
+        r += c[i++];
+      }
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+}  // namespace
+
 StageResult learn_stage(const World& world, const Task& task, const Stage& stage, const std::string& joined,
                         const std::vector<LabelledExample>& examples, const StagedOptions& opts) {
   auto t0 = std::chrono::steady_clock::now();
@@ -38,7 +64,7 @@ StageResult learn_stage(const World& world, const Task& task, const Stage& stage
   ilp::LearnResult lr = ilp::learn(t, opts.learn);
   r.found = lr.found;
   r.complete = lr.complete_search;
-  if (lr.found) r.clauses = lr.program;  // a partial program (LearnResult::partial) is not the target's rule
+  if (lr.found) r.clauses = rename_invented(lr.program, stage.target);  // a partial program is not the target's rule
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

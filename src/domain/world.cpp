@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <map>
+#include <filesystem>
 #include <set>
 #include <sstream>
 
@@ -98,6 +99,37 @@ const World& embedded_world() {
     });
   }();
   return w;
+}
+
+World with_stages(const World& w, const std::string& file) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  auto from_disk = [](const std::string& p) { return world::read_task_file(p); };
+  auto from_embedded = [](const std::string& name) {
+    for (const auto& f : embedded_files())
+      if (f.name == name) return std::string(f.text);
+    throw WorldError("embedded world: no file " + name);
+  };
+  std::function<std::string(const std::string&)> read;
+  std::string path;
+  if (fs::is_regular_file(file, ec)) {
+    path = file;
+    read = from_disk;
+  } else if (!w.dir.empty() && fs::is_regular_file(fs::path(w.dir) / file, ec)) {
+    path = (fs::path(w.dir) / file).string();
+    read = from_disk;
+  } else if (w.dir.empty() && std::any_of(embedded_files().begin(), embedded_files().end(),
+                                          [&](const EmbeddedFile& f) { return f.name == file; })) {
+    path = file;
+    read = from_embedded;
+  } else {
+    throw WorldError(file, "no such stages file (a path, or a file of the task folder)");
+  }
+  // Bias files are named relative to the stages file's folder.
+  const std::string prefix = path.find('/') == std::string::npos ? std::string() : path.substr(0, path.rfind('/') + 1);
+  World x = w;
+  x.stages = parse_stages(read(path), file, [&](const std::string& p) { return read(prefix + p); });
+  return x;
 }
 
 World load_world(const std::string& dir) {

@@ -113,7 +113,7 @@ int cmd_block_plan(const std::vector<std::string>& argv) {
 
 int cmd_train(const std::vector<std::string>& argv) {
   Args a = with_which(argv);
-  a.check_known({"seed", "rep", "which", "task", "out", "export", "world", "data", "timeout"});
+  a.check_known({"seed", "rep", "which", "task", "out", "export", "world", "data", "timeout", "stages"});
   if (!a.has("out")) throw UsageError("--out H.pl is required");
   const World& w = task_world(a);
   uint64_t seed = a.get_u64("seed", 1);
@@ -139,7 +139,7 @@ int cmd_train(const std::vector<std::string>& argv) {
 
 int cmd_experiment(const std::vector<std::string>& argv) {
   Args a(argv, {"quiet"});
-  a.check_known({"reps", "seed", "out", "export", "jobs", "fractions", "task", "world", "data", "timeout", "quiet", "select",
+  a.check_known({"reps", "seed", "out", "export", "jobs", "fractions", "task", "world", "data", "timeout", "quiet", "select", "stages",
                  "shard"});
   if (a.positional().size() != 1 || a.positional()[0] != "paper")
     throw UsageError("expected the experiment's name: paper");

@@ -99,10 +99,12 @@ static const Command kCommands[] = {
     {"block-plan", "block-plan [--task DIR] [--rules H.pl] [--seed S] [--rep R] [--which T|test]",
      "the crisp plan for a generated task of a task folder under a rule set (default H_GT), as pick/place actions",
      cmd_block_plan},
-    {"train", "train [--task DIR] [--seed S] [--rep R] [--which T] [--export DIR] [--timeout S] --out H.pl",
-     "learn a task's rule set H (every stage of stages.txt) from generated demonstrations", cmd_train},
+    {"train", "train [--task DIR] [--stages FILE] [--seed S] [--rep R] [--which T] [--export DIR] [--timeout S] --out H.pl",
+     "learn a task's rule set H (every stage of stages.txt, or of --stages FILE) from generated demonstrations",
+     cmd_train},
     {"experiment", "experiment paper [--reps N] [--seed S] [--out DIR] [--export DIR] [--jobs J] "
-                   "[--fractions F,...] [--select random|informative] [--timeout S] [--task DIR] [--quiet] [--shard I/N]",
+                   "[--fractions F,...] [--select random|informative] [--timeout S] [--task DIR] [--stages FILE] "
+                   "[--quiet] [--shard I/N]",
      "the paper's experiment: goal satisfaction, rule match and demonstrations needed; results.json/csv/svg",
      cmd_experiment},
     {"plan", "plan --rules H.pl --atoms ATOMS.pl|IMAGE [--task DIR] [--heights 2,3,4] [--k N] [--min-prob P] [--json] [--stages] "

@@ -53,11 +53,17 @@ std::string perceivable_task_folder(const Args& a) {
 const domain::World& task_world(const Args& a) {
   static std::mutex mu;
   static std::map<std::string, std::unique_ptr<domain::World>> loaded;
-  if (!given_folder(a) && !a.has("data")) return domain::embedded_world();
-  const std::string dir = task_folder(a);
+  const bool embedded = !given_folder(a) && !a.has("data");
+  const auto stages = a.get("stages");
+  if (embedded && !stages) return domain::embedded_world();
+  const std::string dir = embedded ? std::string() : task_folder(a);
   std::lock_guard<std::mutex> lock(mu);
-  auto& w = loaded[dir];
-  if (!w) w = std::make_unique<domain::World>(domain::load_world(dir));
+  auto& base = loaded[dir];
+  if (!base) base = std::make_unique<domain::World>(embedded ? domain::embedded_world() : domain::load_world(dir));
+  if (!stages) return *base;
+  // --stages FILE: the same task with another stage list.
+  auto& w = loaded[dir + "\n--stages " + *stages];
+  if (!w) w = std::make_unique<domain::World>(domain::with_stages(*base, *stages));
   return *w;
 }
 

@@ -14,8 +14,9 @@ namespace strata::cli {
 std::string task_folder(const Args& a);
 
 /// The loaded task of the command (task_folder's), loaded once per process: the compiled-in
-/// block world when no --task, --world or --data is given. Throws world::WorldError for a bad
-/// task folder.
+/// block world when no --task, --world or --data is given; with --stages FILE, with that stage
+/// list instead of task.json's (domain::with_stages). Throws world::WorldError for a bad task
+/// folder or stages file.
 const domain::World& task_world(const Args& a);
 
 /// Refuses (std::runtime_error naming the catalogue) a task folder whose catalogue draws no

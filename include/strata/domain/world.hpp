@@ -67,6 +67,12 @@ const World& embedded_world();
 /// ground truth, the objective, the catalogue, the layout, stages.txt and the biases it names).
 /// Throws WorldError naming the file.
 World load_world(const std::string& dir);
+/// `w` with the stage list of the stages file `file` instead of its own: a path, or the name of a
+/// file of the task folder (of the compiled-in block world: stages.txt, the default, which learns
+/// tower_site/1 over an auxiliary anchor_neighbour/1 stage, and stages_paper.txt, the paper's
+/// three targets, tower_site/1 in one stage with an invented neighbour predicate). Bias files are
+/// named relative to the stages file. Throws WorldError naming the file.
+World with_stages(const World& w, const std::string& file);
 
 struct Repetition {
   int index = 0;
