@@ -246,6 +246,8 @@ class Inventor {
   std::vector<Signature> sigs_;
   std::vector<Invention> inventions_;
   uint64_t searched_ = 0;
+  /// Outcomes of the hypotheses not calling inv1, the same in every search with an invention.
+  TestCache cache_;
   bool enumeration_cut_ = false;
 
   LearnOptions remaining() {
@@ -624,6 +626,8 @@ class Inventor {
     SearchBounds sb;
     sb.max_score = bound;
     sb.max_clauses = t.bias.max_clauses;
+    sb.cache = &cache_;
+    sb.cache_exempt = kInvented;
     return run_search(t, remaining(), sb);
   }
 

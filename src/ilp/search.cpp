@@ -203,6 +203,7 @@ class Search {
       : task_(task), opts_(opts), bounds_(bounds), lang_(task.bias), t0_(Clock::now()),
         tester_(task, lang_, opts, res_.stats) {
     res_.stats.t_load = seconds_since(t0_);
+    if (bounds_.cache) tester_.set_cache(bounds_.cache, bounds_.cache_exempt);
     res_.warnings = task.warnings;
     for (const std::string& w : tester_.warnings()) res_.warnings.push_back(w);
     for (const std::string& n : task.bias.notes) res_.warnings.push_back(n);

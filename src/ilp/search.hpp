@@ -28,6 +28,8 @@
 
 #include "strata/ilp/learner.hpp"
 
+#include <string>
+
 namespace strata::ilp::detail {
 
 /// Bounds a caller (predicate invention, invent.cpp) puts on the programs a search may return.
@@ -37,6 +39,10 @@ struct SearchBounds {
   /// Clauses of the whole program, non-recursive combinations included (0: none; recursive
   /// programs are bounded by Bias::max_clauses as always).
   int max_clauses = 0;
+  /// Test outcomes shared with other searches of the task (Tester::set_cache), for every
+  /// hypothesis that does not call `cache_exempt`; null: none.
+  struct TestCache* cache = nullptr;
+  std::string cache_exempt;
 };
 
 /// Runs the search for `task` and returns the result (see learner.hpp).

@@ -221,6 +221,25 @@ bool Tester::cover(uint64_t max_steps, IdSet& pos, IdSet& neg) {
   pos.clear();
   neg.clear();
   if (!can_cover()) return false;
+  if (cur_ && cur_->cover_done && cur_->cover_steps == max_steps) {
+    ++cache_->hits;
+    pos = cur_->cover_pos;
+    neg = cur_->cover_neg;
+    return cur_->cover_ok;
+  }
+  bool ok = cover_run(max_steps, pos, neg);
+  if (cur_) {
+    cur_->cover_done = true;
+    cur_->cover_steps = max_steps;
+    cur_->cover_ok = ok;
+    cur_->cover_pos = pos;
+    cur_->cover_neg = neg;
+    cache_->bytes += (pos.size() + neg.size()) * sizeof(uint32_t);
+  }
+  return ok;
+}
+
+bool Tester::cover_run(uint64_t max_steps, IdSet& pos, IdSet& neg) {
   ++stats_.example_tests;
   int arity = lang_.head_arity;
   std::vector<Ast> vars;
@@ -385,6 +404,33 @@ void Tester::load(const std::vector<const Clause*>& prog) {
   }
   quick_ = quick_ && quick_steps_ < full_steps_;
   engine_->options().limits.max_steps = quick_ ? quick_steps_ : full_steps_;
+  cur_ = nullptr;
+  if (cache_) {
+    bool exempt = false;
+    for (const Clause* c : prog)
+      for (const Lit& l : c->body) exempt |= int(l.pred) == exempt_;
+    if (!exempt) {
+      key_.clear();
+      for (const Clause* c : prog) {
+        key_ += lang_.canonical_key(*c);
+        key_ += '|';
+      }
+      auto it = cache_->map.find(key_);
+      if (it != cache_->map.end()) {
+        cur_ = &it->second;
+      } else if (cache_->bytes < cache_->max_bytes) {
+        cache_->bytes += key_.size() + sizeof(TestCache::Entry) + 64;
+        cur_ = &cache_->map[key_];
+      }
+    }
+  }
+}
+
+void Tester::set_cache(TestCache* cache, const std::string& exempt) {
+  cache_ = cache;
+  exempt_ = -1;
+  for (size_t i = 0; i < lang_.preds.size(); ++i)
+    if (lang_.preds[i].name == exempt) exempt_ = int(i);
 }
 
 Outcome Tester::run_full(bool pos, uint32_t i) {
@@ -409,11 +455,25 @@ void Tester::unload() {
 }
 
 Outcome Tester::run(bool pos, uint32_t i) {
+  std::vector<int8_t>* known = nullptr;
+  if (cur_) {
+    known = &cur_->run[quick_][pos];
+    if (known->empty()) {
+      known->assign(pos ? pos_.size() : neg_.size(), int8_t(-1));
+      cache_->bytes += known->size();
+    }
+    if ((*known)[i] >= 0) {
+      ++cache_->hits;
+      return Outcome((*known)[i]);
+    }
+  }
   ++stats_.example_tests;
   const Ex& x = pos ? pos_[i] : neg_[i];
   try {
     auto q = engine_->query(x.call);
-    return q.next() ? Outcome::yes : Outcome::no;
+    Outcome o = q.next() ? Outcome::yes : Outcome::no;
+    if (known) (*known)[i] = int8_t(o);
+    return o;
   } catch (const logic::LimitExceeded&) {
     if (!quick_) ++stats_.limit_hits;
     return Outcome::unknown;

@@ -36,6 +36,24 @@ logic::Ast clause_ast(const Lang& lang, const Clause& c, bool ground_head);
 
 enum class Outcome : uint8_t { no, yes, unknown };
 
+/// Test outcomes shared by several searches of one task whose background knowledge differs only
+/// in one predicate that some hypotheses call (predicate invention, invent.cpp: inv1's
+/// definition): a hypothesis that does not call it has the same outcome in each, so it is run
+/// once. Keyed by the hypothesis's clauses (their canonical keys: the searches' languages must
+/// number the predicates alike). Unknown outcomes (limits, errors) are not kept. At most
+/// `max_bytes` are held; past them nothing more is kept.
+struct TestCache {
+  struct Entry {
+    std::vector<int8_t> run[2][2];  ///< [quick][positive]: per example, -1 not known, else Outcome
+    bool cover_done = false, cover_ok = false;
+    uint64_t cover_steps = 0;
+    IdSet cover_pos, cover_neg;
+  };
+  std::unordered_map<std::string, Entry> map;
+  size_t bytes = 0, max_bytes = size_t(256) << 20;
+  uint64_t hits = 0;
+};
+
 class Tester {
  public:
   /// Loads the background knowledge (throws TaskError when it does not load or a body
@@ -80,6 +98,10 @@ class Tester {
 
   const std::vector<std::string>& warnings() const { return warnings_; }
 
+  /// Shares outcomes through `cache` for every hypothesis that does not call predicate
+  /// `exempt` (see TestCache).
+  void set_cache(TestCache* cache, const std::string& exempt);
+
  private:
   struct Ex {
     logic::Ast goal;
@@ -95,6 +117,10 @@ class Tester {
   bool loaded_ = false;
   bool quick_ = false;
   uint64_t full_steps_ = 0, quick_steps_ = 0;
+  TestCache* cache_ = nullptr;
+  int exempt_ = -1;                      ///< the predicate whose callers are not cached
+  TestCache::Entry* cur_ = nullptr;      ///< the loaded hypothesis's entry, if cached
+  std::string key_;
 
   // cover(): ground facts read per predicate ("name/arity"; -1: it has a rule or a non-ground
   // fact), the body predicates defined by ground facts alone, and per head argument position an
@@ -108,6 +134,7 @@ class Tester {
   std::vector<std::unordered_map<std::string, std::vector<uint32_t>>> ex_index_;
   std::vector<uint8_t> hit_;  ///< cover(): the examples matched, by code
 
+  bool cover_run(uint64_t max_steps, IdSet& pos, IdSet& neg);
   void load_background(const Task& task);
   void check_body_preds(const std::string& bk_name);
   void prepare_cover();
