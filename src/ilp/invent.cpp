@@ -248,6 +248,8 @@ class Inventor {
   uint64_t searched_ = 0;
   /// Outcomes of the hypotheses not calling inv1, the same in every search with an invention.
   TestCache cache_;
+  /// The background text loaded once for all those searches.
+  std::unique_ptr<SharedBackground> shared_;
   bool enumeration_cut_ = false;
 
   LearnOptions remaining() {
@@ -628,6 +630,8 @@ class Inventor {
     sb.max_clauses = t.bias.max_clauses;
     sb.cache = &cache_;
     sb.cache_exempt = kInvented;
+    if (!shared_) shared_ = Tester::share_background(task_, opts_);
+    sb.shared = shared_.get();
     return run_search(t, remaining(), sb);
   }
 

@@ -201,7 +201,7 @@ class Search {
  public:
   Search(const Task& task, const LearnOptions& opts, const SearchBounds& bounds)
       : task_(task), opts_(opts), bounds_(bounds), lang_(task.bias), t0_(Clock::now()),
-        tester_(task, lang_, opts, res_.stats) {
+        tester_(task, lang_, opts, res_.stats, bounds.shared) {
     res_.stats.t_load = seconds_since(t0_);
     if (bounds_.cache) tester_.set_cache(bounds_.cache, bounds_.cache_exempt);
     res_.warnings = task.warnings;

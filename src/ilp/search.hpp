@@ -43,6 +43,8 @@ struct SearchBounds {
   /// hypothesis that does not call `cache_exempt`; null: none.
   struct TestCache* cache = nullptr;
   std::string cache_exempt;
+  /// The task's background text already loaded (Tester::share_background); null: load it.
+  struct SharedBackground* shared = nullptr;
 };
 
 /// Runs the search for `task` and returns the result (see learner.hpp).

@@ -116,8 +116,9 @@ bool x_bound(const std::vector<std::string>& keys, int a) { return !keys[size_t(
 
 }  // namespace
 
-Tester::Tester(const Task& task, const Lang& lang, const LearnOptions& opts, LearnStats& stats)
-    : lang_(lang), stats_(stats) {
+namespace {
+
+logic::EngineOptions tester_engine_options(const Task& task, const LearnOptions& opts) {
   logic::EngineOptions eo;
   eo.unknown_fails = true;  // Popper's tasks call predicates that may have no clauses
   // The search's timeout and memory limit hold inside every engine query too (loading the
@@ -129,8 +130,59 @@ Tester::Tester(const Task& task, const Lang& lang, const LearnOptions& opts, Lea
   const size_t max_memory = size_t(opts.max_memory_mb) << 20;
   if (opts.max_memory_mb > 0)
     eo.limits.max_resident_bytes = logic::resident_ceiling(max_memory + 32 * task.background.size());
-  engine_ = std::make_unique<logic::Engine>(eo);
-  load_background(task);
+  return eo;
+}
+
+}  // namespace
+
+std::unique_ptr<SharedBackground> Tester::share_background(const Task& task, const LearnOptions& opts) {
+  auto sb = std::make_unique<SharedBackground>();
+  sb->engine = std::make_unique<logic::Engine>(tester_engine_options(task, opts));
+  // A Tester of no hypothesis language loads the text; its engine is then handed over.
+  Bias b;
+  b.head = PredSpec{"$strata_share", 0, {}, {}};
+  b.body.push_back(PredSpec{"true", 0, {}, {}});
+  Lang lang(b);
+  LearnStats stats;
+  Tester t(lang, stats);
+  t.engine_ = sb->engine.get();
+  t.load_background_text(task);
+  sb->facts = std::move(t.facts_);
+  sb->warnings = std::move(t.warnings_);
+  t.engine_ = nullptr;
+  return sb;
+}
+
+Tester::Tester(const Lang& lang, LearnStats& stats) : lang_(lang), stats_(stats) {}
+
+Tester::~Tester() {
+  if (shared_ && engine_) {
+    if (loaded_) engine_->pop_layer(mark_);
+    engine_->pop_layer(shared_mark_);
+    shared_->in_use = false;
+  }
+}
+
+Tester::Tester(const Task& task, const Lang& lang, const LearnOptions& opts, LearnStats& stats,
+               SharedBackground* shared)
+    : lang_(lang), stats_(stats) {
+  logic::EngineOptions eo = tester_engine_options(task, opts);
+  const size_t max_memory = size_t(opts.max_memory_mb) << 20;
+  if (shared && !shared->in_use) {
+    shared_ = shared;
+    shared_->in_use = true;
+    engine_ = shared->engine.get();
+    engine_->options().limits = eo.limits;
+    engine_->options().unknown_fails = eo.unknown_fails;
+    shared_mark_ = engine_->push_layer();
+    facts_ = shared->facts;
+    warnings_ = shared->warnings;
+    load_background_clauses(task);
+  } else {
+    own_ = std::make_unique<logic::Engine>(eo);
+    engine_ = own_.get();
+    load_background(task);
+  }
   check_body_preds(task.background_name);
   logic::Limits& lim = engine_->options().limits;
   lim.max_steps = opts.max_steps;
@@ -325,6 +377,11 @@ bool Tester::cover_run(uint64_t max_steps, IdSet& pos, IdSet& neg) {
 }
 
 void Tester::load_background(const Task& task) {
+  load_background_text(task);
+  load_background_clauses(task);
+}
+
+void Tester::load_background_text(const Task& task) {
   logic::Engine& e = *engine_;
   read_clauses(task.background, task.background_name, e.ops(), e.options().parse,
                [&](logic::ReadClause& rc, const logic::Parser& parser) {
@@ -352,6 +409,11 @@ void Tester::load_background(const Task& task) {
       throw TaskError(task.background_name + ": the background knowledge calls halt/0,1 while loading");
     }
   }, &warnings_);
+  for (const std::string& w : e.warnings()) warnings_.push_back(w);
+}
+
+void Tester::load_background_clauses(const Task& task) {
+  logic::Engine& e = *engine_;
   for (const Ast& c : task.background_clauses) {
     // Ground facts count as bk.pl's do (an invented predicate's extension is given so).
     bool rule = c.is_compound(":-", 2);
@@ -364,7 +426,6 @@ void Tester::load_background(const Task& task) {
       throw TaskError(std::string("background clause: ") + err.what(), err.location());
     }
   }
-  for (const std::string& w : e.warnings()) warnings_.push_back(w);
 }
 
 void Tester::check_body_preds(const std::string& bk_name) {

@@ -54,11 +54,34 @@ struct TestCache {
   uint64_t hits = 0;
 };
 
+/// A task's background knowledge (its text, not background_clauses) loaded once into an engine
+/// that several Testers of that task then use in turn (predicate invention's searches,
+/// invent.cpp): each adds its own clauses in an engine layer and drops them when destroyed.
+struct SharedBackground {
+  std::unique_ptr<logic::Engine> engine;
+  std::unordered_map<std::string, int64_t> facts;  ///< as Tester::facts_
+  std::vector<std::string> warnings;
+  bool in_use = false;                             ///< one Tester at a time
+};
+
 class Tester {
  public:
   /// Loads the background knowledge (throws TaskError when it does not load or a body
-  /// predicate of the bias is not defined by it) and prepares the examples.
-  Tester(const Task& task, const Lang& lang, const LearnOptions& opts, LearnStats& stats);
+  /// predicate of the bias is not defined by it) and prepares the examples. With `shared`
+  /// (made by share_background for the same task text), the text is not loaded again.
+  Tester(const Task& task, const Lang& lang, const LearnOptions& opts, LearnStats& stats,
+         SharedBackground* shared = nullptr);
+  ~Tester();
+  Tester(const Tester&) = delete;
+  Tester& operator=(const Tester&) = delete;
+
+  /// Loads `task.background` (the text) into an engine for Testers of tasks with that text.
+  static std::unique_ptr<SharedBackground> share_background(const Task& task, const LearnOptions& opts);
+
+ private:
+  Tester(const Lang& lang, LearnStats& stats);  ///< share_background's: no engine, no examples
+
+ public:
 
   uint32_t num_pos() const { return uint32_t(pos_.size()); }
   uint32_t num_neg() const { return uint32_t(neg_.size()); }
@@ -110,7 +133,10 @@ class Tester {
   };
   const Lang& lang_;
   LearnStats& stats_;
-  std::unique_ptr<logic::Engine> engine_;
+  std::unique_ptr<logic::Engine> own_;  ///< the engine, unless shared
+  logic::Engine* engine_ = nullptr;
+  SharedBackground* shared_ = nullptr;
+  size_t shared_mark_ = 0;              ///< the layer this Tester's clauses are in (shared engine)
   std::vector<Ex> pos_, neg_;
   std::vector<std::string> warnings_;
   size_t mark_ = 0;
@@ -136,6 +162,8 @@ class Tester {
 
   bool cover_run(uint64_t max_steps, IdSet& pos, IdSet& neg);
   void load_background(const Task& task);
+  void load_background_text(const Task& task);
+  void load_background_clauses(const Task& task);
   void check_body_preds(const std::string& bk_name);
   void prepare_cover();
   int64_t count_answers(const std::string& name, int arity, uint64_t max_steps);
