@@ -2,6 +2,7 @@
 #include "strata/domain/metrics.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -102,8 +103,21 @@ std::vector<std::string> clauses_of(std::string_view program, const std::string&
   return out;
 }
 
+std::vector<std::string> auxiliary_clauses(const World& world) {
+  logic::OpTable ops;
+  std::vector<std::string> out;
+  for (const auto& rc : logic::parse_program(world.h_gt, "h_gt.pl", ops)) {
+    if (rc.term.is_compound(":-", 1)) continue;
+    const std::string& p = pred_name(rc.term);
+    if (std::none_of(world.stages.begin(), world.stages.end(), [&](const Stage& st) { return st.target == p; }))
+      out.push_back(logic::format_term(rc.term, ops) + ".");
+  }
+  return out;
+}
+
 std::string combine_rules(const World& world, const std::map<std::string, std::vector<std::string>>& learned) {
   std::string s;
+  bool ground_truth = false;
   for (const Stage& st : world.stages) {
     auto it = learned.find(st.target);
     if (it != learned.end()) {
@@ -111,8 +125,11 @@ std::string combine_rules(const World& world, const std::map<std::string, std::v
       for (const auto& c : st.inject) s += c + "\n";
     } else {
       for (const auto& c : clauses_of(world.h_gt, st.target)) s += c + "\n";
+      ground_truth = true;
     }
   }
+  if (ground_truth)
+    for (const auto& c : auxiliary_clauses(world)) s += c + "\n";
   return s;
 }
 
@@ -230,18 +247,29 @@ RuleMatch rule_match(const World& world, const Task& task, std::string_view rule
   return m;
 }
 
-bool syntactic_match(std::string_view learned, std::string_view reference, const std::vector<std::string>& preds) {
-  logic::OpTable ops;
-  auto read = [&](std::string_view text) {
-    std::vector<logic::Ast> v;
-    for (auto& rc : logic::parse_program(text, "rules.pl", ops)) {
-      if (rc.term.is_compound(":-", 1)) continue;
-      if (std::find(preds.begin(), preds.end(), pred_name(rc.term)) == preds.end()) continue;
-      v.push_back(std::move(rc.term));
+namespace {
+
+// The clauses of `preds` in a program, and the names of the other predicates it defines.
+struct Defined {
+  std::vector<logic::Ast> clauses;
+  std::map<std::string, size_t> others;  ///< name -> arity
+};
+
+Defined read_defined(std::string_view text, const std::vector<std::string>& preds, logic::OpTable& ops) {
+  Defined d;
+  for (auto& rc : logic::parse_program(text, "rules.pl", ops)) {
+    if (rc.term.is_compound(":-", 1)) continue;
+    const logic::Ast& h = head_of(rc.term);
+    if (std::find(preds.begin(), preds.end(), h.name) == preds.end()) {
+      d.others[h.name] = h.args.size();
+      continue;
     }
-    return v;
-  };
-  std::vector<logic::Ast> a = read(learned), b = read(reference);
+    d.clauses.push_back(std::move(rc.term));
+  }
+  return d;
+}
+
+bool same_clause_sets(const std::vector<logic::Ast>& a, const std::vector<logic::Ast>& b) {
   if (a.size() != b.size()) return false;
   std::vector<bool> used(b.size(), false);
   for (const auto& c : a) {
@@ -251,6 +279,45 @@ bool syntactic_match(std::string_view learned, std::string_view reference, const
     if (!found) return false;
   }
   return true;
+}
+
+// `text` with every call and definition of predicate `from` renamed `to`.
+std::string rename_pred(std::string_view text, const std::string& from, const std::string& to) {
+  std::string r;
+  for (size_t i = 0; i < text.size();) {
+    bool start = i == 0 || !(std::isalnum(static_cast<unsigned char>(text[i - 1])) || text[i - 1] == '_');
+    if (start && text.compare(i, from.size(), from) == 0 &&
+        (i + from.size() == text.size() || !(std::isalnum(static_cast<unsigned char>(text[i + from.size()])) ||
+                                               text[i + from.size()] == '_'))) {
+      r += to;
+      i += from.size();
+    } else {
+      r += text[i++];
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+bool syntactic_match(std::string_view learned, std::string_view reference, const std::vector<std::string>& preds) {
+  logic::OpTable ops;
+  Defined a = read_defined(learned, preds, ops), b = read_defined(reference, preds, ops);
+  if (same_clause_sets(a.clauses, b.clauses)) return true;
+  // An invented predicate (named <target>_inv1 by the staged learner) may be the reference's
+  // auxiliary predicate under another name: try each of the reference's of its arity.
+  for (const auto& [inv, arity] : a.others) {
+    if (inv.size() < 5 || inv.compare(inv.size() - 5, 5, "_inv1") != 0) continue;
+    for (const auto& [aux, aux_arity] : b.others) {
+      if (aux_arity != arity) continue;
+      std::vector<std::string> with = preds;
+      with.push_back(aux);
+      Defined a2 = read_defined(rename_pred(learned, inv, aux), with, ops);
+      Defined b2 = read_defined(reference, with, ops);
+      if (same_clause_sets(a2.clauses, b2.clauses)) return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace strata::domain

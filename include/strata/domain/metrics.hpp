@@ -15,9 +15,13 @@ namespace strata::domain {
 /// ending in '.'. Throws logic::ParseError.
 std::vector<std::string> clauses_of(std::string_view program, const std::string& pred);
 
+/// H_GT's clauses of the predicates no stage learns (with stages_paper.txt: anchor_neighbour/1,
+/// which H_GT's tower_site/1 calls).
+std::vector<std::string> auxiliary_clauses(const World& world);
+
 /// A rule set for evaluation: for each stage of `world.stages` in order, the learned clauses of
 /// its target when `learned` has them (followed by the stage's injected clauses), else H_GT's
-/// clauses for it.
+/// clauses for it; then, when some stage took H_GT's, H_GT's auxiliary clauses.
 std::string combine_rules(const World& world, const std::map<std::string, std::vector<std::string>>& learned);
 
 /// Plans with `rules` and judges the plan's final state with H_GT. False when there is no plan.
@@ -38,7 +42,9 @@ struct RuleMatch {
 RuleMatch rule_match(const World& world, const Task& task, std::string_view rules);
 
 /// True when the clauses of `preds` in `learned` and in `reference` are the same sets up to
-/// variable renaming and the order of body literals.
+/// variable renaming and the order of body literals; a predicate `learned` invented
+/// (<target>_inv1) may stand for one `reference` defines besides `preds`, its clauses then
+/// compared too (tower_site_inv1 for H_GT's anchor_neighbour).
 bool syntactic_match(std::string_view learned, std::string_view reference, const std::vector<std::string>& preds);
 
 }  // namespace strata::domain
