@@ -410,3 +410,36 @@ TEST(DomainGenerator, SparesAddCandidatesLookAlikesAndMarkersDeterministically) 
     }
   }
 }
+
+// stages_paper.txt: the paper's three targets, tower_site/1 in one stage with an invented
+// neighbour predicate; learned from one training task, it plans like H_GT, matches it on every
+// query and, with the invented predicate mapped onto H_GT's anchor_neighbour/1, syntactically.
+TEST(DomainStaged, PaperStagesInventTheNeighbourPredicate) {
+  World w = with_stages(W(), "stages_paper.txt");
+  ASSERT_EQ(w.stages.size(), 3u);
+  EXPECT_EQ(w.stages[2].target, "tower_site");
+  EXPECT_NE(w.stages[2].bias.find("enable_pi."), std::string::npos);
+  // H_GT's anchor_neighbour/1 is now auxiliary: it joins rule sets that take H_GT's tower_site.
+  std::vector<std::string> aux = auxiliary_clauses(w);
+  ASSERT_EQ(aux.size(), 2u);
+  EXPECT_NE(combine_rules(w, {}).find("adj_h("), std::string::npos);  // anchor_neighbour's body
+  EXPECT_TRUE(auxiliary_clauses(W()).empty());
+  EXPECT_THROW(with_stages(W(), "no_such_stages.txt"), strata::world::WorldError);
+
+  Repetition r = generate_repetition(w, 1, 0);
+  const Task& t = r.train[0];
+  auto demos = make_demonstrations(w, t);
+  auto pools = extract_examples(w, t, demos, stage_targets(w));
+  std::map<std::string, std::vector<LabelledExample>> exs;
+  for (auto& [k, v] : pools) exs[k] = subsample(v, 1.0, 1, k, 0);
+  StagedResult s = learn_staged(w, t, exs, StagedOptions{});
+  for (const auto& st : s.stages) EXPECT_TRUE(st.found && st.complete) << st.target;
+  EXPECT_NE(s.rules.find("tower_site_inv1("), std::string::npos) << s.rules;
+  EXPECT_TRUE(rule_match(w, r.test, s.rules).equal);
+  EXPECT_TRUE(goal_satisfaction(w, r.test, s.rules));
+  EXPECT_TRUE(syntactic_match(s.rules, w.h_gt, {"tower_site"})) << s.rules;
+  // Without the mapping (another auxiliary name) it does not match.
+  std::string renamed = s.rules;
+  for (size_t i; (i = renamed.find("tower_site_inv1")) != std::string::npos;) renamed.replace(i, 15, "tower_site_aux");
+  EXPECT_FALSE(syntactic_match(renamed, w.h_gt, {"tower_site"}));
+}
