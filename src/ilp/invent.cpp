@@ -30,6 +30,7 @@
 // other limits hold over the whole, and any limit hit is reported as the plain search reports it.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <set>
 #include <unordered_map>
@@ -196,12 +197,15 @@ class Inventor {
     double best_score = have ? best_.score : (opts_.noisy ? best_.score : 1e300);
     if (b.max_clauses < 2 || !complete_) return finish();
     compute_domains();
+    // A program with inv1 has at least one clause calling it (size >= 2) besides inv1's clauses:
+    // only inventions that leave it that are worth enumerating.
+    int max_total = b.max_clauses * (1 + b.max_body);
+    max_inv_size_ = best_score < 1e299 ? int(std::ceil(best_score)) - 3 : max_total - 2;
+    if (max_inv_size_ < 2) return finish();
     build_signatures();
     if (stopped()) return finish();
     enumerate_inventions(b.max_clauses - 1);
     if (stopped()) return finish();
-    // A program with inv1 has at least one clause calling it (size >= 2) besides inv1's clauses.
-    int max_total = b.max_clauses * (1 + b.max_body);
     double cap = best_score < 1e299 ? best_score : std::min<double>(max_total, 8);
     for (;;) {
       for (size_t i = 0; i < inventions_.size(); ++i) {
@@ -246,6 +250,7 @@ class Inventor {
   std::vector<Signature> sigs_;
   std::vector<Invention> inventions_;
   uint64_t searched_ = 0;
+  int max_inv_size_ = 0;  ///< the largest invention that may take part in a better program
   /// Outcomes of the hypotheses not calling inv1, the same in every search with an invention.
   TestCache cache_;
   /// The background text loaded once for all those searches.
@@ -505,7 +510,7 @@ class Inventor {
       std::vector<uint32_t> ext;
       if (list_extension(e, Ast::compound(p.name, vars), vars, s, ext, steps, inputs)) s.body_exts.insert(ext);
     }
-    for (int size = 2; size <= 1 + lang.max_body && !level.empty(); ++size) {
+    for (int size = 2; size <= std::min(1 + lang.max_body, max_inv_size_) && !level.empty(); ++size) {
       std::vector<Clause> next;
       std::set<std::string> seen;
       for (const Clause& c : level) {
@@ -523,7 +528,9 @@ class Inventor {
           break;
         }
       }
+      size_t polled = 0;
       for (const Clause& c : next) {
+        if ((++polled & 255) == 0 && stopped()) return;
         if (!lang.valid(c, 0)) continue;
         Signature::Def d;
         d.c = c;
@@ -572,10 +579,13 @@ class Inventor {
         std::vector<Invention> next;
         std::stable_sort(level.begin(), level.end(), [](const Invention& a, const Invention& b) { return a.size < b.size; });
         for (Invention& v : level) {
-          if (dominated(v)) continue;
-          if (v.known) taken[{v.sig, v.ext}].push_back({int(v.defs.size()), v.size});
+          // Every combination is extended (a dominated one's extensions need not be dominated
+          // by those generated); only the undominated are searched with.
+          bool dom = dominated(v);
+          if (!dom && v.known) taken[{v.sig, v.ext}].push_back({int(v.defs.size()), v.size});
           if (n < max_defs)
             for (int d = v.defs.back() + 1; d < int(s.defs.size()); ++d) {
+              if (v.size + s.defs[size_t(d)].c.size() > max_inv_size_) continue;
               Invention w = v;
               w.defs.push_back(d);
               w.size += s.defs[size_t(d)].c.size();
@@ -588,7 +598,7 @@ class Inventor {
               next.push_back(std::move(w));
             }
           bool body_pred = v.known && s.body_exts.count(v.ext);
-          if (!body_pred) inventions_.push_back(v);
+          if (!dom && !body_pred) inventions_.push_back(v);
           if (opts_.max_inventions > 0 && next.size() > 50 * opts_.max_inventions) {
             enumeration_cut_ = true;
             break;
