@@ -816,3 +816,26 @@ TEST(Docs, ReadmeAndHeaderExamples) {
   EXPECT_TRUE(hr.complete_search);
   EXPECT_EQ(hr.program, std::vector<std::string>{"p(A,B):-edge(A,B)."});
 }
+
+// No program covers every positive: the best consistent one seen is returned as partial (the most
+// positives, then the smallest), not found; the CLI prints it and exits 1.
+TEST(Partial, BestConsistentProgramWhenNoneCoversEveryPositive) {
+  Task t;
+  t.background = "a(1). a(2). b(3). b(5). c(3).\n";
+  t.bias = parse_bias("head_pred(f,1). body_pred(a,1). body_pred(b,1). body_pred(c,1).\n", "bias.pl");
+  t.examples = parse_examples("pos(f(1)). pos(f(2)). pos(f(3)). pos(f(4)). neg(f(5)).\n", "exs.pl", t.bias.head);
+  LearnResult r = learn(t);
+  EXPECT_FALSE(r.found);
+  EXPECT_TRUE(r.partial);
+  EXPECT_TRUE(r.complete_search);
+  EXPECT_EQ(r.train.tp, 3u);
+  EXPECT_EQ(r.train.fn, 1u);
+  EXPECT_EQ(r.train.fp, 0u);
+  EXPECT_EQ(r.program, (std::vector<std::string>{"f(A):-a(A).", "f(A):-c(A)."}));
+  // Nothing consistent covers a positive: no program at all.
+  t.examples = parse_examples("pos(f(4)). neg(f(5)).\n", "exs.pl", t.bias.head);
+  LearnResult none = learn(t);
+  EXPECT_FALSE(none.found);
+  EXPECT_FALSE(none.partial);
+  EXPECT_TRUE(none.program.empty());
+}
