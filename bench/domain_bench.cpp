@@ -42,12 +42,12 @@ int main() {
       const Task& t = r.train[k];
       auto t0 = Clock::now();
       auto demos = make_demonstrations(w, t);
-      auto pools = extract_examples(w, t, demos, {"target_z", "tower_from", "anchor_neighbour", "tower_site"});
+      auto pools = extract_examples(w, t, demos, stage_targets(w));
       gen.push_back(ms_since(t0));
       ExperimentOptions defaults;
       std::map<std::string, std::vector<LabelledExample>> exs;
       for (const auto& st : w.stages)
-        exs[st.target] = subsample(pools[st.target], defaults.negative_rate[st.target], 1, st.target,
+        exs[st.target] = subsample(pools[st.target], negative_rate_for(w, defaults, st.target), 1, st.target,
                                    uint64_t(rep) * 16 + k);
       auto t1 = Clock::now();
       StagedOptions so;
