@@ -232,6 +232,13 @@ TEST(Invention, KinshipAsPopper) {
   EXPECT_EQ(r.size, 7);
   EXPECT_EQ(r.program, (std::vector<std::string>{"grandparent(A,B):-inv1(A,C),inv1(C,B).", "inv1(A,B):-mother(A,B).",
                                                  "inv1(A,B):-father(A,B)."}));
+  // The limit on inventions holds and is reported.
+  LearnOptions few;
+  few.max_inventions = 1;
+  LearnResult cut = learn(t, few);
+  EXPECT_FALSE(cut.complete_search);
+  EXPECT_EQ(cut.limit, "max-inventions");
+  EXPECT_FALSE(cut.found);
   // Without invention max_clauses bounds recursive programs only: the four clauses of size 3.
   t.bias.invention = false;
   LearnResult plain = learn(t);

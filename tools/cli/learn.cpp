@@ -95,7 +95,7 @@ void print_stats(const ilp::LearnResult& r) {
 int cmd_learn(const std::vector<std::string>& argv) {
   Args a(argv, {"noisy", "json", "stats", "quiet", "ignore-unsupported", "strict"});
   a.check_known({"noisy", "json", "stats", "quiet", "ignore-unsupported", "strict", "timeout", "max-tested", "max-steps",
-                 "max-depth", "max-body", "max-vars", "max-memory"});
+                 "max-depth", "max-body", "max-vars", "max-memory", "max-inventions"});
   if (a.positional().size() != 1) throw UsageError("expected one task directory");
   ilp::LearnOptions lo;
   lo.noisy = a.has("noisy");
@@ -104,6 +104,7 @@ int cmd_learn(const std::vector<std::string>& argv) {
   lo.max_steps = a.get_u64("max-steps", lo.max_steps);
   lo.max_depth = a.get_u64("max-depth", lo.max_depth);
   lo.max_memory_mb = a.get_u64("max-memory", lo.max_memory_mb);
+  lo.max_inventions = a.get_u64("max-inventions", lo.max_inventions);
   if (lo.max_memory_mb > (uint64_t(1) << 40)) throw UsageError("--max-memory is above 2^40 MB");
   if (lo.max_steps == 0 || lo.max_depth == 0) throw UsageError("--max-steps and --max-depth must be at least 1");
   bool quiet = a.has("quiet");

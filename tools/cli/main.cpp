@@ -84,7 +84,8 @@ static const Command kCommands[] = {
     {"explain", "explain [--k N] [--timeout S] [--max-steps N] [--max-depth N] [--max-memory MB] FILE.pl QUERY",
      "the N most probable explanations of QUERY (conjunctions of choices), with probabilities", cmd_explain},
     {"learn", "learn [--noisy] [--json] [--stats] [--quiet] [--timeout S] [--max-tested N] [--max-steps N] "
-              "[--max-depth N] [--max-body N] [--max-vars N] [--max-memory MB] [--ignore-unsupported] [--strict] DIR",
+              "[--max-depth N] [--max-body N] [--max-vars N] [--max-memory MB] [--max-inventions N] "
+              "[--ignore-unsupported] [--strict] DIR",
      "learn a program from a Popper task directory (bk.pl, exs.pl, bias.pl)", cmd_learn},
     {"render", "render [--task DIR] [--scene workspace|state] [--seed S] [--count N] [--noise KNOB=LEVEL,...] [--spares N] --out DIR",
      "render block-world scenes with AprilTags and their ground-truth JSON", STRATA_PCMD(cmd_render)},
