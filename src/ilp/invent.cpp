@@ -205,6 +205,7 @@ class Inventor {
     build_signatures();
     if (stopped()) return finish();
     enumerate_inventions(b.max_clauses - 1);
+    release_engine();
     if (stopped()) return finish();
     double cap = best_score < 1e299 ? best_score : std::min<double>(max_total, 8);
     for (;;) {
@@ -409,22 +410,30 @@ class Inventor {
     return &dom_.values[s.spec.types[0]];
   }
 
-  std::unique_ptr<logic::Engine> engine_;
+  /// The engine the inventor lists extensions with: the shared background (loaded as a Tester
+  /// loads it) and, in a layer of its own, the task's background clauses; the layer is dropped
+  /// before the searches, which add those clauses themselves.
+  size_t ext_mark_ = 0;
+  bool ext_open_ = false;
   logic::Engine& engine() {
-    if (!engine_) {
-      logic::EngineOptions eo;
-      eo.unknown_fails = true;
-      engine_ = std::make_unique<logic::Engine>(eo);
-      engine_->options().limits.max_steps = opts_.max_steps;
-      engine_->options().limits.max_depth = opts_.max_depth;
+    if (!shared_) shared_ = Tester::share_background(task_, opts_);
+    logic::Engine& e = *shared_->engine;
+    if (!ext_open_) {
+      ext_mark_ = e.push_layer();
+      ext_open_ = true;
+      e.options().limits.max_steps = opts_.max_steps;
+      e.options().limits.max_depth = opts_.max_depth;
       try {
-        engine_->consult_string(task_.background, task_.background_name);
-        for (const Ast& c : task_.background_clauses) engine_->add_clause(c);
-      } catch (const strata::Error& err) {
-        throw TaskError(task_.background_name + ": " + err.what());
+        for (const Ast& c : task_.background_clauses) e.add_clause(c);
+      } catch (const logic::ParseError& err) {
+        throw TaskError(std::string("background clause: ") + err.what(), err.location());
       }
     }
-    return *engine_;
+    return e;
+  }
+  void release_engine() {
+    if (ext_open_) shared_->engine->pop_layer(ext_mark_);
+    ext_open_ = false;
   }
 
   /// The signatures inv1 may have: arity 1 to the head's (at most 3); with types, each argument
@@ -640,12 +649,12 @@ class Inventor {
     sb.max_clauses = t.bias.max_clauses;
     sb.cache = &cache_;
     sb.cache_exempt = kInvented;
-    if (!shared_) shared_ = Tester::share_background(task_, opts_);
     sb.shared = shared_.get();
     return run_search(t, remaining(), sb);
   }
 
   LearnResult finish() {
+    release_engine();
     LearnResult r = std::move(best_);
     if (best_inv_ >= 0) {
       const Invention& inv = inventions_[size_t(best_inv_)];
