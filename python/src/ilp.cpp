@@ -116,7 +116,7 @@ void bind_ilp(py::module_& m) {
 
   m.def("learn",
         [](py::object task, double timeout, bool noisy, uint64_t max_tested, uint64_t max_steps, uint64_t max_depth,
-           uint64_t max_memory_mb) {
+           uint64_t max_memory_mb, uint64_t max_inventions) {
           std::shared_ptr<PyTask> t;
           if (py::isinstance<PyTask>(task)) {
             t = task.cast<std::shared_ptr<PyTask>>();
@@ -134,15 +134,18 @@ void bind_ilp(py::module_& m) {
           o.max_steps = max_steps;
           o.max_depth = max_depth;
           o.max_memory_mb = max_memory_mb;
+          o.max_inventions = max_inventions;
           py::gil_scoped_release nogil;
           return ilp::learn(t->task, o);
         },
         py::arg("task"), py::kw_only(), py::arg("timeout") = 0.0, py::arg("noisy") = false, py::arg("max_tested") = 0,
         py::arg("max_steps") = 20000, py::arg("max_depth") = 2000, py::arg("max_memory_mb") = 4096,
+        py::arg("max_inventions") = 20000,
         "Learns the head predicate of a task (a Task, or a Popper task folder: bk.pl, bias.pl, exs.pl).\n\n"
         "timeout: seconds (0: none); noisy: minimise false negatives + false positives + size (MDL);\n"
         "max_tested: hypotheses tested (0: none); max_steps / max_depth: one example test's bounds;\n"
-        "max_memory_mb: the search's memory. A hit limit ends the search early (result.limit names it).\n"
+        "max_memory_mb: the search's memory; max_inventions: with enable_pi, the inventions searched with.\n"
+        "A hit limit ends the search early (result.limit names it).\n"
         "Returns a LearnResult. Raises TaskError, BiasError, ParseError.");
 }
 

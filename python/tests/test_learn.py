@@ -43,3 +43,18 @@ def test_learn_errors(tmp_path):
         strata.learn(3)
     with pytest.raises(ValueError):
         strata.learn(strata.Task("q(a).", "head_pred(p,1). body_pred(q,1).", "pos(p(a))."), timeout=-1)
+
+
+def test_learn_invents_a_predicate_and_reports_partial_programs():
+    t = strata.Task("mother(ann,amy). mother(amy,amelia). father(steve,amy). father(gavin,bob). father(amy2,gavin).\n"
+                    "mother(linda,gavin).",
+                    "head_pred(grandparent,2). body_pred(mother,2). body_pred(father,2).\n"
+                    "max_vars(4). max_body(3). max_clauses(3). enable_pi.",
+                    "pos(grandparent(ann,amelia)). pos(grandparent(steve,amelia)). pos(grandparent(linda,bob)).\n"
+                    "pos(grandparent(amy2,bob)). neg(grandparent(amy,amelia)).")
+    r = strata.learn(t, timeout=60)
+    assert r.optimal and r.size == 7 and r.program[0] == "grandparent(A,B):-inv1(A,C),inv1(C,B)."
+    assert sorted(r.program[1:]) == ["inv1(A,B):-father(A,B).", "inv1(A,B):-mother(A,B)."]
+    cut = strata.learn(t, max_inventions=1)
+    assert not cut.found and cut.limit == "max-inventions"
+    assert cut.partial and cut.train["tp"] > 0 and cut.train["fp"] == 0
