@@ -109,6 +109,7 @@ class Task:
 
 class LearnResult:
     found: bool
+    partial: bool
     complete_search: bool
     optimal: bool
     limit: str
@@ -122,7 +123,8 @@ class LearnResult:
     warnings: list[str]
 
 def learn(task: Union[Task, _Path], *, timeout: float = 0.0, noisy: bool = False, max_tested: int = 0,
-          max_steps: int = 20000, max_depth: int = 2000, max_memory_mb: int = 4096) -> LearnResult: ...
+          max_steps: int = 20000, max_depth: int = 2000, max_memory_mb: int = 4096,
+          max_inventions: int = 20000) -> LearnResult: ...
 
 class Perceived:
     detections: list[dict[str, Any]]

@@ -503,7 +503,6 @@ class Inventor {
     std::vector<Clause> level(1);
     level[0].nvars = uint8_t(lang.head_arity);
     std::set<std::vector<uint32_t>> seen_ext;
-    std::string key;
     uint64_t steps = std::max<uint64_t>(opts_.max_steps, 100000);
     // The extensions of the body predicates with this signature's types (calling one of them is
     // smaller than any invention with its extension).
@@ -521,22 +520,8 @@ class Inventor {
     }
     for (int size = 2; size <= std::min(1 + lang.max_body, max_inv_size_) && !level.empty(); ++size) {
       std::vector<Clause> next;
-      std::set<std::string> seen;
-      for (const Clause& c : level) {
-        lang.refine(c, 0, false, [&](const Lit& l) {
-          Clause ch = c;
-          ch.body.push_back(l);
-          for (int i = 0; i < l.arity; ++i) ch.nvars = std::max<uint8_t>(ch.nvars, uint8_t(l.v[i] + 1));
-          if (lang.dead(ch, 0)) return;
-          lang.canonical_key(ch, key);
-          if (!seen.insert(key).second) return;
-          next.push_back(std::move(ch));
-        });
-        if (opts_.max_inventions > 0 && next.size() > 50 * opts_.max_inventions) {
-          enumeration_cut_ = true;
-          break;
-        }
-      }
+      if (!lang.next_level(level, 0, false, next, opts_.max_inventions > 0 ? 50 * opts_.max_inventions : 0))
+        enumeration_cut_ = true;
       size_t polled = 0;
       for (const Clause& c : next) {
         if ((++polled & 255) == 0 && stopped()) return;

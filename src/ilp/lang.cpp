@@ -1,5 +1,7 @@
 #include "lang.hpp"
 
+#include <unordered_set>
+
 #include <algorithm>
 #include <numeric>
 
@@ -346,6 +348,26 @@ void Lang::without(const Clause& c, size_t literal, Clause& r) const {
       l.v[i] = uint8_t(m);
     }
   r.nvars = uint8_t(next);
+}
+
+bool Lang::next_level(const std::vector<Clause>& level, int clause_index, bool allow_rec, std::vector<Clause>& next,
+                      size_t max_clauses) const {
+  next.clear();
+  std::unordered_set<std::string> seen;
+  std::string key;
+  for (const Clause& c : level) {
+    refine(c, clause_index, allow_rec, [&](const Lit& l) {
+      Clause ch = c;
+      ch.body.push_back(l);
+      for (int i = 0; i < l.arity; ++i) ch.nvars = std::max<uint8_t>(ch.nvars, uint8_t(l.v[i] + 1));
+      if (dead(ch, 0)) return;
+      canonical_key(ch, key);
+      if (!seen.insert(key).second) return;
+      next.push_back(std::move(ch));
+    });
+    if (max_clauses && next.size() > max_clauses) return false;
+  }
+  return true;
 }
 
 std::vector<int> Lang::exec_order(const Clause& c, bool ground_head) const {

@@ -104,6 +104,12 @@ class Lang {
 
   bool is_recursive(const Clause& c) const;
 
+  /// The clauses one literal larger than those of `level` (refine() with `clause_index` and
+  /// `allow_rec`), each once up to renaming, none dead, in generation order; stops adding once
+  /// more than `max_clauses` (0: no bound) and returns false then.
+  bool next_level(const std::vector<Clause>& level, int clause_index, bool allow_rec, std::vector<Clause>& next,
+                  size_t max_clauses = 0) const;
+
   /// The canonical key of a clause: equal for clauses equal up to renaming body-only variables.
   std::string canonical_key(const Clause& c) const;
   void canonical_key(const Clause& c, std::string& out) const;

@@ -130,6 +130,9 @@ logic::EngineOptions tester_engine_options(const Task& task, const LearnOptions&
   const size_t max_memory = size_t(opts.max_memory_mb) << 20;
   if (opts.max_memory_mb > 0)
     eo.limits.max_resident_bytes = logic::resident_ceiling(max_memory + 32 * task.background.size());
+  // Example tests are short and many: resident memory is sampled every 5 ms, not per query (the
+  // search samples its own growth too).
+  eo.limits.sample_resident_per_query = false;
   return eo;
 }
 

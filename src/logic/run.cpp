@@ -963,10 +963,14 @@ void Machine::open_query(Cell goal) {
     deadline_ = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(L.timeout * 1e6));
   if (L.deadline != std::chrono::steady_clock::time_point{} && L.deadline < deadline_) deadline_ = L.deadline;
   has_deadline_ = deadline_ != std::chrono::steady_clock::time_point::max();
-  // Resident memory is sampled every 5 ms across queries, not at each query's first step: a
-  // learner runs hundreds of thousands of short queries a second, and a sample is three system
-  // calls (it made 1d_flip's search spend a third of its time in the kernel). The soft heap bound
-  // of the last sample stays (heap_overflow() resamples when the heap reaches it).
+  // The first check (at the first step) samples resident memory, unless the caller runs so many
+  // short queries that a sample each (three system calls) would cost more than the queries
+  // (Limits::sample_resident_per_query; it made 1d_flip's search spend a third of its time in
+  // the kernel): then every 5 ms across queries, the soft heap bound of the last sample staying.
+  if (L.sample_resident_per_query) {
+    next_rss_sample_ = {};
+    heap_limit = heap_end_;
+  }
   next_time_check_ = inferences + 1;
   push_choice(ChoiceKind::Barrier, 0, nullptr, nullptr, 0, 0);
   Env* qe = make_env(nullptr, 1, nullptr, nullptr, B, 1);

@@ -20,17 +20,7 @@ using namespace strata::ilp;
 
 namespace {
 
-int clause_size(const std::string& c) {
-  size_t i = c.find(":-");
-  if (i == std::string::npos) return 1;
-  int lits = 1, depth = 0;
-  for (size_t k = i + 2; k < c.size(); ++k) {
-    if (c[k] == '(') ++depth;
-    else if (c[k] == ')') --depth;
-    else if (c[k] == ',' && depth == 0) ++lits;
-  }
-  return 1 + lits;
-}
+using test_tasks::clause_size;
 
 bool calls_inv(const std::string& c) { return c.find("inv1(", c.find(":-")) != std::string::npos; }
 

@@ -24,17 +24,7 @@ struct Cov {
   int size = 0;
 };
 
-int clause_size(const std::string& c) {
-  size_t i = c.find(":-");
-  if (i == std::string::npos) return 1;
-  int lits = 1, depth = 0;
-  for (size_t k = i + 2; k < c.size(); ++k) {
-    if (c[k] == '(') ++depth;
-    else if (c[k] == ')') --depth;
-    else if (c[k] == ',' && depth == 0) ++lits;
-  }
-  return 1 + lits;
-}
+using test_tasks::clause_size;
 
 // The least MDL score over all sets of clauses of the space (the empty set included).
 double exhaustive_mdl(const Task& t, int max_size) {

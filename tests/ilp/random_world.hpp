@@ -45,6 +45,19 @@ inline std::string random_target(std::mt19937& rng, const Bias& bias, int max_cl
   return target;
 }
 
+/// The size of a clause written as text (1 + its body literals).
+inline int clause_size(const std::string& c) {
+  size_t i = c.find(":-");
+  if (i == std::string::npos) return 1;
+  int lits = 1, depth = 0;
+  for (size_t k = i + 2; k < c.size(); ++k) {
+    if (c[k] == '(') ++depth;
+    else if (c[k] == ')') --depth;
+    else if (c[k] == ',' && depth == 0) ++lits;
+  }
+  return 1 + lits;
+}
+
 /// The head atoms f(ci) or f(ci,cj) of the world, in a fixed order.
 inline std::vector<std::string> head_atoms(const RandomWorld& w, int head_arity) {
   std::vector<std::string> atoms;

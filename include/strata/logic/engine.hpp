@@ -50,6 +50,11 @@ struct Limits {
   /// the term heap does not: findall/3 and assertz/1 copies, tables, atoms. 0: none.
   /// resident_ceiling(mb) gives "the memory in use now plus mb".
   size_t max_resident_bytes = 0;
+  /// With max_resident_bytes: sample the resident memory at every query's first step (memory
+  /// the caller allocated between queries is then seen at once). False: every 5 ms across
+  /// queries only, for callers that run hundreds of thousands of short queries a second (the
+  /// learner's example tests: a sample is three system calls).
+  bool sample_resident_per_query = true;
 };
 
 /// `mb` megabytes in bytes, saturating (a huge --max-memory is no limit, not an overflow).
