@@ -94,8 +94,8 @@ ExperimentTaskRecord run_task(const World& world, const Repetition& rep, size_t 
     so.learn = opts.learn;
     bool informative = opts.select == "informative";
     // (a) Each target alone, the earlier targets' H_GT in B; evaluated with H_GT for the others.
-    std::string joined;
-    bool aux_joined = false;
+    // H_GT's target clauses may call predicates no stage learns: those join B from the start.
+    std::string joined = join_lines(auxiliary_clauses(world));
     for (const Stage& st : world.stages) {
       StageResult r;
       Eval e;
@@ -115,11 +115,6 @@ ExperimentTaskRecord run_task(const World& world, const Repetition& rep, size_t 
       e.syntactic = syntactic_match(mine, world.h_gt, {st.target});
       ev[st.target] = e;
       joined += join_lines(clauses_of(world.h_gt, st.target));
-      if (!aux_joined) {
-        // H_GT's target clauses may call predicates no stage learns.
-        joined += join_lines(auxiliary_clauses(world));
-        aux_joined = true;
-      }
     }
     // (b) The staged learner over every target.
     auto t0 = std::chrono::steady_clock::now();

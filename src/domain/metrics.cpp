@@ -281,24 +281,23 @@ bool same_clause_sets(const std::vector<logic::Ast>& a, const std::vector<logic:
   return true;
 }
 
-// `text` with every call and definition of predicate `from` renamed `to`.
-std::string rename_pred(std::string_view text, const std::string& from, const std::string& to) {
+}  // namespace
+
+std::string rename_predicate(std::string_view text, const std::string& from, const std::string& to) {
+  auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
   std::string r;
   for (size_t i = 0; i < text.size();) {
-    bool start = i == 0 || !(std::isalnum(static_cast<unsigned char>(text[i - 1])) || text[i - 1] == '_');
-    if (start && text.compare(i, from.size(), from) == 0 &&
-        (i + from.size() == text.size() || !(std::isalnum(static_cast<unsigned char>(text[i + from.size()])) ||
-                                               text[i + from.size()] == '_'))) {
+    const size_t end = i + from.size();
+    if ((i == 0 || !word(text[i - 1])) && text.compare(i, from.size(), from) == 0 &&
+        (end == text.size() || !word(text[end]))) {
       r += to;
-      i += from.size();
+      i = end;
     } else {
       r += text[i++];
     }
   }
   return r;
 }
-
-}  // namespace
 
 bool syntactic_match(std::string_view learned, std::string_view reference, const std::vector<std::string>& preds) {
   logic::OpTable ops;
@@ -312,7 +311,7 @@ bool syntactic_match(std::string_view learned, std::string_view reference, const
       if (aux_arity != arity) continue;
       std::vector<std::string> with = preds;
       with.push_back(aux);
-      Defined a2 = read_defined(rename_pred(learned, inv, aux), with, ops);
+      Defined a2 = read_defined(rename_predicate(learned, inv, aux), with, ops);
       Defined b2 = read_defined(reference, with, ops);
       if (same_clause_sets(a2.clauses, b2.clauses)) return true;
     }

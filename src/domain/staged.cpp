@@ -1,8 +1,6 @@
 // The staged learner.
 #include "strata/domain/staged.hpp"
 
-#include <cctype>
-
 #include <chrono>
 
 #include "strata/domain/metrics.hpp"
@@ -23,29 +21,6 @@ std::string stage_background(const World& world, const Task& task, const std::st
   return s;
 }
 
-namespace {
-// A stage's invented predicate (the learner names it inv1, as Popper does) renamed after the
-// target, <target>_inv1: the next stages' background then holds it under a name no other
-// stage's invention takes.
-std::vector<std::string> rename_invented(const std::vector<std::string>& program, const std::string& target) {
-  const std::string from = "inv1", to = target + "_inv1";
-  std::vector<std::string> out;
-  for (const std::string& c : program) {
-    std::string r;
-    for (size_t i = 0; i < c.size();) {
-      bool word_start = i == 0 || !(std::isalnum(static_cast<unsigned char>(c[i - 1])) || c[i - 1] == '_');
-      if (word_start && c.compare(i, from.size(), from) == 0 && i + from.size() < c.size() && c[i + from.size()] == '(') {
-        r += to;
-        i += from.size();
-      } else {
-        r += c[i++];
-      }
-    }
-    out.push_back(std::move(r));
-  }
-  return out;
-}
-}  // namespace
 
 StageResult learn_stage(const World& world, const Task& task, const Stage& stage, const std::string& joined,
                         const std::vector<LabelledExample>& examples, const StagedOptions& opts) {
@@ -64,7 +39,11 @@ StageResult learn_stage(const World& world, const Task& task, const Stage& stage
   ilp::LearnResult lr = ilp::learn(t, opts.learn);
   r.found = lr.found;
   r.complete = lr.complete_search;
-  if (lr.found) r.clauses = rename_invented(lr.program, stage.target);  // a partial program is not the target's rule
+  // A partial program is not the target's rule. The invented predicate (the learner names it
+  // inv1, as Popper does) is renamed <target>_inv1: the next stages' background then holds it
+  // under a name no other stage's invention takes.
+  if (lr.found)
+    for (const std::string& c : lr.program) r.clauses.push_back(rename_predicate(c, "inv1", stage.target + "_inv1"));
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

@@ -2,8 +2,8 @@
 #include "strata/domain/world.hpp"
 
 #include <algorithm>
-#include <map>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -59,6 +59,27 @@ std::vector<Stage> parse_stages(std::string_view text, const std::string& file,
 
 namespace {
 
+using Reader = std::function<std::string(const std::string&)>;
+
+// The text of a compiled-in file of the block world, or null.
+const std::string_view* embedded_text(const std::string& name) {
+  for (const auto& f : embedded_files())
+    if (f.name == name) return &f.text;
+  return nullptr;
+}
+
+std::string read_embedded(const std::string& name) {
+  if (const std::string_view* t = embedded_text(name)) return std::string(*t);
+  throw WorldError("embedded world: no file " + name);
+}
+
+// The stage list of the stages file `path` (a name `read` reads), its bias files named relative
+// to its folder; `label` names it in errors.
+std::vector<Stage> read_stages(const std::string& path, const std::string& label, const Reader& read) {
+  const std::string dir = path.find('/') == std::string::npos ? std::string() : path.substr(0, path.rfind('/') + 1);
+  return parse_stages(read(path), label, [&](const std::string& p) { return read(dir + p); });
+}
+
 // The World of a task folder whose files `read(name)` returns.
 World make_world(const std::string& label, const std::function<std::string(const std::string&)>& read) {
   World x;
@@ -67,12 +88,7 @@ World make_world(const std::string& label, const std::function<std::string(const
   x.h_gt = read(x.spec.ground_truth);
   x.objective = read(x.spec.objective_file);
   x.catalogue = Catalogue::parse(read(x.spec.catalogue), label + x.spec.catalogue);
-  // Bias files are named relative to stages.txt's folder.
-  const std::string stages_dir = x.spec.stages.find('/') == std::string::npos
-                                     ? std::string()
-                                     : x.spec.stages.substr(0, x.spec.stages.rfind('/') + 1);
-  x.stages = parse_stages(read(x.spec.stages), label + x.spec.stages,
-                          [&](const std::string& p) { return read(stages_dir + p); });
+  x.stages = read_stages(x.spec.stages, label + x.spec.stages, read);
   x.levels = x.spec.layout.levels;
   x.sites = x.spec.layout.places;
   x.anchor = x.spec.layout.anchor;
@@ -91,44 +107,22 @@ World make_world(const std::string& label, const std::function<std::string(const
 }  // namespace
 
 const World& embedded_world() {
-  static const World w = [] {
-    return make_world("", [](const std::string& name) {
-      for (const auto& f : embedded_files())
-        if (f.name == name) return std::string(f.text);
-      throw WorldError("embedded world: no file " + name);
-    });
-  }();
+  static const World w = make_world("", read_embedded);
   return w;
 }
 
 World with_stages(const World& w, const std::string& file) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  auto from_disk = [](const std::string& p) { return world::read_task_file(p); };
-  auto from_embedded = [](const std::string& name) {
-    for (const auto& f : embedded_files())
-      if (f.name == name) return std::string(f.text);
-    throw WorldError("embedded world: no file " + name);
-  };
-  std::function<std::string(const std::string&)> read;
-  std::string path;
-  if (fs::is_regular_file(file, ec)) {
-    path = file;
-    read = from_disk;
-  } else if (!w.dir.empty() && fs::is_regular_file(fs::path(w.dir) / file, ec)) {
-    path = (fs::path(w.dir) / file).string();
-    read = from_disk;
-  } else if (w.dir.empty() && std::any_of(embedded_files().begin(), embedded_files().end(),
-                                          [&](const EmbeddedFile& f) { return f.name == file; })) {
-    path = file;
-    read = from_embedded;
-  } else {
-    throw WorldError(file, "no such stages file (a path, or a file of the task folder)");
-  }
-  // Bias files are named relative to the stages file's folder.
-  const std::string prefix = path.find('/') == std::string::npos ? std::string() : path.substr(0, path.rfind('/') + 1);
   World x = w;
-  x.stages = parse_stages(read(path), file, [&](const std::string& p) { return read(prefix + p); });
+  if (fs::is_regular_file(file, ec))
+    x.stages = read_stages(file, file, world::read_task_file);
+  else if (!w.dir.empty() && fs::is_regular_file(fs::path(w.dir) / file, ec))
+    x.stages = read_stages((fs::path(w.dir) / file).string(), file, world::read_task_file);
+  else if (w.dir.empty() && embedded_text(file))
+    x.stages = read_stages(file, file, read_embedded);
+  else
+    throw WorldError(file, "no such stages file (a path, or a file of the task folder)");
   return x;
 }
 

@@ -347,26 +347,31 @@ class Mdl {
 
   // Improves the incumbent by local search before the branch and bound (a better first bound
   // prunes more, and a search stopped at its budget returns at least this). First a greedy fill
-  // from each item alone, the best kept; then moves: a move drops one or
-  // two chosen items and then adds, greedily, the item lowering the cost most while one does (so
-  // a general clause can give way to several precise ones in one move); the best move is taken
-  // while it lowers the cost. Each greedy step costs one evaluation per item, counted in the work
-  // budget. Only without `accept` (every selection is a program).
+  // from each item alone, the best kept; then moves: a move drops one or two chosen items and
+  // then adds, greedily, the item lowering the cost most while one does (so a general clause can
+  // give way to several precise ones in one move); the best move is taken while it lowers the
+  // cost. Each greedy step costs one evaluation per item, counted in the work budget. Only
+  // without `accept` (every selection is a program).
   void improve() {
     std::vector<int> sel = found_ ? best_items_ : greedy_sel_;
     std::vector<bool> in(it_.size(), false);
+    Bits P(uint32_t(pw_c_.size())), N(uint32_t(nw_c_.size()));
+    // `base` and then the greedy's additions; `cost` their cost.
     auto refill = [&](std::vector<int> base, double& cost) {
-      Bits P(uint32_t(pw_c_.size())), N(uint32_t(nw_c_.size()));
-      double size = 0;
+      P.clear();
+      N.clear();
       std::fill(in.begin(), in.end(), false);
-      for (int k : base) {
+      cost = reach_w_;  // every reachable positive uncovered
+      auto add = [&](int k, double gain) {
         P |= it_[size_t(k)].pos;
         N |= it_[size_t(k)].neg;
-        size += it_[size_t(k)].size;
         in[size_t(k)] = true;
+        cost -= gain;
+      };
+      for (int k : base) {
+        const CoverItem& c = it_[size_t(k)];
+        add(k, weight_minus(c.pos, P, pw_c_) - c.size - weight_minus(c.neg, N, nw_c_));
       }
-      Bits none(uint32_t(pw_c_.size())), nn(uint32_t(nw_c_.size()));
-      cost = reach_w_ - weight_minus(P, none, pw_c_) + weight_minus(N, nn, nw_c_) + size;
       for (;;) {
         work_ += it_.size();
         if (max_work_ && work_ > max_work_) {
@@ -385,11 +390,8 @@ class Mdl {
           }
         }
         if (bk < 0) return base;
-        P |= it_[size_t(bk)].pos;
-        N |= it_[size_t(bk)].neg;
-        in[size_t(bk)] = true;
+        add(bk, bg);
         base.push_back(bk);
-        cost -= bg;
       }
     };
     double cur = 0;

@@ -52,6 +52,7 @@ class Bits {
   uint32_t size() const { return n_; }
   void set(uint32_t i) { w_[i >> 6] |= uint64_t(1) << (i & 63); }
   void reset(uint32_t i) { w_[i >> 6] &= ~(uint64_t(1) << (i & 63)); }
+  void clear() { std::fill(w_.begin(), w_.end(), 0); }
   bool test(uint32_t i) const { return (w_[i >> 6] >> (i & 63)) & 1; }
   uint32_t count() const {
     uint32_t c = 0;

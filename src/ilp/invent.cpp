@@ -4,10 +4,10 @@
 // The search is layered, not one generator over both: an invention D (a set of clauses defining
 // inv1 with one signature: arity, types, directions) is fixed, and the ordinary search then finds
 // the smallest program for the target whose bias also offers inv1, bounded so that only programs
-// smaller than the best one with D's clauses counted are returned. Inventions are taken by
-// increasing size, and the search ends when no invention is small enough to take part in a
-// program smaller than the best one (a call of inv1 is at least one literal): the program is then
-// the smallest of the space, invented clauses included, as Popper's is.
+// smaller than the best one with D's clauses counted are returned. Every invention small enough
+// to take part in a program smaller than the best one (a call of inv1 is at least one literal) is
+// searched with: the program is then the smallest of the space, invented clauses included, as
+// Popper's is.
 //
 // What makes it cheap:
 //   - the search needs only what inv1 entails, its extension: clauses and inventions are compared
@@ -52,8 +52,6 @@ constexpr const char* kInvented = "inv1";
 
 /// One signature of the invented predicate and the clauses that may define it.
 struct Signature {
-  Bias bias;                      ///< head inv1/a over the task's body predicates
-  std::unique_ptr<Lang> lang;
   PredSpec spec;                  ///< inv1 as a body predicate of the target's bias
   struct Def {
     Clause c;
@@ -79,17 +77,13 @@ struct Invention {
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-std::string fact_key(const Ast& a) {
-  logic::OpTable ops;
-  return logic::format_term(a, ops);
+/// The default operators (for writing terms; read only, so shared by every thread).
+const logic::OpTable& default_ops() {
+  static const logic::OpTable ops;
+  return ops;
 }
 
-bool ground(const Ast& t) {
-  if (t.kind == Ast::Kind::Var) return false;
-  for (const Ast& a : t.args)
-    if (!ground(a)) return false;
-  return !t.tail || ground(*t.tail);
-}
+std::string fact_key(const Ast& a) { return logic::format_term(a, default_ops()); }
 
 /// The answers of `body` for `vars` as inv1 tuples (ids into sig), or false when they are not a
 /// finite set of ground tuples within the step bound (or more than kMaxTuples).
@@ -113,7 +107,7 @@ bool list_extension(logic::Engine& e, const Ast& body, const std::vector<Ast>& v
       std::vector<Ast> args;
       for (const std::string& n : names) {
         args.push_back(query.binding(n));
-        if (!ground(args.back())) ok = false;
+        if (!args.back().is_ground()) ok = false;
       }
       if (!ok || out.size() >= kMaxTuples) {
         ok = false;
@@ -145,12 +139,14 @@ std::vector<uint32_t> unite(const std::vector<uint32_t>& a, const std::vector<ui
   return r;
 }
 
-bool uses_invented(const std::vector<std::string>& program) {
-  for (const std::string& c : program) {
-    size_t i = c.find(":-");
-    if (i != std::string::npos && c.find(std::string(kInvented) + "(", i) != std::string::npos) return true;
-    if (i != std::string::npos && c.find(std::string(kInvented), i) != std::string::npos) return true;
-  }
+/// True when a body literal of one of `clauses` (terms `Head :- Body`) calls inv1.
+bool uses_invented(const std::vector<Ast>& clauses) {
+  auto calls = [](auto&& self, const Ast& g) -> bool {
+    if (g.is_compound(",", 2)) return self(self, g.args[0]) || self(self, g.args[1]);
+    return (g.kind == Ast::Kind::Atom || g.kind == Ast::Kind::Compound) && g.name == kInvented;
+  };
+  for (const Ast& c : clauses)
+    if (c.is_compound(":-", 2) && calls(calls, c.args[1])) return true;
   return false;
 }
 
@@ -194,7 +190,7 @@ class Inventor {
     complete_ = best_.complete_search;
     limit_ = best_.limit;
     bool have = best_.found;
-    double best_score = have ? best_.score : (opts_.noisy ? best_.score : 1e300);
+    double best_score = have || opts_.noisy ? best_.score : 1e300;  // noisy: the empty program's
     if (b.max_clauses < 2 || !complete_) return finish();
     compute_domains();
     // A program with inv1 has at least one clause calling it (size >= 2) besides inv1's clauses:
@@ -225,7 +221,7 @@ class Inventor {
           complete_ = false;
           limit_ = r.limit;
         }
-        if (r.found && uses_invented(r.program) && r.score + inv.size < best_score) {
+        if (r.found && uses_invented(r.clauses) && r.score + inv.size < best_score) {
           best_score = r.score + inv.size;
           best_ = std::move(r);
           best_inv_ = int(i);
@@ -327,7 +323,7 @@ class Inventor {
     size_t total = 0;
     bool ok = true;
     auto add = [&](const std::string& type, const Ast& v) {
-      if (!ground(v)) {
+      if (!v.is_ground()) {
         ok = false;
         return false;
       }
@@ -355,7 +351,8 @@ class Inventor {
         if (empty) continue;
         for (;;) {
           std::vector<Ast> args;
-          std::vector<std::string> outs;
+          std::vector<std::string> outs;  // the output arguments' variables
+          std::vector<size_t> out_at;     // and their positions
           std::string key = p.name;
           for (int i = 0, k = 0; i < p.arity; ++i) {
             if (k < int(in.size()) && in[size_t(k)] == size_t(i)) {
@@ -365,6 +362,7 @@ class Inventor {
               ++k;
             } else {
               outs.push_back("O" + std::to_string(i));
+              out_at.push_back(size_t(i));
               args.push_back(Ast::var(outs.back()));
             }
           }
@@ -379,8 +377,7 @@ class Inventor {
             try {
               auto q = e.query(p.arity ? Ast::compound(p.name, args) : Ast::atom(p.name), outs);
               while (ok && q.next())
-                for (const std::string& o : outs)
-                  changed |= add(p.types[size_t(std::stoi(o.substr(1)))], q.binding(o));
+                for (size_t o = 0; o < outs.size(); ++o) changed |= add(p.types[out_at[o]], q.binding(outs[o]));
             } catch (const logic::LimitExceeded&) {
               ok = false;
             } catch (const logic::PrologError&) {
@@ -476,19 +473,20 @@ class Inventor {
           s.spec.directions.assign(size_t(a), Direction::out);
           s.spec.directions[0] = Direction::in;
         }
-        s.bias.head = s.spec;
+        // The language of inv1's clauses: head inv1/a over the task's body predicates.
+        Bias ib;
+        ib.head = s.spec;
         for (const PredSpec& p : b.body)
-          if (p.name != b.head.name) s.bias.body.push_back(p);
-        s.bias.max_vars = b.max_vars;
-        s.bias.max_body = b.max_body;
-        s.bias.allow_singletons = b.allow_singletons;
+          if (p.name != b.head.name) ib.body.push_back(p);
+        ib.max_vars = b.max_vars;
+        ib.max_body = b.max_body;
+        ib.allow_singletons = b.allow_singletons;
         try {
-          s.bias.validate();
+          ib.validate();
         } catch (const BiasError&) {
           continue;
         }
-        s.lang = std::make_unique<Lang>(s.bias);
-        fill_defs(s);
+        fill_defs(s, Lang(ib));
         if (!s.defs.empty()) sigs_.push_back(std::move(s));
         if (stopped()) return;
       }
@@ -497,9 +495,8 @@ class Inventor {
 
   /// The clauses that may define inv1 with signature `s`, by size, with their extensions; of
   /// clauses with one extension only the first (smallest) is kept, and none with an empty one.
-  void fill_defs(Signature& s) {
+  void fill_defs(Signature& s, const Lang& lang) {
     logic::Engine& e = engine();
-    const Lang& lang = *s.lang;
     std::vector<Clause> level(1);
     level[0].nvars = uint8_t(lang.head_arity);
     std::set<std::vector<uint32_t>> seen_ext;
@@ -507,7 +504,7 @@ class Inventor {
     // The extensions of the body predicates with this signature's types (calling one of them is
     // smaller than any invention with its extension).
     const std::vector<Ast>* inputs = inputs_of(s);
-    for (const PredSpec& p : s.bias.body) {
+    for (const PredSpec& p : lang.bias().body) {
       if (p.arity != s.spec.arity || (!s.spec.types.empty() && p.types != s.spec.types)) continue;
       // It may stand where inv1 stands only if it needs no more inputs.
       bool fits = true;
@@ -529,8 +526,7 @@ class Inventor {
         Signature::Def d;
         d.c = c;
         d.ast = clause_ast(lang, c, false);
-        logic::OpTable ops;
-        d.text = logic::format_term(d.ast, ops) + ".";
+        d.text = logic::format_term(d.ast, default_ops()) + ".";
         std::vector<Ast> vars;
         for (int i = 0; i < lang.head_arity; ++i) vars.push_back(d.ast.args[0].args[size_t(i)]);
         d.known = list_extension(e, d.ast.args[1], vars, s, d.ext, steps, inputs);

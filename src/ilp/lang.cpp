@@ -1,9 +1,8 @@
 #include "lang.hpp"
 
-#include <unordered_set>
-
 #include <algorithm>
 #include <numeric>
+#include <unordered_set>
 
 namespace strata::ilp::detail {
 

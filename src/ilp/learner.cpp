@@ -1,6 +1,5 @@
 #include "strata/ilp/learner.hpp"
 
-#include <unordered_set>
 
 #include "lang.hpp"
 #include "search.hpp"

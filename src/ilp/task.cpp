@@ -24,13 +24,6 @@ std::string read_file(const std::string& path) {
   }
 }
 
-bool ground(const logic::Ast& t) {
-  if (t.kind == logic::Ast::Kind::Var) return false;
-  for (const logic::Ast& a : t.args)
-    if (!ground(a)) return false;
-  return !t.tail || ground(*t.tail);
-}
-
 }  // namespace
 
 std::vector<Example> parse_examples(std::string_view text, const std::string& file, const PredSpec& head,
@@ -55,7 +48,7 @@ std::vector<Example> parse_examples(std::string_view text, const std::string& fi
     bool is_atom = a.kind == logic::Ast::Kind::Atom || a.kind == logic::Ast::Kind::Compound;
     if (!is_atom || a.name != head.name || int(arity) != head.arity)
       fail("the example is not an atom of the head predicate " + head.name + "/" + std::to_string(head.arity));
-    if (!ground(a)) fail("the example is not ground");
+    if (!a.is_ground()) fail("the example is not ground");
     if (t.args.size() == 2) {
       const logic::Ast& w = t.args[1];
       if (w.kind == logic::Ast::Kind::Int) e.weight = double(w.ival);

@@ -43,13 +43,6 @@ std::string pred_key(const Ast& head) {
   return std::string();
 }
 
-bool is_ground(const Ast& t) {
-  if (t.kind == Ast::Kind::Var) return false;
-  for (const Ast& a : t.args)
-    if (!is_ground(a)) return false;
-  return !t.tail || is_ground(*t.tail);
-}
-
 void put_text(const std::string& s, std::string& out) {
   out += std::to_string(s.size());
   out += ':';
@@ -136,27 +129,52 @@ logic::EngineOptions tester_engine_options(const Task& task, const LearnOptions&
   return eo;
 }
 
+// Counts clause `c` in `facts`: per predicate, the ground facts read, or -1 once it has a rule or
+// a non-ground fact (cover() needs the predicates defined by ground facts alone).
+void count_fact(std::unordered_map<std::string, int64_t>& facts, const Ast& c) {
+  bool rule = c.is_compound(":-", 2);
+  int64_t& n = facts[pred_key(rule ? c.args[0] : c)];
+  if (rule || !c.is_ground() || n < 0) n = -1;
+  else ++n;
+}
+
+// Loads `task.background` (the text) into `e`: directives run, a clause the engine refuses is a
+// warning, as in SWI-Prolog; `facts` counts the ground facts read per predicate (-1: it has a
+// rule or a non-ground fact), what Tester::cover needs to know.
+void load_background_text(logic::Engine& e, const Task& task, std::unordered_map<std::string, int64_t>& facts,
+                          std::vector<std::string>& warnings) {
+  read_clauses(task.background, task.background_name, e.ops(), e.options().parse,
+               [&](logic::ReadClause& rc, const logic::Parser& parser) {
+    const Ast& t = rc.term;
+    try {
+      if (t.is_compound(":-", 1) || t.is_compound("?-", 1) || t.is_compound("-->", 2)) {
+        // Directives and grammar rules: the engine's own consult runs or translates them.
+        logic::WriteOptions wo;
+        wo.numbervars = false;
+        e.consult_string(logic::format_term(t, e.ops(), wo) + " .", task.background_name);
+      } else {
+        e.add_clause(t);
+        count_fact(facts, t);
+      }
+    } catch (const logic::ParseError& err) {
+      // As SWI-Prolog: report the clause (e.g. one redefining a built-in predicate) and go on.
+      warnings.push_back(logic::format_diagnostic(rc.loc, "warning", "clause ignored: " + err.message(),
+                                                   parser.line_text(rc.loc.line)));
+    } catch (const logic::HaltRequest&) {
+      throw TaskError(task.background_name + ": the background knowledge calls halt/0,1 while loading");
+    }
+  }, &warnings);
+  for (const std::string& w : e.warnings()) warnings.push_back(w);
+}
+
 }  // namespace
 
 std::unique_ptr<SharedBackground> Tester::share_background(const Task& task, const LearnOptions& opts) {
   auto sb = std::make_unique<SharedBackground>();
   sb->engine = std::make_unique<logic::Engine>(tester_engine_options(task, opts));
-  // A Tester of no hypothesis language loads the text; its engine is then handed over.
-  Bias b;
-  b.head = PredSpec{"$strata_share", 0, {}, {}};
-  b.body.push_back(PredSpec{"true", 0, {}, {}});
-  Lang lang(b);
-  LearnStats stats;
-  Tester t(lang, stats);
-  t.engine_ = sb->engine.get();
-  t.load_background_text(task);
-  sb->facts = std::move(t.facts_);
-  sb->warnings = std::move(t.warnings_);
-  t.engine_ = nullptr;
+  load_background_text(*sb->engine, task, sb->facts, sb->warnings);
   return sb;
 }
-
-Tester::Tester(const Lang& lang, LearnStats& stats) : lang_(lang), stats_(stats) {}
 
 Tester::~Tester() {
   if (shared_ && engine_) {
@@ -277,7 +295,6 @@ bool Tester::cover(uint64_t max_steps, IdSet& pos, IdSet& neg) {
   neg.clear();
   if (!can_cover()) return false;
   if (cur_ && cur_->cover_done && cur_->cover_steps == max_steps) {
-    ++cache_->hits;
     pos = cur_->cover_pos;
     neg = cur_->cover_neg;
     return cur_->cover_ok;
@@ -352,7 +369,7 @@ bool Tester::cover_run(uint64_t max_steps, IdSet& pos, IdSet& neg) {
         vnames.push_back(&x.name);
         continue;
       }
-      if (!is_ground(x)) return false;
+      if (!x.is_ground()) return false;
       ground_key(x, keys[size_t(a)]);
       auto it = ex_index_[size_t(a)].find(keys[size_t(a)]);
       size_t n = it == ex_index_[size_t(a)].end() ? 0 : it->second.size();
@@ -380,49 +397,14 @@ bool Tester::cover_run(uint64_t max_steps, IdSet& pos, IdSet& neg) {
 }
 
 void Tester::load_background(const Task& task) {
-  load_background_text(task);
+  load_background_text(*engine_, task, facts_, warnings_);
   load_background_clauses(task);
-}
-
-void Tester::load_background_text(const Task& task) {
-  logic::Engine& e = *engine_;
-  read_clauses(task.background, task.background_name, e.ops(), e.options().parse,
-               [&](logic::ReadClause& rc, const logic::Parser& parser) {
-    const Ast& t = rc.term;
-    try {
-      if (t.is_compound(":-", 1) || t.is_compound("?-", 1) || t.is_compound("-->", 2)) {
-        // Directives and grammar rules: the engine's own consult runs or translates them.
-        logic::WriteOptions wo;
-        wo.numbervars = false;
-        e.consult_string(logic::format_term(t, e.ops(), wo) + " .", task.background_name);
-      } else {
-        e.add_clause(t);
-        // What cover() needs to know: the predicates defined by ground facts alone.
-        bool rule = t.is_compound(":-", 2);
-        std::string k = pred_key(rule ? t.args[0] : t);
-        int64_t& n = facts_[k];
-        if (rule || !is_ground(t) || n < 0) n = -1;
-        else ++n;
-      }
-    } catch (const logic::ParseError& err) {
-      // As SWI-Prolog: report the clause (e.g. one redefining a built-in predicate) and go on.
-      warnings_.push_back(logic::format_diagnostic(rc.loc, "warning", "clause ignored: " + err.message(),
-                                                   parser.line_text(rc.loc.line)));
-    } catch (const logic::HaltRequest&) {
-      throw TaskError(task.background_name + ": the background knowledge calls halt/0,1 while loading");
-    }
-  }, &warnings_);
-  for (const std::string& w : e.warnings()) warnings_.push_back(w);
 }
 
 void Tester::load_background_clauses(const Task& task) {
   logic::Engine& e = *engine_;
   for (const Ast& c : task.background_clauses) {
-    // Ground facts count as bk.pl's do (an invented predicate's extension is given so).
-    bool rule = c.is_compound(":-", 2);
-    int64_t& n = facts_[pred_key(rule ? c.args[0] : c)];
-    if (rule || !is_ground(c) || n < 0) n = -1;
-    else ++n;
+    count_fact(facts_, c);  // ground facts count as bk.pl's do (an invented predicate's extension is given so)
     try {
       e.add_clause(c);
     } catch (const logic::ParseError& err) {
@@ -526,10 +508,7 @@ Outcome Tester::run(bool pos, uint32_t i) {
       known->assign(pos ? pos_.size() : neg_.size(), int8_t(-1));
       cache_->bytes += known->size();
     }
-    if ((*known)[i] >= 0) {
-      ++cache_->hits;
-      return Outcome((*known)[i]);
-    }
+    if ((*known)[i] >= 0) return Outcome((*known)[i]);
   }
   ++stats_.example_tests;
   const Ex& x = pos ? pos_[i] : neg_[i];

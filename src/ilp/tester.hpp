@@ -51,7 +51,6 @@ struct TestCache {
   };
   std::unordered_map<std::string, Entry> map;
   size_t bytes = 0, max_bytes = size_t(256) << 20;
-  uint64_t hits = 0;
 };
 
 /// A task's background knowledge (its text, not background_clauses) loaded once into an engine
@@ -77,11 +76,6 @@ class Tester {
 
   /// Loads `task.background` (the text) into an engine for Testers of tasks with that text.
   static std::unique_ptr<SharedBackground> share_background(const Task& task, const LearnOptions& opts);
-
- private:
-  Tester(const Lang& lang, LearnStats& stats);  ///< share_background's: no engine, no examples
-
- public:
 
   uint32_t num_pos() const { return uint32_t(pos_.size()); }
   uint32_t num_neg() const { return uint32_t(neg_.size()); }
@@ -162,7 +156,6 @@ class Tester {
 
   bool cover_run(uint64_t max_steps, IdSet& pos, IdSet& neg);
   void load_background(const Task& task);
-  void load_background_text(const Task& task);
   void load_background_clauses(const Task& task);
   void check_body_preds(const std::string& bk_name);
   void prepare_cover();

@@ -42,6 +42,13 @@ Ast& Ast::operator=(const Ast& o) {
   return *this;
 }
 
+bool Ast::is_ground() const {
+  if (kind == Kind::Var) return false;
+  for (const Ast& a : args)
+    if (!a.is_ground()) return false;
+  return !tail || tail->is_ground();
+}
+
 Ast Ast::var(std::string n, Location l) {
   Ast a;
   a.kind = Kind::Var;

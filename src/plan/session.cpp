@@ -75,13 +75,6 @@ std::string detail::normalise(const std::string& atom, const std::string& what) 
 
 namespace {
 
-bool is_ground(const logic::Ast& a) {
-  if (a.kind == logic::Ast::Kind::Var) return false;
-  for (const auto& x : a.args)
-    if (!is_ground(x)) return false;
-  return !a.tail || is_ground(*a.tail);
-}
-
 std::vector<std::string> list_items(const logic::Ast& a) {
   std::vector<std::string> out;
   if (a.kind != logic::Ast::Kind::List || a.tail) return out;
@@ -440,7 +433,7 @@ void Session::Impl::lineage_candidates(Structure& s, const prob::WeightedTerms& 
     std::map<std::string, Bdd> by;
     lineage("", sq, "Q", [&](const logic::Engine::Query& q, Bdd c) {
       const logic::Ast a = q.binding("Q");
-      if (!is_ground(a)) return;  // (a non-ground answer is deterministic or an error in ProbLog)
+      if (!a.is_ground()) return;  // (a non-ground answer is deterministic or an error in ProbLog)
       std::string key = logic::format_term(a, default_ops());
       auto it = by.find(key);
       if (it == by.end()) {

@@ -41,6 +41,10 @@ struct RuleMatch {
 /// each level); a target without a template: no queries.
 RuleMatch rule_match(const World& world, const Task& task, std::string_view rules);
 
+/// `text` (clauses) with every occurrence of the name `from` as a whole word (a predicate's
+/// calls and definitions) replaced by `to`.
+std::string rename_predicate(std::string_view text, const std::string& from, const std::string& to);
+
 /// True when the clauses of `preds` in `learned` and in `reference` are the same sets up to
 /// variable renaming and the order of body literals; a predicate `learned` invented
 /// (<target>_inv1) may stand for one `reference` defines besides `preds`, its clauses then

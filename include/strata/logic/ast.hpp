@@ -63,6 +63,8 @@ struct Ast {
   /// True for [] written as an atom or as an empty List node.
   bool is_nil() const { return (kind == Kind::Atom && name == "[]") || (kind == Kind::List && args.empty() && !tail); }
   size_t arity() const { return kind == Kind::Compound ? args.size() : 0; }
+  /// True when no variable occurs in it.
+  bool is_ground() const;
 };
 
 /// Operator types of ISO Prolog.
