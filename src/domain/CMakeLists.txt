@@ -7,7 +7,7 @@ find_package(nlohmann_json REQUIRED)
 set(STRATA_DOMAIN_DATA_DIR ${PROJECT_SOURCE_DIR}/datasets/block_assembly)
 file(GLOB STRATA_DOMAIN_BIASES CONFIGURE_DEPENDS RELATIVE ${STRATA_DOMAIN_DATA_DIR} ${STRATA_DOMAIN_DATA_DIR}/bias/*.pl)
 list(SORT STRATA_DOMAIN_BIASES)
-set(STRATA_DOMAIN_DATA_FILES task.json world.json bk.pl h_gt.pl objective.pl catalogue.json stages.txt stages_paper.txt
+set(STRATA_DOMAIN_DATA_FILES task.json world.json bk.pl h_gt.pl objective.pl catalogue.json stages.txt stages_neighbour.txt
     ${STRATA_DOMAIN_BIASES})
 set(STRATA_DOMAIN_EMBEDDED "")
 foreach(f ${STRATA_DOMAIN_DATA_FILES})

@@ -222,7 +222,9 @@ std::vector<bool> truth(const World& world, const Task& task, std::string_view r
 RuleMatch rule_match(const World& world, const Task& task, std::string_view rules) {
   static std::mutex mu;
   static std::unordered_map<std::string, std::shared_ptr<std::pair<std::vector<std::string>, std::vector<bool>>>> gt_cache;
+  // The queries depend on the stage list's targets as well as on the task and the programs.
   std::string key = task_facts(task, world) + "\n" + world.h_gt + world.bk;
+  for (const Stage& st : world.stages) key += "\n% stage " + st.target;
   std::shared_ptr<std::pair<std::vector<std::string>, std::vector<bool>>> ref;
   {
     std::lock_guard<std::mutex> lock(mu);

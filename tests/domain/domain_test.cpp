@@ -24,6 +24,12 @@ using namespace strata::domain;
 namespace {
 
 const World& W() { return embedded_world(); }
+// The block world with the auxiliary anchor_neighbour/1 stage (stages_neighbour.txt): every target
+// learned in milliseconds, for the tests of the staged machinery rather than of tower_site's search.
+const World& WN() {
+  static const World w = with_stages(embedded_world(), "stages_neighbour.txt");
+  return w;
+}
 
 int count_material(const Task& t, const std::string& m) {
   int n = 0;
@@ -268,20 +274,20 @@ TEST(DomainPopper, ExportedTaskDirectory) {
 }
 
 TEST(DomainStaged, LearnsTheGroundTruthFromOneTrainingTask) {
-  Repetition r = generate_repetition(W(), 1, 0);
+  Repetition r = generate_repetition(WN(), 1, 0);
   const Task& t = r.train[0];
-  auto demos = make_demonstrations(W(), t);
-  auto pools = extract_examples(W(), t, demos, stage_targets(W()));
+  auto demos = make_demonstrations(WN(), t);
+  auto pools = extract_examples(WN(), t, demos, stage_targets(WN()));
   std::map<std::string, std::vector<LabelledExample>> exs;
   for (auto& [k, v] : pools) exs[k] = subsample(v, 0.5, 1, k, 0);
   std::string dir = (std::filesystem::temp_directory_path() / "strata_domain_test_staged").string();
   std::filesystem::remove_all(dir);
   StagedOptions o;
   o.export_dir = dir;
-  StagedResult s = learn_staged(W(), t, exs, o);
+  StagedResult s = learn_staged(WN(), t, exs, o);
   for (const auto& st : s.stages) EXPECT_TRUE(st.found) << st.target;
-  EXPECT_TRUE(rule_match(W(), r.test, s.rules).equal);
-  EXPECT_TRUE(goal_satisfaction(W(), r.test, s.rules));
+  EXPECT_TRUE(rule_match(WN(), r.test, s.rules).equal);
+  EXPECT_TRUE(goal_satisfaction(WN(), r.test, s.rules));
   // Each exported stage is a Popper task whose bk holds the earlier stages' clauses.
   std::string bk = read(dir + "/tower_from/bk.pl");
   EXPECT_NE(bk.find("target_z(B,Z) :- material(B,M), wood(M), z4(Z)."), std::string::npos);
@@ -299,9 +305,9 @@ TEST(DomainExperiment, SameSeedSameBytesWhateverTheJobs) {
   o.reps = 1;
   o.seed = 3;
   o.fractions = {1.0};
-  ExperimentResult a = run_paper_experiment(W(), o);
+  ExperimentResult a = run_paper_experiment(WN(), o);
   o.jobs = 2;
-  ExperimentResult b = run_paper_experiment(W(), o);
+  ExperimentResult b = run_paper_experiment(WN(), o);
   EXPECT_EQ(a.json(), b.json());
   EXPECT_EQ(a.csv(), b.csv());
   EXPECT_EQ(a.svg(), b.svg());
@@ -315,11 +321,11 @@ TEST(DomainExperiment, SameSeedSameBytesWhateverTheJobs) {
 }
 
 TEST(DomainSelection, InformativeExamplesAreFewAndSufficient) {
-  Repetition r = generate_repetition(W(), 1, 0);
+  Repetition r = generate_repetition(WN(), 1, 0);
   const Task& t = r.train[1];
-  auto pools = extract_examples(W(), t, make_demonstrations(W(), t), stage_targets(W()));
+  auto pools = extract_examples(WN(), t, make_demonstrations(WN(), t), stage_targets(WN()));
   std::map<std::string, std::vector<LabelledExample>> chosen;
-  StagedResult s = learn_staged_informative(W(), t, pools, 1, {}, &chosen);
+  StagedResult s = learn_staged_informative(WN(), t, pools, 1, {}, &chosen);
   size_t total = 0, pool_total = 0;
   for (const auto& [k, v] : chosen) {
     total += v.size();
@@ -333,16 +339,16 @@ TEST(DomainSelection, InformativeExamplesAreFewAndSufficient) {
     }
   }
   EXPECT_LT(total, pool_total / 4);
-  EXPECT_TRUE(rule_match(W(), r.test, s.rules).equal);
-  EXPECT_TRUE(goal_satisfaction(W(), r.test, s.rules));
+  EXPECT_TRUE(rule_match(WN(), r.test, s.rules).equal);
+  EXPECT_TRUE(goal_satisfaction(WN(), r.test, s.rules));
   // The selected tower_site examples alone teach the target (with the learned earlier stages).
   std::string joined;
-  for (const auto& st : W().stages) {
+  for (const auto& st : WN().stages) {
     if (st.target == "tower_site") break;
     for (const auto& c : s.learned[st.target]) joined += c + "\n";
     for (const auto& c : st.inject) joined += c + "\n";
   }
-  auto cov = covered(W(), t, joined, s.learned["tower_site"], pools["tower_site"]);
+  auto cov = covered(WN(), t, joined, s.learned["tower_site"], pools["tower_site"]);
   for (size_t i = 0; i < cov.size(); ++i) EXPECT_EQ(cov[i], pools["tower_site"][i].positive) << pools["tower_site"][i].atom;
 }
 
@@ -411,19 +417,23 @@ TEST(DomainGenerator, SparesAddCandidatesLookAlikesAndMarkersDeterministically) 
   }
 }
 
-// stages_paper.txt: the paper's three targets, tower_site/1 in one stage with an invented
+// The default stages.txt: the paper's three targets, tower_site/1 in one stage with an invented
 // neighbour predicate; learned from one training task, it plans like H_GT, matches it on every
 // query and, with the invented predicate mapped onto H_GT's anchor_neighbour/1, syntactically.
 TEST(DomainStaged, PaperStagesInventTheNeighbourPredicate) {
-  World w = with_stages(W(), "stages_paper.txt");
+  const World& w = W();
   ASSERT_EQ(w.stages.size(), 3u);
+  EXPECT_EQ(w.stages[0].target, "target_z");
+  EXPECT_EQ(w.stages[1].target, "tower_from");
   EXPECT_EQ(w.stages[2].target, "tower_site");
   EXPECT_NE(w.stages[2].bias.find("enable_pi."), std::string::npos);
   // H_GT's anchor_neighbour/1 is now auxiliary: it joins rule sets that take H_GT's tower_site.
   std::vector<std::string> aux = auxiliary_clauses(w);
   ASSERT_EQ(aux.size(), 2u);
   EXPECT_NE(combine_rules(w, {}).find("adj_h("), std::string::npos);  // anchor_neighbour's body
-  EXPECT_TRUE(auxiliary_clauses(W()).empty());
+  EXPECT_TRUE(auxiliary_clauses(WN()).empty());
+  ASSERT_EQ(WN().stages.size(), 4u);
+  EXPECT_EQ(WN().stages[2].target, "anchor_neighbour");
   EXPECT_THROW(with_stages(W(), "no_such_stages.txt"), strata::world::WorldError);
 
   Repetition r = generate_repetition(w, 1, 0);

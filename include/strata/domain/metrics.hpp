@@ -15,7 +15,7 @@ namespace strata::domain {
 /// ending in '.'. Throws logic::ParseError.
 std::vector<std::string> clauses_of(std::string_view program, const std::string& pred);
 
-/// H_GT's clauses of the predicates no stage learns (with stages_paper.txt: anchor_neighbour/1,
+/// H_GT's clauses of the predicates no stage learns (with the block world's stages.txt: anchor_neighbour/1,
 /// which H_GT's tower_site/1 calls).
 std::vector<std::string> auxiliary_clauses(const World& world);
 

@@ -68,9 +68,9 @@ const World& embedded_world();
 /// Throws WorldError naming the file.
 World load_world(const std::string& dir);
 /// `w` with the stage list of the stages file `file` instead of its own: a path, or the name of a
-/// file of the task folder (of the compiled-in block world: stages.txt, the default, which learns
-/// tower_site/1 over an auxiliary anchor_neighbour/1 stage, and stages_paper.txt, the paper's
-/// three targets, tower_site/1 in one stage with an invented neighbour predicate). Bias files are
+/// file of the task folder (of the compiled-in block world: stages.txt, the default, the paper's
+/// three targets, tower_site/1 in one stage with an invented neighbour predicate, and
+/// stages_neighbour.txt, which learns tower_site/1 over an auxiliary anchor_neighbour/1 stage). Bias files are
 /// named relative to the stages file. Throws WorldError naming the file.
 World with_stages(const World& w, const std::string& file);
 
