@@ -125,7 +125,8 @@ int robustness() {
 }
 
 int experiment() {
-  const std::string common = "experiment paper --reps 2 --fractions 1 --seed 1 --jobs 1 --quiet";
+  // The anchor_neighbour stage list: this checks the sharding, not tower_site/1's search (seconds a learning).
+  const std::string common = "experiment paper --reps 2 --fractions 1 --seed 1 --jobs 1 --quiet --stages stages_neighbour.txt";
   if (run("efull", common + " --out " + g_out + "/efull") != 0) return fail("the whole run failed: " + err_of("efull"));
   for (int i = 0; i < 2; ++i) {
     const std::string n = "e" + std::to_string(i);

@@ -121,9 +121,9 @@ fi
 out=$("$strata" submit slurm robustness --knobs pixel,tagsize --levels 0,2 --scenes 2 --seed 3 --out rob2 2>submit.err) ||
   fail "submit robustness failed: $out $(cat submit.err)"
 grep -q "(4 tasks" <<<"$out" || fail "robustness over 2 knobs and 2 levels is not 4 array tasks: $out"
-"$strata" experiment paper --reps 2 --fractions 1 --quiet --out exp1 --jobs 2 >/dev/null 2>&1 ||
+"$strata" experiment paper --reps 2 --fractions 1 --stages stages_neighbour.txt --quiet --out exp1 --jobs 2 >/dev/null 2>&1 ||
   fail "the experiment on one machine failed"
-out=$("$strata" submit slurm experiment paper --reps 2 --fractions 1 --quiet --out exp2 2>submit.err) ||
+out=$("$strata" submit slurm experiment paper --reps 2 --fractions 1 --stages stages_neighbour.txt --quiet --out exp2 2>submit.err) ||
   fail "submit experiment failed: $out $(cat submit.err)"
 grep -q "(2 tasks" <<<"$out" || fail "the experiment with 2 repetitions is not 2 array tasks: $out"
 wait_jobs
