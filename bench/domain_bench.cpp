@@ -2,10 +2,13 @@
 // example budget) and planning the held-out test task with the learned rules — the paper's "for
 // each task, inducing rules for all targets and planning at test time took a few seconds in
 // total". Data generation (demonstrations, examples) is timed apart. Prints the median per task
-// (CPU time of the thread).
+// (CPU time of the thread), for the default stage list (the paper's three targets, tower_site/1
+// inventing its neighbour predicate) and for stages_neighbour.txt (an anchor_neighbour/1 stage).
 #include <algorithm>
 #include <ctime>
 #include <cstdio>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "strata/domain/demos.hpp"
@@ -32,11 +35,12 @@ static double median(std::vector<double> v) {
   return v.empty() ? 0 : (v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2);
 }
 
-int main() {
-  const World& w = embedded_world();
+// Learns and plans `reps` repetitions' training tasks with the stage list of `w`; prints the medians.
+static void run(const World& w, const char* label, int reps) {
   std::vector<double> gen, learn_plan, plan_only;
+  std::map<std::string, std::vector<double>> per_target;
   int goals = 0, tasks = 0;
-  for (int rep = 0; rep < 3; ++rep) {
+  for (int rep = 0; rep < reps; ++rep) {
     Repetition r = generate_repetition(w, 1, rep);
     for (size_t k = 0; k < r.train.size(); ++k) {
       const Task& t = r.train[k];
@@ -58,6 +62,7 @@ int main() {
       auto plan = p.first();
       learn_plan.push_back(ms_since(t1));
       plan_only.push_back(ms_since(t2));
+      for (const auto& st : s.stages) per_target[st.target].push_back(st.seconds * 1e3);
       if (plan) {
         Simulator sim(w, r.test);
         goals += sim.execute(plan->actions).goal;
@@ -65,10 +70,18 @@ int main() {
       ++tasks;
     }
   }
-  std::printf("block world, %d training tasks: demonstrations and examples: median %.1f ms per task\n", tasks,
-              median(gen));
-  std::printf("learning every target and planning the test task: median %.1f ms per task (goal: < 100 ms; "
+  std::printf("block world, %s, %d training tasks: demonstrations and examples: median %.1f ms per task\n", label,
+              tasks, median(gen));
+  std::printf("  learning every target and planning the test task: median %.1f ms per task (goal: < 100 ms; "
               "planning alone %.1f ms); test goals satisfied %d/%d\n",
               median(learn_plan), median(plan_only), goals, tasks);
+  std::printf("  learning, median per target (wall):");
+  for (const auto& st : w.stages) std::printf(" %s %.1f ms", st.target.c_str(), median(per_target[st.target]));
+  std::printf("\n");
+}
+
+int main() {
+  run(embedded_world(), "stages.txt (tower_site/1 invents its neighbour predicate)", 2);
+  run(with_stages(embedded_world(), "stages_neighbour.txt"), "stages_neighbour.txt (an anchor_neighbour/1 stage)", 3);
   return 0;
 }

@@ -216,6 +216,8 @@ class Search {
     all_neg_ = ExSet::all(nneg_, &meter_);
     best_score_ = std::min(opts_.noisy ? total_pos_w_ : 1e300, bounds_.max_score);
     for (const LPred& p : lang_.preds) max_arity_ = std::max(max_arity_, p.arity);
+    for (size_t i = 0; i < lang_.preds.size(); ++i)
+      if (!bounds_.must_call.empty() && lang_.preds[i].name == bounds_.must_call) must_call_ = int(i);
     rss0_ = resident_bytes();
   }
 
@@ -345,6 +347,14 @@ class Search {
   static constexpr uint32_t kClosedPair = UINT32_MAX;
   std::unordered_map<std::string, ExSet> reach_cache_;
   std::vector<std::vector<int>> cons_by_rec_, cons_by_base_;  // consistent 2-clause programs
+  int must_call_ = -1;  ///< SearchBounds::must_call's index in lang_.preds, or -1
+  bool calls_required(const Clause& c) const {
+    for (const Lit& l : c.body)
+      if (int(l.pred) == must_call_) return true;
+    return false;
+  }
+  /// The positives each consistent 2-clause program covers, by pair_key (exact search only).
+  std::unordered_map<uint64_t, ExSet> pair_cov_;
   std::unordered_set<std::string> tried_programs_;
   std::unordered_map<std::string, bool> verified_;
 
@@ -1219,6 +1229,18 @@ class Search {
     }
     st.pu = unite(B.reach, R.reach);
     st.nu = all_neg_;
+    // With no room for a third clause (SearchBounds::max_clauses), a pair is of use only as a
+    // whole program: one that may cover every positive (nor may its specialisations, which
+    // cover less) and calls SearchBounds::must_call (a specialisation may call it).
+    const bool complete_only = !opts_.noisy && bounds_.max_clauses == 2;
+    if (complete_only) {
+      if (st.pu.size() < npos_) {
+        pairs_.try_emplace(key, kClosedPair);
+        ++res_.stats.pruned_spec;
+        return;
+      }
+      if (must_call_ >= 0 && !calls_required(B.c) && !calls_required(R.c)) return;
+    }
     auto merge = [&](uint64_t k) {
       const uint32_t* it = pairs_.find(k);
       if (!it) return;
@@ -1240,6 +1262,17 @@ class Search {
     ++res_.stats.tested;
     ++res_.stats.generated;
     tester_.load({&B.c, &R.c});
+    // A pair of use only whole: the positives first, up to the first not entailed (then no
+    // specialisation entails it either).
+    if (complete_only) {
+      Probe p0 = probe(true, st.pu, [](uint32_t, Outcome o) { return o == Outcome::no; });
+      if (!p0.no.empty()) {
+        tester_.unload();
+        pairs_.try_emplace(key, kClosedPair);
+        ++res_.stats.constraints;
+        return;
+      }
+    }
     // Negatives up to the first entailed, or the first cut off by the quick bound: a recursive
     // program that runs that long on one negative mostly does on all (increment(B,D),f(A,D,C)
     // with no base case reached), and the rest counts as cut off too (not covered unless the
@@ -1276,6 +1309,7 @@ class Search {
     if (consistent) {
       cons_by_rec_[size_t(r)].push_back(b);
       cons_by_base_[size_t(b)].push_back(r);
+      if (!opts_.noisy) pair_cov_.emplace(key, ExSet::of(pp.cov, npos_, &meter_));
     }
     if (opts_.noisy) {
       if (may_add && weight(pp.cov, pos_w_) > size) add_unit({B.c, R.c}, pp.cov, np.cov, true);
@@ -1303,9 +1337,31 @@ class Search {
     open_pairs_.push_back(std::move(st));
   }
 
+  /// A three-clause program adds nothing to the consistent pair `pair` when every positive it
+  /// may cover, `poss`, is among the pair's: a positive is proved by one of its clauses, whose
+  /// body without the recursive call must hold for it (bases: their coverage; recursive clauses:
+  /// their reach), and the pair is smaller and entails no more negatives.
+  bool adds_nothing_to(const ExSet& poss, uint64_t pair) const {
+    auto it = pair_cov_.find(pair);
+    return it != pair_cov_.end() && poss.each_while([&](uint32_t i) { return it->second.contains(i); });
+  }
+
   // Three-clause programs built from consistent two-clause ones sharing a clause: two bases and a
   // recursive clause, or a base and two recursive clauses.
   void triples(int s) {
+    // With no room for a fourth clause (SearchBounds::max_clauses; the combination counts
+    // distinct clauses), a three-clause program joins no other unit that adds a positive: it is
+    // of use only if it may cover every positive.
+    const bool must_cover_all = !opts_.noisy && bounds_.max_clauses > 0 && bounds_.max_clauses <= 3;
+    auto useless = [&](const ExSet& poss, uint64_t p1, uint64_t p2, std::initializer_list<const Clause*> prog) {
+      bool calls = must_call_ < 0;
+      for (const Clause* c : prog) calls = calls || calls_required(*c);
+      if ((must_cover_all && (poss.size() < npos_ || !calls)) || adds_nothing_to(poss, p1) || adds_nothing_to(poss, p2)) {
+        ++res_.stats.pruned_spec;
+        return true;
+      }
+      return false;
+    };
     for (size_t r = 0; r < cons_by_rec_.size(); ++r) {
       const auto& bs = cons_by_rec_[r];
       for (size_t i = 0; i < bs.size(); ++i)
@@ -1315,7 +1371,10 @@ class Search {
           const PoolClause& R = recs_.items[r];
           if (B1.size + B2.size + R.size != s) continue;
           if (limited()) return;
-          test_program({&B1.c, &B2.c, &R.c});
+          if (!opts_.noisy && useless(unite(unite(B1.reach, B2.reach), R.reach), pair_key(bs[i], int(r)), pair_key(bs[j], int(r)),
+                                        {&B1.c, &B2.c, &R.c}))
+            continue;
+          test_program({&B1.c, &B2.c, &R.c}, must_cover_all);
         }
     }
     for (size_t b = 0; b < cons_by_base_.size(); ++b) {
@@ -1331,12 +1390,18 @@ class Search {
           bool ok = (R1->valid1 && R2->valid2) || (R1->size == R2->size && R2->valid1 && R1->valid2);
           if (!ok) continue;
           if (limited()) return;
-          test_program({&B.c, &R1->c, &R2->c});
+          if (!opts_.noisy && useless(unite(B.reach, unite(R1->reach, R2->reach)), pair_key(int(b), rs[i]), pair_key(int(b), rs[j]),
+                                        {&B.c, &R1->c, &R2->c}))
+            continue;
+          test_program({&B.c, &R1->c, &R2->c}, must_cover_all);
         }
     }
   }
 
-  void test_program(const std::vector<const Clause*>& prog) {
+  /// Tests a program of three clauses whole and keeps it as a unit. `complete_only`: it is of use
+  /// only if it covers every positive (see triples()), so the positives go first, up to the first
+  /// one not entailed.
+  void test_program(const std::vector<const Clause*>& prog, bool complete_only = false) {
     std::vector<std::string> ks;
     for (const Clause* c : prog) ks.push_back(lang_.canonical_key(*c) + (lang_.is_recursive(*c) ? "r" : "n"));
     std::sort(ks.begin(), ks.end());
@@ -1346,12 +1411,21 @@ class Search {
     ++res_.stats.tested;
     ++res_.stats.generated;
     tester_.load(prog);
+    Probe pp;
+    complete_only = complete_only && !opts_.noisy;
+    if (complete_only) {
+      pp = probe(true, all_pos_, [](uint32_t, Outcome o) { return o == Outcome::no; });
+      if (!pp.no.empty()) {
+        tester_.unload();
+        return;
+      }
+    }
     Probe np = opts_.noisy ? probe(false, all_neg_) : probe(false, all_neg_, first_covered);
     if (!opts_.noisy && !np.cov.empty()) {
       tester_.unload();
       return;
     }
-    Probe pp = probe(true, all_pos_);
+    if (!complete_only) pp = probe(true, all_pos_);
     if (!pp.cov.empty()) {  // as in check_pair: only a possible candidate is retested
       settle(np, false, !opts_.noisy);
       if (!opts_.noisy && !np.cov.empty()) {

@@ -43,6 +43,10 @@ struct SearchBounds {
   /// hypothesis that does not call `cache_exempt`; null: none.
   struct TestCache* cache = nullptr;
   std::string cache_exempt;
+  /// A predicate every program returned calls (predicate invention: inv1; the programs not
+  /// calling it were searched already); empty: none. Complete programs of max_clauses clauses
+  /// that do not call it are not tested.
+  std::string must_call;
   /// The task's background text already loaded (Tester::share_background); null: load it.
   struct SharedBackground* shared = nullptr;
 };

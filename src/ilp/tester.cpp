@@ -178,7 +178,7 @@ std::unique_ptr<SharedBackground> Tester::share_background(const Task& task, con
 
 Tester::~Tester() {
   if (shared_ && engine_) {
-    if (loaded_) engine_->pop_layer(mark_);
+    if (loaded_ && compiled_) engine_->pop_layer(mark_);
     engine_->pop_layer(shared_mark_);
     shared_->in_use = false;
   }
@@ -335,6 +335,7 @@ bool Tester::cover_run(uint64_t max_steps, IdSet& pos, IdSet& neg) {
   Ast list;
   bool ok = false;
   try {
+    compile();
     auto q = engine_->query(goal, {"L"});
     if (q.next()) {
       list = q.binding("L");
@@ -439,12 +440,13 @@ void Tester::check_body_preds(const std::string& bk_name) {
 
 void Tester::load(const std::vector<const Clause*>& prog) {
   if (loaded_) unload();
-  mark_ = engine_->push_layer();
   loaded_ = true;
+  compiled_ = false;
   quick_ = false;
   cover_ok_ = cover_ready_;
+  pending_.clear();
   for (const Clause* c : prog) {
-    engine_->add_clause(clause_ast(*c, true));
+    pending_.push_back(*c);
     quick_ |= lang_.is_recursive(*c);
     for (const Lit& l : c->body) cover_ok_ = cover_ok_ && fact_pred_[l.pred];
   }
@@ -491,9 +493,19 @@ Outcome Tester::run_full(bool pos, uint32_t i) {
 
 void Tester::clear_deadline() { engine_->options().limits.deadline = {}; }
 
+// The loaded hypothesis's clauses go into the engine when a test first needs it: a hypothesis
+// whose outcomes the cache (TestCache) holds is never compiled.
+void Tester::compile() {
+  if (compiled_) return;
+  mark_ = engine_->push_layer();
+  compiled_ = true;
+  for (const Clause& c : pending_) engine_->add_clause(clause_ast(c, true));
+}
+
 void Tester::unload() {
   if (!loaded_) return;
-  engine_->pop_layer(mark_);
+  if (compiled_) engine_->pop_layer(mark_);
+  compiled_ = false;
   loaded_ = false;
   quick_ = false;
   cover_ok_ = false;
@@ -513,6 +525,7 @@ Outcome Tester::run(bool pos, uint32_t i) {
   ++stats_.example_tests;
   const Ex& x = pos ? pos_[i] : neg_[i];
   try {
+    compile();
     auto q = engine_->query(x.call);
     Outcome o = q.next() ? Outcome::yes : Outcome::no;
     if (known) (*known)[i] = int8_t(o);

@@ -135,6 +135,8 @@ class Tester {
   std::vector<std::string> warnings_;
   size_t mark_ = 0;
   bool loaded_ = false;
+  bool compiled_ = false;          ///< the loaded hypothesis is in the engine (compile())
+  std::vector<Clause> pending_;    ///< the loaded hypothesis's clauses
   bool quick_ = false;
   uint64_t full_steps_ = 0, quick_steps_ = 0;
   TestCache* cache_ = nullptr;
@@ -155,6 +157,7 @@ class Tester {
   std::vector<uint8_t> hit_;  ///< cover(): the examples matched, by code
 
   bool cover_run(uint64_t max_steps, IdSet& pos, IdSet& neg);
+  void compile();
   void load_background(const Task& task);
   void load_background_clauses(const Task& task);
   void check_body_preds(const std::string& bk_name);
