@@ -94,14 +94,16 @@ bool list_extension(logic::Engine& e, const Ast& body, const std::vector<Ast>& v
   for (const Ast& v : vars) names.push_back(v.name);
   logic::Limits& lim = e.options().limits;
   uint64_t saved = lim.max_steps;
-  lim.max_steps = steps;
+  // With `inputs`, the answers with the first argument bound to each of them in turn, in one
+  // query (member/2 over them) of the steps of one per input.
+  lim.max_steps = inputs ? steps * std::max<uint64_t>(1, inputs->size()) : steps;
   bool ok = true;
   out.clear();
-  // With `inputs`, the answers with the first argument bound to each of them in turn.
-  size_t rounds = inputs ? inputs->size() : 1;
-  for (size_t round = 0; round < rounds && ok; ++round)
   try {
-    Ast goal = inputs ? Ast::compound(",", {Ast::compound("=", {vars[0], (*inputs)[round]}), body}) : body;
+    Ast goal = body;
+    if (inputs) {
+      goal = Ast::compound(",", {Ast::compound("member", {vars[0], Ast::list(*inputs)}), body});
+    }
     auto query = e.query(goal, names);
     while (ok && query.next()) {
       std::vector<Ast> args;
