@@ -44,9 +44,10 @@ inline constexpr LimitDefault kPlan{
     "and a batch must move on to the next image"};
 /// Learning the block world's targets from demonstrations.
 inline constexpr LimitDefault kTrain{
-    "train, experiment", 20, "each target's learning in each repetition",
-    "each of the paper's targets is learned in well under a second; an experiment runs hundreds of "
-    "repetitions, so one stuck target must not hold it for long"};
+    "train, experiment", 60, "each target's learning in each repetition",
+    "the paper's targets are learned in 3 ms to 4 s of CPU (tower_site/1 inventing its neighbour predicate "
+    "the slowest), up to several times that on a loaded machine; an experiment runs hundreds of repetitions, "
+    "so one stuck target must not hold it for long"};
 
 inline constexpr const LimitDefault* kLimitDefaults[] = {&kInference, &kCheck, &kBounds, &kLearn, &kPlan, &kTrain};
 

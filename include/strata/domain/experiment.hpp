@@ -34,7 +34,7 @@ struct ExperimentOptions {
   std::string export_dir;  ///< when set: DIR/rep<R>/task<T>/<target>/ for the full budget
   ilp::LearnOptions learn = [] {
     ilp::LearnOptions o;
-    o.timeout = 20;
+    o.timeout = 60;  // as the CLI (tools/cli/defaults.hpp kTrain)
     return o;
   }();
   int jobs = 1;  ///< training tasks evaluated in parallel (results do not depend on it)
@@ -147,7 +147,7 @@ struct TrainOptions {
   uint64_t seed = 1;
   int rep = 0;
   int task = 0;
-  double timeout = 20;     ///< seconds per target
+  double timeout = 60;     ///< seconds per target (as the CLI)
   std::string export_dir;  ///< when set: each stage's Popper task directory
 };
 struct TrainResult {
