@@ -258,6 +258,29 @@ TEST(DomainMetrics, GroundTruthScoresFullAWrongProgramDoesNot) {
   EXPECT_FALSE(rule_match(W(), r.test, rz).equal);
 }
 
+// The rule match's queries follow the stage list: with stages_neighbour.txt they include
+// anchor_neighbour/1, which a program inventing its neighbour predicate does not define. The
+// same task judged under both lists, in either order, gets each list's own queries.
+TEST(DomainMetrics, RuleMatchQueriesFollowTheStageList) {
+  Repetition r = generate_repetition(W(), 2, 0);
+  std::string rules;
+  for (const auto& c : clauses_of(W().h_gt, "target_z")) rules += c + "\n";
+  for (const auto& c : clauses_of(W().h_gt, "tower_from")) rules += c + "\n";
+  rules += "tower_site(A):-head(A,B),goal_anchor(B),tail(A,C),empty(C).\n"
+           "tower_site(A):-head(A,B),free(B),tower_site_inv1(B),tail(A,C),tower_site(C).\n"
+           "tower_site_inv1(A):-adj_h(A,B),goal_anchor(B).\n"
+           "tower_site_inv1(A):-adj_v(A,B),goal_anchor(B).\n";
+  for (int order = 0; order < 2; ++order) {
+    RuleMatch n = order == 0 ? rule_match(WN(), r.test, rules) : RuleMatch{};
+    RuleMatch d = rule_match(W(), r.test, rules);
+    if (order == 1) n = rule_match(WN(), r.test, rules);
+    EXPECT_TRUE(d.equal) << d.example;
+    EXPECT_FALSE(n.equal);
+    EXPECT_NE(n.example.find("anchor_neighbour("), std::string::npos) << n.example;
+    EXPECT_GT(n.queries, d.queries);
+  }
+}
+
 TEST(DomainPopper, ExportedTaskDirectory) {
   Repetition r = generate_repetition(W(), 1, 0);
   std::string dir = (std::filesystem::temp_directory_path() / "strata_domain_test_export").string();
