@@ -631,8 +631,7 @@ class Inventor {
     sb.max_score = bound;
     sb.max_clauses = t.bias.max_clauses;
     sb.cache = &cache_;
-    sb.cache_exempt = kInvented;
-    sb.must_call = kInvented;
+    sb.invented = kInvented;
     sb.shared = shared_.get();
     return run_search(t, remaining(), sb);
   }

@@ -203,7 +203,7 @@ class Search {
       : task_(task), opts_(opts), bounds_(bounds), lang_(task.bias), t0_(Clock::now()),
         tester_(task, lang_, opts, res_.stats, bounds.shared) {
     res_.stats.t_load = seconds_since(t0_);
-    if (bounds_.cache) tester_.set_cache(bounds_.cache, bounds_.cache_exempt);
+    if (bounds_.cache) tester_.set_cache(bounds_.cache, bounds_.invented);
     res_.warnings = task.warnings;
     for (const std::string& w : tester_.warnings()) res_.warnings.push_back(w);
     for (const std::string& n : task.bias.notes) res_.warnings.push_back(n);
@@ -217,7 +217,7 @@ class Search {
     best_score_ = std::min(opts_.noisy ? total_pos_w_ : 1e300, bounds_.max_score);
     for (const LPred& p : lang_.preds) max_arity_ = std::max(max_arity_, p.arity);
     for (size_t i = 0; i < lang_.preds.size(); ++i)
-      if (!bounds_.must_call.empty() && lang_.preds[i].name == bounds_.must_call) must_call_ = int(i);
+      if (!bounds_.invented.empty() && lang_.preds[i].name == bounds_.invented) must_call_ = int(i);
     rss0_ = resident_bytes();
   }
 
@@ -347,7 +347,7 @@ class Search {
   static constexpr uint32_t kClosedPair = UINT32_MAX;
   std::unordered_map<std::string, ExSet> reach_cache_;
   std::vector<std::vector<int>> cons_by_rec_, cons_by_base_;  // consistent 2-clause programs
-  int must_call_ = -1;  ///< SearchBounds::must_call's index in lang_.preds, or -1
+  int must_call_ = -1;  ///< SearchBounds::invented's index in lang_.preds, or -1
   bool calls_required(const Clause& c) const {
     for (const Lit& l : c.body)
       if (int(l.pred) == must_call_) return true;
@@ -1231,7 +1231,7 @@ class Search {
     st.nu = all_neg_;
     // With no room for a third clause (SearchBounds::max_clauses), a pair is of use only as a
     // whole program: one that may cover every positive (nor may its specialisations, which
-    // cover less) and calls SearchBounds::must_call (a specialisation may call it).
+    // cover less) and calls SearchBounds::invented (a specialisation may call it).
     const bool complete_only = !opts_.noisy && bounds_.max_clauses == 2;
     if (complete_only) {
       if (st.pu.size() < npos_) {
@@ -1263,9 +1263,10 @@ class Search {
     ++res_.stats.generated;
     tester_.load({&B.c, &R.c});
     // A pair of use only whole: the positives first, up to the first not entailed (then no
-    // specialisation entails it either).
+    // specialisation entails it either); when none fails, this complete probe is the positives'.
+    Probe p0;
     if (complete_only) {
-      Probe p0 = probe(true, st.pu, [](uint32_t, Outcome o) { return o == Outcome::no; });
+      p0 = probe(true, st.pu, [](uint32_t, Outcome o) { return o == Outcome::no; });
       if (!p0.no.empty()) {
         tester_.unload();
         pairs_.try_emplace(key, kClosedPair);
@@ -1286,7 +1287,8 @@ class Search {
     // the quick bound before the program proved any its base does not (as with the negatives:
     // it then runs as long on the rest).
     bool added = false;
-    Probe pp = opts_.noisy ? probe(true, st.pu)
+    Probe pp = complete_only ? std::move(p0)
+               : opts_.noisy ? probe(true, st.pu)
                : consistent ? probe(true, st.pu, [&](uint32_t i, Outcome o) {
                    added |= o == Outcome::yes && beyond(i);
                    return o == Outcome::unknown && !added;

@@ -40,13 +40,13 @@ struct SearchBounds {
   /// programs are bounded by Bias::max_clauses as always).
   int max_clauses = 0;
   /// Test outcomes shared with other searches of the task (Tester::set_cache), for every
-  /// hypothesis that does not call `cache_exempt`; null: none.
+  /// hypothesis that does not call `invented`; null: none.
   struct TestCache* cache = nullptr;
-  std::string cache_exempt;
-  /// A predicate every program returned calls (predicate invention: inv1; the programs not
-  /// calling it were searched already); empty: none. Complete programs of max_clauses clauses
-  /// that do not call it are not tested.
-  std::string must_call;
+  /// The invented predicate of a search with an invention (invent.cpp: inv1), or empty. Only the
+  /// hypotheses calling it differ between such searches (the others' outcomes are cached), and
+  /// only programs calling it are of use (the others were searched without the invention):
+  /// programs of max_clauses clauses that do not call it are not tested.
+  std::string invented;
   /// The task's background text already loaded (Tester::share_background); null: load it.
   struct SharedBackground* shared = nullptr;
 };

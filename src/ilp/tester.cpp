@@ -444,9 +444,8 @@ void Tester::load(const std::vector<const Clause*>& prog) {
   compiled_ = false;
   quick_ = false;
   cover_ok_ = cover_ready_;
-  pending_.clear();
+  pending_.assign(prog.begin(), prog.end());
   for (const Clause* c : prog) {
-    pending_.push_back(*c);
     quick_ |= lang_.is_recursive(*c);
     for (const Lit& l : c->body) cover_ok_ = cover_ok_ && fact_pred_[l.pred];
   }
@@ -499,7 +498,7 @@ void Tester::compile() {
   if (compiled_) return;
   mark_ = engine_->push_layer();
   compiled_ = true;
-  for (const Clause& c : pending_) engine_->add_clause(clause_ast(c, true));
+  for (const Clause* c : pending_) engine_->add_clause(clause_ast(*c, true));
 }
 
 void Tester::unload() {

@@ -83,7 +83,9 @@ class Tester {
   double pos_weight(uint32_t i) const { return pos_[i].weight; }
   double neg_weight(uint32_t i) const { return neg_[i].weight; }
 
-  /// Adds the clauses of a hypothesis (in a new engine layer).
+  /// Adds the clauses of a hypothesis (in a new engine layer, when a test first needs them: a
+  /// hypothesis whose outcomes the cache holds is never compiled). The clauses must stay alive
+  /// and unchanged until unload() or the next load().
   void load(const std::vector<const Clause*>& prog);
   /// Removes the loaded hypothesis.
   void unload();
@@ -136,7 +138,7 @@ class Tester {
   size_t mark_ = 0;
   bool loaded_ = false;
   bool compiled_ = false;          ///< the loaded hypothesis is in the engine (compile())
-  std::vector<Clause> pending_;    ///< the loaded hypothesis's clauses
+  std::vector<const Clause*> pending_;  ///< the loaded hypothesis's clauses (the caller's, see load())
   bool quick_ = false;
   uint64_t full_steps_ = 0, quick_steps_ = 0;
   TestCache* cache_ = nullptr;

@@ -270,14 +270,19 @@ TEST(DomainMetrics, RuleMatchQueriesFollowTheStageList) {
            "tower_site(A):-head(A,B),free(B),tower_site_inv1(B),tail(A,C),tower_site(C).\n"
            "tower_site_inv1(A):-adj_h(A,B),goal_anchor(B).\n"
            "tower_site_inv1(A):-adj_v(A,B),goal_anchor(B).\n";
-  for (int order = 0; order < 2; ++order) {
-    RuleMatch n = order == 0 ? rule_match(WN(), r.test, rules) : RuleMatch{};
-    RuleMatch d = rule_match(W(), r.test, rules);
-    if (order == 1) n = rule_match(WN(), r.test, rules);
+  auto check = [](const RuleMatch& n, const RuleMatch& d) {
     EXPECT_TRUE(d.equal) << d.example;
     EXPECT_FALSE(n.equal);
     EXPECT_NE(n.example.find("anchor_neighbour("), std::string::npos) << n.example;
     EXPECT_GT(n.queries, d.queries);
+  };
+  {
+    RuleMatch n = rule_match(WN(), r.test, rules);
+    check(n, rule_match(W(), r.test, rules));
+  }
+  {
+    RuleMatch d = rule_match(W(), r.test, rules);
+    check(rule_match(WN(), r.test, rules), d);
   }
 }
 

@@ -7,6 +7,8 @@
 
 #include <string>
 
+#include "strata/domain/experiment.hpp"
+
 namespace strata::cli {
 
 struct LimitDefault {
@@ -44,7 +46,7 @@ inline constexpr LimitDefault kPlan{
     "and a batch must move on to the next image"};
 /// Learning the block world's targets from demonstrations.
 inline constexpr LimitDefault kTrain{
-    "train, experiment", 60, "each target's learning in each repetition",
+    "train, experiment", domain::kLearnTimeout, "each target's learning in each repetition",
     "the paper's targets are learned in 3 ms to 4 s of CPU (tower_site/1 inventing its neighbour predicate "
     "the slowest), up to several times that on a loaded machine; an experiment runs hundreds of repetitions, "
     "so one stuck target must not hold it for long"};

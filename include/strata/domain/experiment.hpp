@@ -23,6 +23,11 @@
 
 namespace strata::domain {
 
+/// The default time limit of each target's learning in train and the experiment, in seconds (the
+/// CLI's too, tools/cli/defaults.hpp): the targets take 3 ms to 4 s of CPU, tower_site/1 inventing
+/// its neighbour predicate the slowest, several times that on a loaded machine.
+inline constexpr double kLearnTimeout = 60;
+
 struct ExperimentOptions {
   int reps = 10;
   uint64_t seed = 1;
@@ -34,7 +39,7 @@ struct ExperimentOptions {
   std::string export_dir;  ///< when set: DIR/rep<R>/task<T>/<target>/ for the full budget
   ilp::LearnOptions learn = [] {
     ilp::LearnOptions o;
-    o.timeout = 60;  // as the CLI (tools/cli/defaults.hpp kTrain)
+    o.timeout = kLearnTimeout;
     return o;
   }();
   int jobs = 1;  ///< training tasks evaluated in parallel (results do not depend on it)
@@ -147,7 +152,7 @@ struct TrainOptions {
   uint64_t seed = 1;
   int rep = 0;
   int task = 0;
-  double timeout = 60;     ///< seconds per target (as the CLI)
+  double timeout = kLearnTimeout;  ///< seconds per target
   std::string export_dir;  ///< when set: each stage's Popper task directory
 };
 struct TrainResult {
